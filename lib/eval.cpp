@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "ban/error.hpp"
 #include "ban/fill/interpolate.hpp"
@@ -78,8 +79,24 @@ std::string baseline_model_path(const std::string& name, const std::string& base
   return p.string();
 }
 
+namespace {
+// A filler under another name (the network alone, next to the product's "ban").
+class RenamedFiller : public GapFiller {
+ public:
+  RenamedFiller(std::string name, std::shared_ptr<GapFiller> inner) : name_(std::move(name)), inner_(std::move(inner)) {}
+  std::string name() const override { return name_; }
+  Motion fill(const Motion& damaged) const override { return inner_->fill(damaged); }
+
+ private:
+  std::string name_;
+  std::shared_ptr<GapFiller> inner_;
+};
+}  // namespace
+
 std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path, const std::string& data_dir,
-                                       const std::string& baseline_dir) {
+                                       const std::string& baseline_dir, double boundary_blend_seconds) {
+  RecoverOptions recover_options;
+  if (boundary_blend_seconds >= 0.0) recover_options.boundary_blend_seconds = boundary_blend_seconds;
   if (name == "linear") return std::make_shared<LinearFiller>();
   if (name == "spline") return std::make_shared<SplineFiller>();
   if (name == "lrmc") return std::make_shared<LrmcFiller>();
@@ -97,13 +114,16 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
     }
     return std::make_shared<SrL1Filler>(training);  // subsampled to SrL1Options::max_atoms poses
   }
-  if (name == "ban") {
-    RecoverOptions o;
+  if (name == "ban" || name == "ban-network") {
+    RecoverOptions o = recover_options;
     o.model_path = model_path;
-    return std::make_shared<Recoverer>(o);
+    if (name == "ban") return std::make_shared<Recoverer>(o);
+    o.boundary_blend_seconds = 0.0;
+    return std::make_shared<RenamedFiller>(name, std::make_shared<Recoverer>(o));
   }
   if (name == "lstm" || name == "fcnn") {
-    RecoverOptions o;
+    RecoverOptions o;  // the published baselines: the network alone
+    o.boundary_blend_seconds = 0.0;
     o.model_path = baseline_model_path(name, baseline_dir);
     auto filler = std::make_shared<Recoverer>(o);
     if (filler->name() != name) {
@@ -111,7 +131,7 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
     }
     return filler;
   }
-  throw ArgumentError("unknown method '" + name + "' (available: linear, spline, lrmc, sr-l1, pca, ban, lstm, fcnn)");
+  throw ArgumentError("unknown method '" + name + "' (available: linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn)");
 }
 
 std::vector<std::string> available_methods(const std::string& model_path, const std::string& baseline_dir) {

@@ -245,18 +245,35 @@ Recovery Recoverer::recover(const Motion& damaged) const {
   out.stats.joints = Jc;
   out.stats.windows = starts.size();
   out.stats.filled_per_joint.assign(Jc, 0);
+  const double blend = impl_->options.boundary_blend_seconds;
   Motion interpolated;
-  if (!unknown.empty()) {
-    out.stats.interpolated_joints = unknown;
-    interpolated = SplineFiller().fill(damaged);  // only its unknown joints are used
+  if (!unknown.empty()) out.stats.interpolated_joints = unknown;
+  if (!unknown.empty() || blend > 0.0) interpolated = SplineFiller().fill(damaged);
+  // Frames from each sample to the nearest observed sample of its joint (F + 1 = none observed).
+  std::vector<std::size_t> distance(F * Jc, F + 1);
+  if (blend > 0.0) {
+    for (std::size_t j = 0; j < Jc; ++j) {
+      std::size_t d = F + 1;
+      for (std::size_t f = 0; f < F; ++f) {
+        d = damaged.is_observed(f, j) ? 0 : std::min(d + 1, F + 1);
+        distance[f * Jc + j] = d;
+      }
+      d = F + 1;
+      for (std::size_t f = F; f-- > 0;) {
+        d = damaged.is_observed(f, j) ? 0 : std::min(d + 1, F + 1);
+        distance[f * Jc + j] = std::min(distance[f * Jc + j], d);
+      }
+    }
   }
   for (std::size_t f = 0; f < F; ++f) {
     for (std::size_t j = 0; j < Jc; ++j) {
       if (damaged.is_observed(f, j)) continue;
       const int m = model_of[j];
+      const std::size_t d = distance[f * Jc + j];
+      const double w = (m < 0) ? 1.0 : (blend > 0.0 && d <= F) ? std::exp(-static_cast<double>(d) / (damaged.fps * blend)) : 0.0;
       for (int a = 0; a < 3; ++a) {
-        out.motion.at(f, j, a) =
-            m >= 0 ? rec[(f * Jm + static_cast<std::size_t>(m)) * 3 + static_cast<std::size_t>(a)] : interpolated.at(f, j, a);
+        const double net = m >= 0 ? rec[(f * Jm + static_cast<std::size_t>(m)) * 3 + static_cast<std::size_t>(a)] : 0.0;
+        out.motion.at(f, j, a) = w > 0.0 ? w * interpolated.at(f, j, a) + (1.0 - w) * net : net;
       }
       out.motion.observed[f * Jc + j] = 1;
       ++out.stats.filled;

@@ -1,6 +1,7 @@
 // The recovery facade, compiled without any LibTorch header (the point of the facade).
 #include "ban/recover.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include <fstream>
 
 #include "ban/error.hpp"
+#include "ban/fill/interpolate.hpp"
 #include "ban/io/manifest.hpp"
 #include "support/test_data.hpp"
 
@@ -66,6 +68,36 @@ TEST_CASE("recovers a real clip at another frame rate; observed values pass thro
   require_filled(damaged, rec.motion);
   REQUIRE(rec.stats.filled == damaged.frames() * damaged.joints() - damaged.observed_count());
   REQUIRE(rec.stats.filled_per_joint[clip.skeleton.index("rtoes")] == clip.frames());
+}
+
+TEST_CASE("the boundary blend mixes in the spline by distance to the gap's edge") {
+  ban::RecoverOptions o;
+  o.model_path = model_path();
+  o.boundary_blend_seconds = 0.0;
+  const ban::Recoverer network_alone(o);
+  o.boundary_blend_seconds = 0.05;
+  const ban::Recoverer blended(o);
+  const ban::Motion clip = real_clip();
+  ban::Motion damaged = clip;
+  const std::size_t hand = clip.skeleton.index("lhand"), toes = clip.skeleton.index("rtoes");
+  hide(damaged, hand, 30, 90);                 // frames 30..89: the nearest observed are 29 and 90
+  hide(damaged, toes, 0, clip.frames());       // never observed: no edge, the network alone
+  const ban::Motion net = network_alone.fill(damaged);
+  const ban::Motion spline = ban::SplineFiller().fill(damaged);
+  const ban::Motion out = blended.fill(damaged);
+  require_filled(damaged, out);
+  for (std::size_t f = 30; f < 90; ++f) {
+    const double d = static_cast<double>(std::min(f - 29, 90 - f));
+    const double w = std::exp(-d / (120.0 * 0.05));
+    for (int a = 0; a < 3; ++a) {
+      REQUIRE(out.at(f, hand, a) == Approx(w * spline.at(f, hand, a) + (1 - w) * net.at(f, hand, a)).margin(1e-9));
+    }
+  }
+  // Next to the edge the spline dominates; in the middle of the gap the network does.
+  REQUIRE(std::abs(out.at(30, hand, 0) - spline.at(30, hand, 0)) < std::abs(out.at(30, hand, 0) - net.at(30, hand, 0)));
+  REQUIRE(std::abs(out.at(60, hand, 0) - net.at(60, hand, 0)) <= 0.01 * std::abs(net.at(60, hand, 0) - spline.at(60, hand, 0)) + 1e-12);
+  for (std::size_t f = 0; f < clip.frames(); ++f)
+    for (int a = 0; a < 3; ++a) REQUIRE(out.at(f, toes, a) == net.at(f, toes, a));
 }
 
 TEST_CASE("clips shorter than the window and long clips work") {

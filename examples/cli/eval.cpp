@@ -28,9 +28,10 @@ void add_eval_command(CLI::App& app) {
   static int repeats = 3;
   static std::size_t max_clips = 0;
   static bool quick = false;
+  static double blend = -1.0;
   cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
   cmd->add_option("--split", split, "train or val")->capture_default_str();
-  cmd->add_option("--methods", methods, "all, or a comma list of linear, spline, lrmc, sr-l1, pca, ban, lstm, fcnn")->capture_default_str();
+  cmd->add_option("--methods", methods, "all, or a comma list of linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn")->capture_default_str();
   cmd->add_option("--protocols", protocols,
                   "comma list: long-gap (0.5, 1, 1.5, 2 s), random (10-40 %), or explicit forms like long-gap:1.5")
       ->capture_default_str();
@@ -41,6 +42,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--model", model, "BAN model (default: the shipped one)");
   cmd->add_option("--baselines", baselines,
                   "folder with lstm-cmu31.pt and fcnn-cmu31.pt (default: the shipped models/baselines)");
+  cmd->add_option("--blend-seconds", blend,
+                  "boundary blend of method ban: spline weight exp(-d/S) at d s from the gap's edge (0 = off; "
+                  "default: the recoverer's)")
+      ->check(CLI::Range(0.0, 60.0));
   cmd->add_flag("--quick", quick, "a few clips, one mask each (minutes on 2 cores)");
   cmd->callback([] {
     EvalOptions o;
@@ -58,7 +63,7 @@ void add_eval_command(CLI::App& app) {
     }
     std::vector<std::string> names = methods == "all" ? available_methods(model, baselines) : split_list(methods);
     std::vector<std::shared_ptr<GapFiller>> fillers;
-    for (const auto& n : names) fillers.push_back(make_filler(n, model, data, baselines));
+    for (const auto& n : names) fillers.push_back(make_filler(n, model, data, baselines, blend));
     const EvalResult r = evaluate(o, fillers, [](const std::string& clip) { fmt::print(stderr, "  {}\n", clip); });
     fmt::print("{}\n{}\n{}\n", table1_markdown(r), table2_markdown(r), fig4_markdown(r));
     fmt::print("wall time {:.1f} s{}\n", r.seconds, out.empty() ? std::string() : "; outputs in " + out);

@@ -18,12 +18,17 @@ void add_recover_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("recover", "Fill the missing cells of a clip (CSV, BVH or AMC) and write a CSV");
   static std::string in, out, method = "ban", model, joint_map, asf;
   static double fps = 0.0;
+  static double blend = RecoverOptions{}.boundary_blend_seconds;
   static bool allow_unmatched = false;
   cmd->add_option("DAMAGED", in, "clip with missing cells (CSV: empty or nan cells)")->required();
   cmd->add_option("-o,--output", out, "CSV to write (written atomically; nothing is written on error)")->required();
   cmd->add_option("--model", model, "model file (default: the shipped ban-cmu31.pt)");
   auto* fps_option = cmd->add_option("--fps", fps, "frame rate (default: the file's '# fps=' comment; required if absent)");
   cmd->add_option("--method", method, "gap filler: ban, linear or spline")->capture_default_str();
+  cmd->add_option("--blend-seconds", blend,
+                  "near a gap's edge blend in the spline: its weight is exp(-d/S) at d s from the edge (0 = the network alone)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 60.0));
   cmd->add_option("--joint-map", joint_map, "file of 'clip_joint model_joint' lines to rename joints");
   cmd->add_flag("--allow-unmatched-joints", allow_unmatched,
                 "interpolate clip joints the model does not know instead of failing");
@@ -51,6 +56,7 @@ void add_recover_command(CLI::App& app) {
       RecoverOptions options;
       options.model_path = model;
       options.allow_unmatched_joints = allow_unmatched;
+      options.boundary_blend_seconds = blend;
       if (!joint_map.empty()) options.joint_map = read_joint_map(joint_map);
       const Recoverer recoverer(options);
       Recovery r = recoverer.recover(damaged);

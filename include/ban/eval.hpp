@@ -42,13 +42,16 @@ struct EvalResult {
   const EvalCell* find(const std::string& method, const std::string& protocol, const std::string& activity) const;
 };
 
-// A gap filler by name: linear, spline, lrmc, sr-l1, pca, ban, lstm, fcnn. BAN uses
-// `model_path` (empty = the shipped default); lstm and fcnn, the learned baselines, use
-// baseline_model_path(name, baseline_dir). SR-L1's dictionary is the train split of `data_dir`
-// (in cm) when given, else each clip's own complete frames. ArgumentError for an unknown name
-// or a model file of another architecture than the name says.
+// A gap filler by name: linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn. BAN
+// uses `model_path` (empty = the shipped default); "ban" is the Recoverer as users get it (with
+// the boundary blend of RecoverOptions::boundary_blend_seconds, or `boundary_blend_seconds` when
+// >= 0), "ban-network" the network alone (no blend). lstm and fcnn, the learned baselines, use
+// baseline_model_path(name, baseline_dir), the network alone as published. SR-L1's dictionary is the
+// train split of `data_dir` (in cm) when given, else each clip's own complete frames.
+// ArgumentError for an unknown name or a model file of another architecture than the name says.
 std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path = {},
-                                       const std::string& data_dir = {}, const std::string& baseline_dir = {});
+                                       const std::string& data_dir = {}, const std::string& baseline_dir = {},
+                                       double boundary_blend_seconds = -1.0);
 // The model file of a learned baseline ("lstm" | "fcnn"): baseline_dir/<name>-cmu31.pt when
 // baseline_dir is given, else the shipped models/baselines/<name>-cmu31.pt
 // (Recoverer::shipped_model_path). IoError when it does not exist.
