@@ -101,6 +101,33 @@ TEST_CASE("a resumed run continues from the same step with the same optimizer st
   REQUIRE_THROWS_AS(ban::train(tiny(dir, "absent").max_steps(5).resume(true)), ban::ArgumentError);
 }
 
+TEST_CASE("a resumed run uses the learning rate asked for now (annealing), not the stored one") {
+  const std::string dir = ban::test::scratch_dir("train_resume_lr");
+  ban::train(tiny(dir, "m").max_steps(6));
+  auto before = ban::load_checkpoint(dir + "/m.pt.train");
+  // Six more steps at a learning rate of 1e-12 move no weight by more than ~1e-11; at the stored
+  // 1e-3 (what Optimizer::load alone would keep) Adam moves every weight by ~1e-3 per step.
+  ban::train(tiny(dir, "m").max_steps(12).resume(true).learning_rate(1e-12).log_path(dir + "/log.jsonl"));
+  auto after = ban::load_checkpoint(dir + "/m.pt.train");
+  REQUIRE(after.state->step == 12);
+  auto pa = before.model->named_parameters(), pb = after.model->named_parameters();
+  for (const auto& item : pa) {
+    INFO(item.key());
+    REQUIRE((item.value() - pb[item.key()]).abs().max().item<double>() < 1e-9);
+  }
+  std::ifstream log(dir + "/log.jsonl");
+  std::string line;
+  int steps = 0;
+  while (std::getline(log, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.at("type") == "step") {
+      ++steps;
+      REQUIRE(j.at("lr").get<double>() == 1e-12);
+    }
+  }
+  REQUIRE(steps > 0);
+}
+
 TEST_CASE("the dropout option overrides the preset's and is stored in the model file") {
   const std::string dir = ban::test::scratch_dir("train_dropout");
   ban::train(tiny(dir, "d").max_steps(2).dropout(0.25));

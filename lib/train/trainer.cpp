@@ -210,6 +210,12 @@ TrainResult train(const TrainerOptions& o) {
     torch::serialize::InputArchive archive;
     archive.load_from(state.optimizer.data(), state.optimizer.size());
     optimizer.load(archive);
+    // The learning rate asked for now wins, so a resumed run can anneal (--lr may change on
+    // resume and is logged). LibTorch 1.13's load() keeps the constructed options (checked);
+    // setting them here keeps that true if a later load() restores the stored ones.
+    for (auto& group : optimizer.param_groups()) {
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(o.learning_rate());
+    }
   }
 
   MotionWindows train_windows(clips, info.normaliser, WindowOptions().window(T).stride(o.stride()), "train");
