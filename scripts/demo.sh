@@ -12,38 +12,54 @@ ban="${BAN_BUILD_DIR:-$root/build}/bin/ban"
 out=${BAN_DEMO_OUT:-$root/out/demo}
 mkdir -p "$out"
 
-# The clip: $BAN_DEMO_CLIP, else a val-split clip of $BAN_DATA_DIR (default ../shared/data),
-# else one take fetched from the CMU site (needs internet; untested on the build machine).
+# The clip: $BAN_DEMO_CLIP, else CMU 02_05 (boxing) from $BAN_DATA_DIR (default ../shared/data),
+# else that take fetched from the CMU site (needs internet; untested on the build machine).
+# Subject 02 is held out: the shipped model was trained without any clip of subjects 02 and 49
+# (docs/model-card.md), so these numbers are for a person and a clip it never saw.
 data=${BAN_DATA_DIR:-$root/../shared/data}
-clip=${BAN_DEMO_CLIP:-$data/cmu/dancing/05_18.amc}
+clip=${BAN_DEMO_CLIP:-$data/cmu/boxing/02_05.amc}
 asf_opt=()
 if [[ ! -f "$clip" ]]; then
-  echo "demo: no clip at $clip; fetching CMU take 05_18 (set BAN_DATA_DIR to use local data)"
+  echo "demo: no clip at $clip; fetching CMU take 02_05 (set BAN_DATA_DIR to use local data)"
   mkdir -p "$out/cmu"
-  curl -fsSL -o "$out/cmu/05.asf" "http://mocap.cs.cmu.edu/subjects/05/05.asf"
-  curl -fsSL -o "$out/cmu/05_18.amc" "http://mocap.cs.cmu.edu/subjects/05/05_18.amc"
-  clip="$out/cmu/05_18.amc"
-  asf_opt=(--asf "$out/cmu/05.asf")
+  curl -fsSL -o "$out/cmu/02.asf" "http://mocap.cs.cmu.edu/subjects/02/02.asf"
+  curl -fsSL -o "$out/cmu/02_05.amc" "http://mocap.cs.cmu.edu/subjects/02/02_05.amc"
+  clip="$out/cmu/02_05.amc"
+  asf_opt=(--asf "$out/cmu/02.asf")
 fi
 
-echo "== clip: $clip"
+echo "== clip: $clip (the shipped model never saw this subject unless BAN_DEMO_CLIP says otherwise)"
 "$ban" info "$clip" "${asf_opt[@]}" | sed -n 2,4p
 "$ban" convert "$clip" "${asf_opt[@]}" --units cm -o "$out/truth.csv" >/dev/null
 
-printf '\n%-14s %-7s %12s %12s %12s\n' "damage" "method" "RMSE cm" "mean err cm" "bone err cm"
+names=()
 for protocol in "long-gap --seconds 0.5" "long-gap --seconds 1.0" "long-gap --seconds 1.5" "long-gap --seconds 2.0" "random --ratio 0.4"; do
   name=$(echo "$protocol" | sed -e 's/long-gap --seconds /gap-/' -e 's/random --ratio /random-/')
+  names+=("$name")
   "$ban" corrupt "$out/truth.csv" --protocol $protocol --seed 7 -o "$out/damaged-$name.csv" >/dev/null
   for method in ban spline linear; do
     "$ban" recover "$out/damaged-$name.csv" --method "$method" -o "$out/$method-$name.csv" >/dev/null
     "$ban" score "$out/truth.csv" "$out/$method-$name.csv" --mask "$out/damaged-$name.csv" --json > "$out/score-$method-$name.json"
-    python3 - "$name" "$method" "$out/score-$method-$name.json" <<'PY'
-import json, sys
-s = json.load(open(sys.argv[3]))
-f = lambda k: "%12.2f" % s[k] if isinstance(s.get(k), (int, float)) else "%12s" % "n/a"
-print("%-14s %-7s %s %s %s" % (sys.argv[1], sys.argv[2], f("rmse"), f("mean_position_error"), f("bone_length_error")))
-PY
   done
+done
+# One table: RMSE and bone-length error per method, and how many times lower BAN's RMSE is
+# than the better of the two interpolations (awk, so that the demo needs no Python).
+value() {  # value FILE KEY: a number from ban score's flat JSON
+  sed -n "s/.*\"$2\":\([-0-9.eE+]*\).*/\1/p" "$1"
+}
+printf '\n%-11s %26s %26s  %s\n' "" "RMSE cm" "bone-length error cm" "BAN against the better"
+printf '%-11s %8s %8s %8s %8s %8s %8s  %s\n' damage BAN spline linear BAN spline linear "interpolation (RMSE)"
+for name in "${names[@]}"; do
+  row=()
+  for key in rmse bone_length_error; do
+    for method in ban spline linear; do row+=("$(value "$out/score-$method-$name.json" "$key")"); done
+  done
+  awk -v n="$name" -v rb="${row[0]}" -v rs="${row[1]}" -v rl="${row[2]}" -v bb="${row[3]}" -v bs="${row[4]}" -v bl="${row[5]}" 'BEGIN {
+    best = (rs < rl) ? rs : rl
+    if (rb < best) verdict = sprintf("%.1fx lower (%.2f cm less)", best / rb, best - rb)
+    else verdict = sprintf("HIGHER by %.2f cm", rb - best)
+    printf "%-11s %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f  %s\n", n, rb, rs, rl, bb, bs, bl, verdict
+  }'
 done
 
 "$ban" strip "$out/truth.csv" "$out/damaged-gap-1.0.csv" --row "BAN=$out/ban-gap-1.0.csv" \
