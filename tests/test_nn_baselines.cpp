@@ -243,7 +243,7 @@ TEST_CASE("save -> load through the checkpoint gives the same options and identi
   REQUIRE_THROWS_AS(ban::load_checkpoint_bytes(with_meta(bad), "layers.pt"), ban::CheckpointError);
 }
 
-TEST_CASE("BAN files without an architecture field load as BAN (the shipped model too)") {
+TEST_CASE("BAN files without an architecture field load as BAN; the shipped model loads as BAN") {
   const std::string dir = ban::test::scratch_dir("nn_baselines_old_files");
   const std::string shipped = ban::test::source_dir() + "/models/ban-cmu31.pt";
   REQUIRE(std::filesystem::exists(shipped));
@@ -252,7 +252,7 @@ TEST_CASE("BAN files without an architecture field load as BAN (the shipped mode
   REQUIRE_FALSE(model.model.is_empty());
   REQUIRE(model.network.ban().get() == model.model.get());
   REQUIRE(model.info.skeleton.size() == 31);
-  // Its resumable training state, written before the field existed, too.
+  // Its resumable training state too.
   const std::string state = ban::test::source_dir() + "/models/training/ban-cmu31.pt.train";
   if (std::filesystem::exists(state)) {
     const ban::LoadedModel resumable = ban::load_checkpoint(state);
