@@ -106,6 +106,9 @@ Recoverer::Recoverer(const RecoverOptions& options) : impl_(std::make_unique<Imp
   apply_thread_policy();
   if (!(options.overlap >= 0.0 && options.overlap < 1.0)) throw ArgumentError("recover: overlap must be in [0, 1)");
   if (options.batch_size <= 0) throw ArgumentError("recover: batch size must be positive");
+  if (!(options.boundary_blend_seconds >= 0.0 && std::isfinite(options.boundary_blend_seconds))) {
+    throw ArgumentError("recover: the boundary blend time must be a finite number >= 0 (0 = off)");
+  }
   impl_->options = options;
   impl_->path = options.model_path.empty() ? default_model_path() : options.model_path;
   impl_->loaded = load_checkpoint(impl_->path);
@@ -250,8 +253,9 @@ Recovery Recoverer::recover(const Motion& damaged) const {
   if (!unknown.empty()) out.stats.interpolated_joints = unknown;
   if (!unknown.empty() || blend > 0.0) interpolated = SplineFiller().fill(damaged);
   // Frames from each sample to the nearest observed sample of its joint (F + 1 = none observed).
-  std::vector<std::size_t> distance(F * Jc, F + 1);
+  std::vector<std::size_t> distance;
   if (blend > 0.0) {
+    distance.assign(F * Jc, F + 1);
     for (std::size_t j = 0; j < Jc; ++j) {
       std::size_t d = F + 1;
       for (std::size_t f = 0; f < F; ++f) {
@@ -269,8 +273,11 @@ Recovery Recoverer::recover(const Motion& damaged) const {
     for (std::size_t j = 0; j < Jc; ++j) {
       if (damaged.is_observed(f, j)) continue;
       const int m = model_of[j];
-      const std::size_t d = distance[f * Jc + j];
-      const double w = (m < 0) ? 1.0 : (blend > 0.0 && d <= F) ? std::exp(-static_cast<double>(d) / (damaged.fps * blend)) : 0.0;
+      // The spline's weight: all of it for joints the model does not know, none without an edge.
+      double w = (m < 0) ? 1.0 : 0.0;
+      if (m >= 0 && blend > 0.0 && distance[f * Jc + j] <= F) {
+        w = std::exp(-static_cast<double>(distance[f * Jc + j]) / (damaged.fps * blend));
+      }
       for (int a = 0; a < 3; ++a) {
         const double net = m >= 0 ? rec[(f * Jm + static_cast<std::size_t>(m)) * 3 + static_cast<std::size_t>(a)] : 0.0;
         out.motion.at(f, j, a) = w > 0.0 ? w * interpolated.at(f, j, a) + (1.0 - w) * net : net;

@@ -98,6 +98,11 @@ TEST_CASE("the boundary blend mixes in the spline by distance to the gap's edge"
   REQUIRE(std::abs(out.at(60, hand, 0) - net.at(60, hand, 0)) <= 0.01 * std::abs(net.at(60, hand, 0) - spline.at(60, hand, 0)) + 1e-12);
   for (std::size_t f = 0; f < clip.frames(); ++f)
     for (int a = 0; a < 3; ++a) REQUIRE(out.at(f, toes, a) == net.at(f, toes, a));
+  // A blend time that is not one is refused, not silently treated as "off".
+  for (double bad : {-0.05, std::nan(""), HUGE_VAL}) {
+    o.boundary_blend_seconds = bad;
+    REQUIRE_THROWS_AS(ban::Recoverer(o), ban::ArgumentError);
+  }
 }
 
 TEST_CASE("clips shorter than the window and long clips work") {

@@ -35,8 +35,8 @@ struct RecoverOptions {
   // Near a gap's edge the observed samples beside it say more than the network does, so a
   // missing sample d seconds from the nearest observed sample of its joint is
   //   w * spline + (1 - w) * network,  w = exp(-d / boundary_blend_seconds)
-  // (the local spline of SplineFiller). 0 = the network alone. The default was chosen on the
-  // val split (docs/results.md, "Boundary blend").
+  // (the local spline of SplineFiller). 0 = the network alone; negative or NaN is an
+  // ArgumentError. The default was chosen on the val split (docs/recovery.md).
   double boundary_blend_seconds = 0.05;
 };
 
