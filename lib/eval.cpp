@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "ban/error.hpp"
+#include "ban/fill/default_fill.hpp"
 #include "ban/fill/interpolate.hpp"
 #include "ban/fill/lrmc.hpp"
 #include "ban/fill/pca.hpp"
@@ -121,6 +122,16 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
     o.boundary_blend_seconds = 0.0;
     return std::make_shared<RenamedFiller>(name, std::make_shared<Recoverer>(o));
   }
+  if (name == "ensemble") {
+    DefaultFillOptions o;
+    o.ban = recover_options;
+    o.ban.model_path = model_path;
+    o.lstm_model = baseline_model_path("lstm", baseline_dir);
+    if (!baseline_dir.empty() && fs::exists(fs::path(baseline_dir) / "sr-l1-cmu31.json")) {
+      o.dictionary = (fs::path(baseline_dir) / "sr-l1-cmu31.json").string();
+    }
+    return make_default_filler(o);
+  }
   if (name == "lstm" || name == "fcnn") {
     RecoverOptions o;  // the published baselines: the network alone
     o.boundary_blend_seconds = 0.0;
@@ -131,7 +142,7 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
     }
     return filler;
   }
-  throw ArgumentError("unknown method '" + name + "' (available: linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn)");
+  throw ArgumentError("unknown method '" + name + "' (available: ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn)");
 }
 
 std::vector<std::string> available_methods(const std::string& model_path, const std::string& baseline_dir) {
@@ -145,6 +156,14 @@ std::vector<std::string> available_methods(const std::string& model_path, const 
     }
   }
   if (have_model) m.push_back("ban");
+  if (have_model) {
+    try {
+      (void)baseline_model_path("lstm", baseline_dir);
+      (void)Recoverer::shipped_model_path("sr-l1-cmu31.json");
+      m.insert(m.begin(), "ensemble");
+    } catch (const Error&) {
+    }
+  }
   for (const char* baseline : {"lstm", "fcnn"}) {
     try {
       (void)baseline_model_path(baseline, baseline_dir);
@@ -182,7 +201,7 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
     activities.insert(e.activity);
     for (std::size_t p = 0; p < protocols.size(); ++p) {
       const MaskProtocol& protocol = protocols[p];
-      if (protocol.kind == MaskProtocol::Kind::LongGap &&
+      if ((protocol.kind == MaskProtocol::Kind::LongGap || protocol.kind == MaskProtocol::Kind::Extremity) &&
           std::lround(protocol.seconds * truth.fps) >= static_cast<long>(truth.frames())) {
         continue;  // the clip is not longer than the gap
       }
@@ -258,7 +277,7 @@ std::vector<std::string> protocols_of(const EvalResult& r, MaskProtocol::Kind ki
 std::string header_value(const std::string& protocol) {
   const MaskProtocol p = parse_mask_protocol(protocol);
   char b[32];
-  if (p.kind == MaskProtocol::Kind::LongGap) std::snprintf(b, sizeof b, "%g ms", p.seconds * 1000);
+  if (p.kind == MaskProtocol::Kind::LongGap || p.kind == MaskProtocol::Kind::Extremity) std::snprintf(b, sizeof b, "%g ms", p.seconds * 1000);
   else std::snprintf(b, sizeof b, "%g %%", p.ratio * 100);
   return b;
 }
@@ -302,6 +321,17 @@ std::string fig4_markdown(const EvalResult& r) {
          grid(r, protocols_of(r, MaskProtocol::Kind::RandomJoints), false);
 }
 
+std::string extremity_markdown(const EvalResult& r) {
+  return "RMSE (cm) over the missing entries, one knee, ankle, elbow or wrist missing for the given time.\n\n" +
+         grid(r, protocols_of(r, MaskProtocol::Kind::Extremity), false);
+}
+
+std::string long_random_markdown(const EvalResult& r) {
+  return "RMSE (cm) against the share of joints missing, each chosen joint missing in 1 s stretches for most of "
+         "the clip (mode 70 %, at most 95 %).\n\n" +
+         grid(r, protocols_of(r, MaskProtocol::Kind::LongRandom), false);
+}
+
 std::string to_csv(const EvalResult& r) {
   std::ostringstream s;
   s << "method,protocol,activity,rmse_cm,mean_position_error_cm,bone_length_error_cm,bone_error_cm,entries,frames,seconds\n";
@@ -334,6 +364,8 @@ void write_eval_outputs(const EvalResult& r, const std::string& dir) {
   for (const auto& [p, n] : r.clips_per_protocol) md << p << " " << n << "; ";
   md << "wall time " << fmt2(r.seconds) << " s.\n\n## Table 1\n\n" << table1_markdown(r) << "\n## Table 2\n\n"
      << table2_markdown(r) << "\n## Fig. 4\n\n" << fig4_markdown(r);
+  if (!protocols_of(r, MaskProtocol::Kind::Extremity).empty()) md << "\n## Extremity gaps\n\n" << extremity_markdown(r);
+  if (!protocols_of(r, MaskProtocol::Kind::LongRandom).empty()) md << "\n## Long random gaps\n\n" << long_random_markdown(r);
   write_file_atomic((fs::path(dir) / "results.md").string(), md.str());
   write_file_atomic((fs::path(dir) / "results.csv").string(), to_csv(r));
   write_file_atomic((fs::path(dir) / "results.json").string(), to_json(r));

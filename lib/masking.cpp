@@ -163,11 +163,21 @@ MaskProtocol parse_mask_protocol(std::string_view text) {
       if (parts[2].empty()) throw ArgumentError("mask protocol '" + whole + "': empty joint name");
       p.joint = parts[2];
     }
+  } else if (kind == "extremity") {
+    p.kind = MaskProtocol::Kind::Extremity;
+    if (parts.size() > 2) throw ArgumentError("mask protocol '" + whole + "': use extremity[:SECONDS]");
+    if (parts.size() == 2) p.seconds = parse_number(parts[1], whole);
+    if (!(p.seconds > 0.0)) throw ArgumentError("mask protocol '" + whole + "': seconds must be positive");
+  } else if (kind == "long-random") {
+    p.kind = MaskProtocol::Kind::LongRandom;
+    if (parts.size() > 2) throw ArgumentError("mask protocol '" + whole + "': use long-random[:RATIO]");
+    if (parts.size() == 2) p.ratio = parse_number(parts[1], whole);
+    if (!(p.ratio > 0.0 && p.ratio <= 1.0)) throw ArgumentError("mask protocol '" + whole + "': ratio must be in (0, 1]");
   } else if (kind == "observed") {
     p.kind = MaskProtocol::Kind::Observed;
     if (parts.size() > 1) throw ArgumentError("mask protocol '" + whole + "': 'observed' takes no parameters");
   } else {
-    throw ArgumentError("unknown mask protocol '" + whole + "' (use random[:RATIO], long-gap[:SECONDS[:JOINT]] or observed)");
+    throw ArgumentError("unknown mask protocol '" + whole + "' (use random[:RATIO], long-gap[:SECONDS[:JOINT]], extremity[:SECONDS], long-random[:RATIO] or observed)");
   }
   return p;
 }
@@ -179,6 +189,8 @@ std::string to_string(const MaskProtocol& protocol) {
       return protocol.joint.empty() ? fmt::format("long-gap:{}", protocol.seconds)
                                     : fmt::format("long-gap:{}:{}", protocol.seconds, protocol.joint);
     case MaskProtocol::Kind::Observed: return "observed";
+    case MaskProtocol::Kind::Extremity: return fmt::format("extremity:{}", protocol.seconds);
+    case MaskProtocol::Kind::LongRandom: return fmt::format("long-random:{}", protocol.ratio);
   }
   return "observed";
 }
@@ -196,9 +208,37 @@ at::Tensor make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_
       if (!protocol.joint.empty()) options.joint(static_cast<int64_t>(motion.skeleton.index(protocol.joint)));
       return own.logical_and(long_gap_mask(frames, joints, options, seed));
     }
+    case MaskProtocol::Kind::Extremity: {
+      const std::vector<std::size_t> ends = extremity_joints(motion.skeleton);
+      if (ends.empty()) throw SkeletonError("the skeleton has no knee, ankle, elbow or wrist joint that libban knows by name", motion.source);
+      const std::size_t pick = std::mt19937_64(seed ^ 0xE5E5E5E5ULL)() % ends.size();
+      LongGapMaskOptions options = LongGapMaskOptions().seconds(protocol.seconds).fps(motion.fps);
+      options.joint(static_cast<int64_t>(ends[pick]));
+      return own.logical_and(long_gap_mask(frames, joints, options, seed));
+    }
+    case MaskProtocol::Kind::LongRandom:
+      return own.logical_and(random_joint_mask(
+          frames, joints,
+          RandomJointMaskOptions().ratio(protocol.ratio).fps(motion.fps).gap_seconds(1.0).mode_fraction(0.7).max_fraction(0.95),
+          seed));
     case MaskProtocol::Kind::Observed: return own;
   }
   return own;
+}
+
+std::vector<std::size_t> extremity_joints(const Skeleton& skeleton) {
+  static const char* const names[] = {"lfemur",  "rfemur",   "ltibia",      "rtibia",       "lhumerus", "rhumerus",
+                                      "lradius", "rradius",  "LeftLeg",     "RightLeg",     "LeftFoot", "RightFoot",
+                                      "LeftForeArm", "RightForeArm", "LeftHand", "RightHand"};
+  std::vector<std::size_t> out;
+  for (std::size_t j = 0; j < skeleton.size(); ++j) {
+    std::string n = skeleton.name(j);
+    if (const auto colon = n.rfind(':'); colon != std::string::npos) n = n.substr(colon + 1);
+    for (const char* want : names) {
+      if (n == want) out.push_back(j);
+    }
+  }
+  return out;
 }
 
 Motion apply_mask(const Motion& motion, const at::Tensor& mask) {

@@ -25,5 +25,6 @@ void add_recover_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_strip_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
+void add_dictionary_command(CLI::App& app);
 
 }  // namespace ban::cli

@@ -31,9 +31,10 @@ void add_eval_command(CLI::App& app) {
   static double blend = -1.0;
   cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
   cmd->add_option("--split", split, "train or val")->capture_default_str();
-  cmd->add_option("--methods", methods, "all, or a comma list of linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn")->capture_default_str();
+  cmd->add_option("--methods", methods, "all, or a comma list of ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn")->capture_default_str();
   cmd->add_option("--protocols", protocols,
-                  "comma list: long-gap (0.5, 1, 1.5, 2 s), random (10-40 %), or explicit forms like long-gap:1.5")
+                  "comma list: long-gap (0.5, 1, 1.5, 2 s), random (10-40 %), extremity (knee/ankle/elbow/wrist, 0.5-2 s), "
+                  "long-random (10-40 %, long stretches), hard (extremity + long-random), or explicit forms like long-gap:1.5")
       ->capture_default_str();
   cmd->add_option("--seed", seed, "seed of the damage masks")->capture_default_str();
   cmd->add_option("--repeats", repeats, "masks per clip and protocol")->capture_default_str();
@@ -59,13 +60,18 @@ void add_eval_command(CLI::App& app) {
     for (const auto& p : split_list(protocols)) {
       if (p == "long-gap") for (const char* s : {"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2"}) o.protocols.push_back(s);
       else if (p == "random") for (const char* s : {"random:0.1", "random:0.2", "random:0.3", "random:0.4"}) o.protocols.push_back(s);
-      else o.protocols.push_back(p);
+      else if (p == "extremity" || p == "hard")
+        for (const char* s : {"extremity:0.5", "extremity:1", "extremity:1.5", "extremity:2"}) o.protocols.push_back(s);
+      if (p == "long-random" || p == "hard")
+        for (const char* s : {"long-random:0.1", "long-random:0.2", "long-random:0.3", "long-random:0.4"}) o.protocols.push_back(s);
+      if (p != "long-gap" && p != "random" && p != "extremity" && p != "long-random" && p != "hard") o.protocols.push_back(p);
     }
     std::vector<std::string> names = methods == "all" ? available_methods(model, baselines) : split_list(methods);
     std::vector<std::shared_ptr<GapFiller>> fillers;
     for (const auto& n : names) fillers.push_back(make_filler(n, model, data, baselines, blend));
     const EvalResult r = evaluate(o, fillers, [](const std::string& clip) { fmt::print(stderr, "  {}\n", clip); });
     fmt::print("{}\n{}\n{}\n", table1_markdown(r), table2_markdown(r), fig4_markdown(r));
+    fmt::print("{}\n{}\n", extremity_markdown(r), long_random_markdown(r));
     fmt::print("wall time {:.1f} s{}\n", r.seconds, out.empty() ? std::string() : "; outputs in " + out);
   });
 }

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   ban::cli::add_train_command(app);
   ban::cli::add_strip_command(app);
   ban::cli::add_eval_command(app);
+  ban::cli::add_dictionary_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

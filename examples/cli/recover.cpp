@@ -1,12 +1,17 @@
 // `ban recover DAMAGED.csv -o RECOVERED.csv [--model MODEL.pt] [--fps N]
-//              [--method ban|linear|spline] [--joint-map FILE] [--allow-unmatched-joints]`
+//              [--method ensemble|ban|lstm|fcnn|sr-l1|lrmc|pca|spline|linear] [--joint-map FILE]
+//              [--allow-unmatched-joints]`
 #include <fmt/core.h>
 
 #include <cmath>
 #include <memory>
 
 #include "ban/error.hpp"
+#include "ban/fill/default_fill.hpp"
 #include "ban/fill/interpolate.hpp"
+#include "ban/fill/lrmc.hpp"
+#include "ban/fill/pca.hpp"
+#include "ban/fill/sr_l1.hpp"
 #include "ban/io/manifest.hpp"
 #include "ban/io/csv.hpp"
 #include "ban/recover.hpp"
@@ -14,9 +19,45 @@
 
 namespace ban::cli {
 
+namespace {
+
+const char* const kMethods = "ensemble, ban, lstm, fcnn, sr-l1, lrmc, pca, spline or linear";
+
+bool known_method(const std::string& m) {
+  for (const char* k : {"ensemble", "ban", "lstm", "fcnn", "sr-l1", "lrmc", "pca", "spline", "linear"})
+    if (m == k) return true;
+  return false;
+}
+
+// The clip with its joints renamed by the map (the model's names), same parents.
+Motion renamed(const Motion& m, const std::map<std::string, std::string>& map) {
+  if (map.empty()) return m;
+  std::vector<std::string> names = m.skeleton.names();
+  for (auto& n : names)
+    if (auto it = map.find(n); it != map.end()) n = it->second;
+  Motion out = m;
+  out.skeleton = Skeleton(names, m.skeleton.parents());
+  return out;
+}
+
+// Mean weight of each member over the gaps, as "ban 0.31, sr-l1 0.52, ...".
+std::string weight_summary(const EnsembleFiller& filler, const std::vector<EnsembleGap>& gaps) {
+  std::vector<double> mean(filler.members().size(), 0.0);
+  std::size_t probed = 0;
+  for (const auto& g : gaps) {
+    for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += g.weights[k] / static_cast<double>(gaps.size());
+    probed += g.source == "probes";
+  }
+  std::string s;
+  for (std::size_t k = 0; k < mean.size(); ++k) s += fmt::format("{}{} {:.2f}", k ? ", " : "", filler.members()[k].name, mean[k]);
+  return fmt::format("{} gaps, {} weighted by their own probes; mean weights: {}", gaps.size(), probed, s);
+}
+
+}  // namespace
+
 void add_recover_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("recover", "Fill the missing cells of a clip (CSV, BVH or AMC) and write a CSV");
-  static std::string in, out, method = "ban", model, joint_map, asf;
+  static std::string in, out, method = "ensemble", model, joint_map, asf;
   static double fps = 0.0;
   static double blend = RecoverOptions{}.boundary_blend_seconds;
   static bool allow_unmatched = false;
@@ -24,7 +65,10 @@ void add_recover_command(CLI::App& app) {
   cmd->add_option("-o,--output", out, "CSV to write (written atomically; nothing is written on error)")->required();
   cmd->add_option("--model", model, "model file (default: the shipped ban-cmu31.pt)");
   auto* fps_option = cmd->add_option("--fps", fps, "frame rate (default: the file's '# fps=' comment; required if absent)");
-  cmd->add_option("--method", method, "gap filler: ban, linear or spline")->capture_default_str();
+  cmd->add_option("--method", method,
+                  "gap filler: ensemble (the default: BAN, LSTM, SR-L1 and interpolation weighted per gap by probe "
+                  "gaps of the same clip), ban, lstm, fcnn, sr-l1, lrmc, pca, spline or linear")
+      ->capture_default_str();
   cmd->add_option("--blend-seconds", blend,
                   "near a gap's edge blend in the spline: its weight is exp(-d/S) at d s from the edge (0 = the network alone)")
       ->capture_default_str()
@@ -38,8 +82,9 @@ void add_recover_command(CLI::App& app) {
     if (fps_option->count() > 0 && !(fps > 0 && std::isfinite(fps))) {
       throw ArgumentError("--fps must be a positive number, got " + fps_option->results().front(), in);
     }
-    if (method != "ban" && method != "linear" && method != "spline") {
-      throw ArgumentError("unknown --method '" + method + "' (use ban, linear or spline)");
+    if (!known_method(method)) throw ArgumentError("unknown --method '" + method + "' (use " + kMethods + ")");
+    if (allow_unmatched && method == "ensemble") {
+      throw ArgumentError("--allow-unmatched-joints works with the network methods only (ban, lstm, fcnn)");
     }
     ban::io::LoadOptions load;
     load.asf = asf;
@@ -52,12 +97,13 @@ void add_recover_command(CLI::App& app) {
     if (damaged.observed_count() == 0) throw DataError("every cell is missing: nothing to recover from", in);
     Motion filled;
     std::string detail, used = method;
-    if (method == "ban") {
-      RecoverOptions options;
-      options.model_path = model;
-      options.allow_unmatched_joints = allow_unmatched;
-      options.boundary_blend_seconds = blend;
-      if (!joint_map.empty()) options.joint_map = read_joint_map(joint_map);
+    RecoverOptions options;
+    options.model_path = model;
+    options.allow_unmatched_joints = allow_unmatched;
+    options.boundary_blend_seconds = blend;
+    if (!joint_map.empty()) options.joint_map = read_joint_map(joint_map);
+    if (method == "ban" || method == "lstm" || method == "fcnn") {
+      if (method != "ban" && model.empty()) options.model_path = Recoverer::shipped_model_path("baselines/" + method + "-cmu31.pt");
       const Recoverer recoverer(options);
       Recovery r = recoverer.recover(damaged);
       filled = std::move(r.motion);
@@ -69,12 +115,30 @@ void add_recover_command(CLI::App& app) {
         for (const auto& n : r.stats.interpolated_joints) names += (names.empty() ? "" : ", ") + n;
         detail += "; interpolated (unknown to the model): " + names;
       }
+    } else if (method == "ensemble") {
+      DefaultFillOptions o;
+      o.ban = options;
+      o.ban.joint_map.clear();  // the clip is renamed once, for every member
+      const auto filler = make_default_filler(o);
+      std::vector<EnsembleGap> gaps;
+      Motion named = renamed(damaged, options.joint_map);
+      filled = filler->fill(named, &gaps);
+      filled.skeleton = damaged.skeleton;
+      detail = " (" + weight_summary(*filler, gaps) + ")";
+    } else if (method == "sr-l1") {
+      SrL1Options sr;
+      sr.match_scale = true;
+      filled = SrL1Filler::load_dictionary(Recoverer::shipped_model_path("sr-l1-cmu31.json"), sr)
+                   .fill(renamed(damaged, options.joint_map));
+      filled.skeleton = damaged.skeleton;
+    } else if (method == "lrmc") {
+      filled = LrmcFiller().fill(damaged);
+    } else if (method == "pca") {
+      filled = PcaFiller().fill(damaged);
     } else if (method == "linear") {
       filled = LinearFiller().fill(damaged);
-    } else if (method == "spline") {
-      filled = SplineFiller().fill(damaged);
     } else {
-      throw ArgumentError("unknown --method '" + method + "' (use ban, linear or spline)");
+      filled = SplineFiller().fill(damaged);
     }
     io::write_csv(filled, out);
     fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, missing, total, used, detail, out);

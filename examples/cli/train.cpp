@@ -13,7 +13,7 @@ void add_train_command(CLI::App& app) {
   static TrainerOptions o;
   static std::string data, out, architecture = "ban", preset = "cpu", log, feeding = "attended_and_current", fill = "linear";
   static int64_t max_steps = 0, batch = 32, window = 128, stride = 16, hidden = 0, frames = 0, val_every = 250;
-  static double max_minutes = 0, fps = 30, lr = 1e-3, checkpoint_seconds = 120, dropout = -1;
+  static double max_minutes = 0, fps = 30, lr = 1e-3, checkpoint_seconds = 120, dropout = -1, rotate = 0, extremity = -1;
   static uint64_t seed = 1;
   static bool resume = false, no_mirror = false, no_mask_input = false, no_residual = false;
   cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
@@ -38,6 +38,11 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--frames", frames, "fcnn: frames per network window (0 = the preset's, 64)");
   cmd->add_option("--input-feeding", feeding, "attended (paper) or attended_and_current")->capture_default_str();
   cmd->add_option("--input-fill", fill, "what the network sees at missing entries: linear or zeros (paper)")->capture_default_str();
+  cmd->add_option("--rotate", rotate, "probability that a training window is turned by a random 3-D rotation (upside down too)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--extremity-share", extremity,
+                  "share of one-joint training gaps on knees, ankles, elbows and wrists (negative = any joint alike)")
+      ->check(CLI::Range(-1.0, 1.0))->capture_default_str();
   cmd->add_flag("--no-mirror", no_mirror, "no left/right mirroring augmentation");
   cmd->add_flag("--no-mask-input", no_mask_input, "do not feed the mask as input channels");
   cmd->add_flag("--no-residual", no_residual, "reconstruct missing entries from the network alone (the paper)");
@@ -46,7 +51,7 @@ void add_train_command(CLI::App& app) {
   cmd->callback([] {
     o.data_dir(data).out(out).architecture(architecture).preset(preset).max_steps(max_steps).max_minutes(max_minutes).log_path(log)
         .resume(resume).seed(seed).batch_size(batch).learning_rate(lr).fps(fps).window(window).stride(stride)
-        .hidden_size(hidden).dropout(dropout).frames(frames).input_feeding(feeding).input_fill(fill).mirror(!no_mirror).mask_as_input(!no_mask_input).residual(!no_residual)
+        .hidden_size(hidden).dropout(dropout).frames(frames).input_feeding(feeding).input_fill(fill).mirror(!no_mirror).rotate_probability(rotate).extremity_share(extremity).mask_as_input(!no_mask_input).residual(!no_residual)
         .val_every(val_every).checkpoint_seconds(checkpoint_seconds);
     const TrainResult r = train(o);
     std::string val;

@@ -42,7 +42,10 @@ struct EvalResult {
   const EvalCell* find(const std::string& method, const std::string& protocol, const std::string& activity) const;
 };
 
-// A gap filler by name: linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn. BAN
+// A gap filler by name: ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn.
+// "ensemble" is the default fill (make_default_filler) with BAN from `model_path`, the LSTM from
+// baseline_model_path("lstm", baseline_dir) and baseline_dir/sr-l1-cmu31.json when it exists
+// (else the shipped dictionary). BAN
 // uses `model_path` (empty = the shipped default); "ban" is the Recoverer as users get it (with
 // the boundary blend of RecoverOptions::boundary_blend_seconds, or `boundary_blend_seconds` when
 // >= 0), "ban-network" the network alone (no blend). lstm and fcnn, the learned baselines, use
@@ -66,6 +69,8 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
 std::string table1_markdown(const EvalResult& result);  // RMSE per activity x missing time
 std::string table2_markdown(const EvalResult& result);  // bone-length error at random 40 %
 std::string fig4_markdown(const EvalResult& result);    // RMSE against missing ratio
+std::string extremity_markdown(const EvalResult& result);    // RMSE per activity x missing time, extremity joint
+std::string long_random_markdown(const EvalResult& result);  // RMSE against ratio, long random gaps
 std::string to_csv(const EvalResult& result);
 std::string to_json(const EvalResult& result);
 

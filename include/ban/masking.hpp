@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "ban/motion.hpp"
 
@@ -50,12 +51,16 @@ at::Tensor mask_from_motion(const Motion& motion);
 //   "long-gap"          long gap of 1.0 s, random joint
 //   "long-gap:1.5"      1.5 s                          "long-gap:1.5:lhumerus"  that joint
 //   "observed"          the clip's own missing cells (nothing added)
+//   "extremity:1.5"     a long gap of 1.5 s on one extremity joint (knee, ankle, elbow or wrist,
+//                       chosen by the seed among extremity_joints()), where errors are largest
+//   "long-random:0.4"   random joints as above, but each chosen joint loses 1 s stretches adding
+//                       up to a large share of the clip (mode 70 %, at most 95 %)
 // Gap lengths follow the clip's fps.
 struct MaskProtocol {
-  enum class Kind { RandomJoints, LongGap, Observed };
+  enum class Kind { RandomJoints, LongGap, Observed, Extremity, LongRandom };
   Kind kind = Kind::RandomJoints;
-  double ratio = 0.4;    // RandomJoints
-  double seconds = 1.0;  // LongGap
+  double ratio = 0.4;    // RandomJoints, LongRandom
+  double seconds = 1.0;  // LongGap, Extremity
   std::string joint;     // LongGap: empty = random joint
 };
 
@@ -64,6 +69,12 @@ struct MaskProtocol {
 MaskProtocol parse_mask_protocol(std::string_view text);
 // The canonical text form, which parse_mask_protocol reads back.
 std::string to_string(const MaskProtocol& protocol);
+
+// The extremity joints of a skeleton (knees, ankles, elbows, wrists), in skeleton order, under
+// the CMU ASF names (the joint at a bone's end: lfemur = knee, ltibia = ankle, lhumerus = elbow,
+// lradius = wrist) or the BVH names (a joint at its bone's start: LeftLeg = knee, LeftFoot =
+// ankle, LeftForeArm = elbow, LeftHand = wrist; any "prefix:" such as mixamorig: ignored).
+std::vector<std::size_t> extremity_joints(const Skeleton& skeleton);
 
 // The protocol's mask for `motion` (its skeleton, frame count and fps) AND the motion's own
 // observed mask, so already-missing cells stay missing. SkeletonError for an unknown joint name.

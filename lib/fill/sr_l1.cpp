@@ -5,7 +5,10 @@
 #include <map>
 
 #include "ban/error.hpp"
+#include "ban/util/atomic_file.hpp"
 #include "baseline_support.hpp"
+
+#include <nlohmann/json.hpp>
 
 namespace ban {
 
@@ -133,7 +136,65 @@ void SrL1Filler::set_dictionary(std::vector<double> poses, std::size_t joints) {
   joints_ = joints;
 }
 
+// Mean length of the skeleton's bones over the frames where both ends are observed (0 if none).
+static double mean_bone_length(const Motion& m) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t f = 0; f < m.frames(); ++f) {
+    for (const auto& [p, c] : m.skeleton.bones()) {
+      if (!m.is_observed(f, static_cast<std::size_t>(p)) || !m.is_observed(f, static_cast<std::size_t>(c))) continue;
+      double d2 = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double d = m.at(f, static_cast<std::size_t>(c), a) - m.at(f, static_cast<std::size_t>(p), a);
+        d2 += d * d;
+      }
+      sum += std::sqrt(d2);
+      ++n;
+    }
+  }
+  return n ? sum / static_cast<double>(n) : 0.0;
+}
+
+double SrL1Filler::dictionary_bone_length(const Skeleton& skeleton) const {
+  const std::size_t D = 3 * joints_;
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < atoms(); ++k) {
+    const double* pose = dictionary_.data() + k * D;
+    for (const auto& [p, c] : skeleton.bones()) {
+      double d2 = 0.0;
+      for (std::size_t a = 0; a < 3; ++a) {
+        const double d = pose[3 * static_cast<std::size_t>(c) + a] - pose[3 * static_cast<std::size_t>(p) + a];
+        d2 += d * d;
+      }
+      sum += std::sqrt(d2);
+      ++n;
+    }
+  }
+  return n ? sum / static_cast<double>(n) : 0.0;
+}
+
 Motion SrL1Filler::fill(const Motion& damaged) const {
+  if (!options_.match_scale || joints_ == 0) return fill_as_is(damaged);
+  fill_detail::require_fillable(damaged);
+  if (damaged.joints() != joints_) return fill_as_is(damaged);  // fill_as_is names the mismatch
+  const double clip = mean_bone_length(damaged), dict = dictionary_bone_length(damaged.skeleton);
+  if (!(clip > 0.0) || !(dict > 0.0)) return fill_as_is(damaged);
+  const double k = dict / clip;
+  Motion scaled = damaged;
+  for (double& v : scaled.positions) v *= k;
+  Motion out = fill_as_is(scaled);
+  for (std::size_t i = 0; i < out.observed.size(); ++i) {
+    for (std::size_t a = 0; a < 3; ++a) {
+      const std::size_t c = 3 * i + a;
+      out.positions[c] = damaged.observed[i] ? damaged.positions[c] : out.positions[c] / k;
+    }
+  }
+  out.source = damaged.source;
+  return out;
+}
+
+Motion SrL1Filler::fill_as_is(const Motion& damaged) const {
   fill_detail::require_fillable(damaged);
   const std::size_t F = damaged.frames(), J = damaged.joints(), D = 3 * J;
   if (joints_ != 0) {
@@ -207,6 +268,47 @@ Motion SrL1Filler::fill(const Motion& damaged) const {
     }
   }
   return fill_detail::assemble(damaged, estimate, determined);
+}
+
+void SrL1Filler::save_dictionary(const std::string& path, const std::string& unit) const {
+  if (joints_ == 0) throw ArgumentError("SR-L1: no training dictionary to save", path);
+  nlohmann::json poses = nlohmann::json::array();
+  const std::size_t D = 3 * joints_;
+  for (std::size_t k = 0; k < atoms(); ++k) {
+    poses.push_back(std::vector<double>(dictionary_.begin() + static_cast<std::ptrdiff_t>(k * D),
+                                        dictionary_.begin() + static_cast<std::ptrdiff_t>((k + 1) * D)));
+  }
+  const nlohmann::json doc{{"format", "ban-pose-dictionary"}, {"version", 1}, {"unit", unit},
+                           {"joints", joint_names_}, {"poses", poses}};
+  write_file_atomic(path, doc.dump() + "\n");
+}
+
+SrL1Filler SrL1Filler::load_dictionary(const std::string& path, SrL1Options options, std::string* unit) {
+  const std::string text = read_file(path);
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ParseError(std::string("pose dictionary: ") + e.what() + " (byte " + std::to_string(e.byte) + ")", path);
+  }
+  try {
+    if (doc.at("format") != "ban-pose-dictionary" || doc.at("version") != 1) {
+      throw ParseError("not a ban-pose-dictionary version 1 file", path);
+    }
+    const auto names = doc.at("joints").get<std::vector<std::string>>();
+    std::vector<double> poses;
+    for (const auto& row : doc.at("poses")) {
+      const auto v = row.get<std::vector<double>>();
+      if (v.size() != 3 * names.size()) throw ParseError("pose dictionary: a pose does not have 3 values per joint", path);
+      poses.insert(poses.end(), v.begin(), v.end());
+    }
+    SrL1Filler filler(poses, names.size(), options);
+    filler.joint_names_ = names;
+    if (unit) *unit = doc.at("unit").get<std::string>();
+    return filler;
+  } catch (const nlohmann::json::exception& e) {
+    throw ParseError(std::string("pose dictionary: ") + e.what(), path);
+  }
 }
 
 }  // namespace ban

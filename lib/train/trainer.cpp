@@ -83,6 +83,7 @@ json options_to_json(const TrainerOptions& o) {
               {"window", o.window()}, {"stride", o.stride()}, {"hidden_size", o.hidden_size()}, {"frames", o.frames()},
               {"dropout", o.dropout()}, {"input_feeding", o.input_feeding()}, {"mask_as_input", o.mask_as_input()},
               {"input_fill", o.input_fill()}, {"residual", o.residual()}, {"mirror", o.mirror()}, {"bone_weight", o.bone_weight()},
+              {"rotate_probability", o.rotate_probability()}, {"extremity_share", o.extremity_share()},
               {"val_every", o.val_every()}, {"val_protocols", o.val_protocols()}, {"val_seed", o.val_seed()},
               {"max_clips", o.max_clips()}};
 }
@@ -92,7 +93,7 @@ void check_resume_compatible(const json& stored, const json& now, const std::str
   // Keys absent from an older checkpoint's config (architecture, frames, dropout) are not compared.
   for (const char* key : {"architecture", "preset", "seed", "batch_size", "fps", "window", "stride", "hidden_size", "frames", "dropout", "input_feeding",
                           "mask_as_input", "input_fill", "residual", "mirror", "bone_weight", "val_protocols", "val_seed",
-                          "max_clips"}) {
+                          "max_clips", "rotate_probability", "extremity_share"}) {
     if (stored.contains(key) && stored[key] != now[key]) {
       throw ArgumentError(std::string("--resume with a different '") + key + "' (checkpoint: " + stored[key].dump() +
                               ", now: " + now[key].dump() + ")",
@@ -117,11 +118,13 @@ std::vector<int64_t> mirror_permutation(const Skeleton& s) {
   return p;
 }
 
-// A damage mask [T, J] (true = kept) for a window with `frames` real frames.
-Tensor window_mask(const MaskProtocol& protocol, int64_t frames, int64_t T, int64_t J, double fps, std::uint64_t seed) {
+// A damage mask [T, J] (true = kept) for a window with `frames` real frames; a long gap hits
+// `joint` (-1 = a random one).
+Tensor window_mask(const MaskProtocol& protocol, int64_t frames, int64_t T, int64_t J, double fps, std::uint64_t seed,
+                   int64_t joint = -1) {
   Tensor m;
   if (protocol.kind == MaskProtocol::Kind::LongGap) {
-    m = long_gap_mask(frames, J, LongGapMaskOptions().seconds(protocol.seconds).fps(fps), seed);
+    m = long_gap_mask(frames, J, LongGapMaskOptions().seconds(protocol.seconds).fps(fps).joint(joint), seed);
   } else {
     m = random_joint_mask(frames, J, RandomJointMaskOptions().ratio(protocol.ratio).fps(fps), seed);
   }
@@ -146,6 +149,18 @@ MaskProtocol training_protocol(std::uint64_t seed, int64_t frames, double fps) {
     p.ratio = 0.1 + 0.3 * v;
   }
   return p;
+}
+
+// A uniformly random rotation (Shoemake's quaternion method) as a row-major 3x3 matrix.
+std::array<float, 9> random_rotation(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const double u1 = u(), u2 = 2 * M_PI * u(), u3 = 2 * M_PI * u();
+  const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
+  const double w = a * std::sin(u2), x = a * std::cos(u2), y = b * std::sin(u3), z = b * std::cos(u3);
+  return {static_cast<float>(1 - 2 * (y * y + z * z)), static_cast<float>(2 * (x * y - z * w)), static_cast<float>(2 * (x * z + y * w)),
+          static_cast<float>(2 * (x * y + z * w)), static_cast<float>(1 - 2 * (x * x + z * z)), static_cast<float>(2 * (y * z - x * w)),
+          static_cast<float>(2 * (x * z - y * w)), static_cast<float>(2 * (y * z + x * w)), static_cast<float>(1 - 2 * (x * x + y * y))};
 }
 
 struct ValSet {
@@ -252,6 +267,7 @@ TrainResult train(const TrainerOptions& o) {
   }
 
   const std::vector<int64_t> mirror = mirror_permutation(skeleton);
+  const std::vector<std::size_t> extremities = extremity_joints(skeleton);  // ban/masking.hpp
   const Tensor mirror_index = torch::tensor(mirror, torch::kLong);
   const Tensor mean = info.normaliser.mean().to(torch::kFloat32).reshape({1, 1, D});
   const float norm_scale = static_cast<float>(info.normaliser.scale());
@@ -383,12 +399,32 @@ TrainResult train(const TrainerOptions& o) {
     Tensor x = train_windows.data().index_select(0, index);
     Tensor obs = train_windows.observed().index_select(0, index);
     std::vector<Tensor> masks;
-    std::vector<int64_t> flip;
+    std::vector<int64_t> flip, turned;
+    std::vector<Tensor> rotations;
     for (int64_t b = 0; b < B; ++b) {
       const auto& w = train_windows.windows()[static_cast<std::size_t>(idx[static_cast<std::size_t>(b)])];
       const std::uint64_t s = mix(o.seed() ^ 0x5EED, mix(static_cast<std::uint64_t>(state.step), static_cast<std::uint64_t>(b)));
-      masks.push_back(window_mask(training_protocol(s, w.frames, o.fps()), w.frames, T, J, o.fps(), s + 1));
+      int64_t joint = -1;
+      const double pick = static_cast<double>(mix(s, 0xE7) >> 11) * 0x1.0p-53;
+      if (!extremities.empty() && pick < o.extremity_share()) {
+        joint = static_cast<int64_t>(extremities[static_cast<std::size_t>(mix(s, 0xE8) % extremities.size())]);
+      }
+      masks.push_back(window_mask(training_protocol(s, w.frames, o.fps()), w.frames, T, J, o.fps(), s + 1, joint));
       if (o.mirror() && (s >> 7) % 2 == 1) flip.push_back(b);
+      const double turn = static_cast<double>(mix(s, 0x207) >> 11) * 0x1.0p-53;
+      if (turn < o.rotate_probability()) {
+        turned.push_back(b);
+        const auto r = random_rotation(mix(s, 0x208));
+        rotations.push_back(torch::tensor(std::vector<float>(r.begin(), r.end())).view({3, 3}));
+      }
+    }
+    if (!turned.empty()) {
+      // Rotate about the root (the local frame's origin): un-normalise, p -> R p, normalise.
+      const Tensor ti = torch::tensor(turned, torch::kLong);
+      const Tensor R = torch::stack(rotations);  // [n, 3, 3]
+      Tensor local = (x.index_select(0, ti) * norm_scale + mean).view({-1, T * J, 3});
+      local = torch::bmm(local, R.transpose(1, 2));
+      x.index_copy_(0, ti, (local.view({-1, T, D}) - mean) / norm_scale);
     }
     if (!flip.empty()) {
       // Mirror in the local frame: x -> -x and swap left/right joints (un-normalise first, as

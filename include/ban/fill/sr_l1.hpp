@@ -27,6 +27,10 @@ struct SrL1Options {
   bool debias = false;
   // Dictionaries larger than this are subsampled evenly (cost is linear in the atom count).
   std::size_t max_atoms = 256;
+  // With a training dictionary: scale the clip so its mean bone length (over frames where both
+  // ends of a bone are observed) equals the dictionary's, fill, scale back. Makes the dictionary
+  // work for any length unit and for people of another size. Off = the clip as it is.
+  bool match_scale = false;
 };
 
 class SrL1Filler : public GapFiller {
@@ -49,11 +53,21 @@ class SrL1Filler : public GapFiller {
   Motion fill(const Motion& damaged) const override;
 
   const SrL1Options& options() const noexcept { return options_; }
+  // The training dictionary as a file, to ship it beside a model (JSON:
+  // {"format":"ban-pose-dictionary","version":1,"unit":"cm","joints":[names],"poses":[[3J]...]},
+  // root-relative poses in `unit`). save: ArgumentError without a training dictionary; written
+  // atomically. load: IoError when unreadable, ParseError naming the file for malformed content.
+  void save_dictionary(const std::string& path, const std::string& unit) const;
+  static SrL1Filler load_dictionary(const std::string& path, SrL1Options options = {}, std::string* unit = nullptr);
+  const std::vector<std::string>& joint_names() const noexcept { return joint_names_; }
+
   // Atoms in the training dictionary (0 without one).
   std::size_t atoms() const noexcept { return joints_ ? dictionary_.size() / (3 * joints_) : 0; }
 
  private:
   void set_dictionary(std::vector<double> poses, std::size_t joints);
+  Motion fill_as_is(const Motion& damaged) const;
+  double dictionary_bone_length(const Skeleton& skeleton) const;
 
   SrL1Options options_;
   std::vector<double> dictionary_;  // root-relative poses, row-major atoms x 3J

@@ -43,6 +43,12 @@ struct TrainerOptions {
   TORCH_ARG(std::string, input_fill) = "linear";       // or "zeros" (the paper)
   TORCH_ARG(bool, residual) = true;       // missing entries = filled input + network output
   TORCH_ARG(bool, mirror) = true;         // left/right mirrored copies as augmentation
+  // Probability that a training window is turned by one random rotation (uniform on SO(3), so
+  // upside-down and lying poses too) about the root, in the local frame; 0 = off.
+  TORCH_ARG(double, rotate_probability) = 0.0;
+  // Share of the one-joint long gaps that hit an extremity joint (knee, ankle, elbow, wrist:
+  // the ends of femur, tibia, humerus, radius); the rest pick any joint. < 0 = uniform (as before).
+  TORCH_ARG(double, extremity_share) = -1.0;
   TORCH_ARG(double, bone_weight) = 0.05;  // eq. 9; reconstruction weight is 1 - bone_weight
   TORCH_ARG(int64_t, val_every) = 250;    // steps between validations
   TORCH_ARG(int64_t, log_every) = 10;

@@ -1,0 +1,25 @@
+// `ban dictionary --data DIR --out FILE.json`: SR-L1's pose dictionary from the train split of a
+// manifest (as `ban eval` builds it), saved to ship beside a model (models/sr-l1-cmu31.json).
+#include <fmt/core.h>
+
+#include "ban/error.hpp"
+#include "ban/eval.hpp"
+#include "ban/fill/sr_l1.hpp"
+#include "commands.hpp"
+
+namespace ban::cli {
+
+void add_dictionary_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("dictionary", "Build SR-L1's pose dictionary from a manifest's train split and save it");
+  static std::string data, out;
+  cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
+  cmd->add_option("--out", out, "JSON file to write (atomically)")->required();
+  cmd->callback([] {
+    const auto filler = std::dynamic_pointer_cast<SrL1Filler>(make_filler("sr-l1", {}, data));
+    if (!filler || filler->atoms() == 0) throw DataError("no training poses for the dictionary", data);
+    filler->save_dictionary(out, "cm");
+    fmt::print("wrote {} poses of {} joints (cm) to {}\n", filler->atoms(), filler->joint_names().size(), out);
+  });
+}
+
+}  // namespace ban::cli

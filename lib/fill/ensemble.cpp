@@ -1,0 +1,273 @@
+#include "ban/fill/ensemble.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "ban/error.hpp"
+
+namespace ban {
+
+namespace {
+
+struct Interval {
+  std::size_t joint = 0, first = 0, frames = 0;
+};
+
+// Maximal runs of missing frames, per joint, in joint-major order.
+std::vector<Interval> find_gaps(const Motion& m) {
+  std::vector<Interval> gaps;
+  const std::size_t F = m.frames();
+  for (std::size_t j = 0; j < m.joints(); ++j) {
+    for (std::size_t f = 0; f < F;) {
+      if (m.is_observed(f, j)) {
+        ++f;
+        continue;
+      }
+      std::size_t e = f;
+      while (e < F && !m.is_observed(e, j)) ++e;
+      gaps.push_back({j, f, e - f});
+      f = e;
+    }
+  }
+  return gaps;
+}
+
+// Per joint, which frames a probe may not touch (missing, or already a probe), with prefix sums
+// so a candidate place is checked in O(1).
+class ProbePlanner {
+ public:
+  ProbePlanner(const Motion& m) : F_(m.frames()), blocked_(m.joints()), prefix_(m.joints()) {
+    for (std::size_t j = 0; j < m.joints(); ++j) {
+      blocked_[j].resize(F_);
+      for (std::size_t f = 0; f < F_; ++f) blocked_[j][f] = !m.is_observed(f, j);
+      rebuild(j);
+    }
+  }
+  // Frames [a, b) of joint j are free (inside the clip, nothing blocked).
+  bool free(std::size_t j, std::ptrdiff_t a, std::ptrdiff_t b) const {
+    if (a < 0 || b > static_cast<std::ptrdiff_t>(F_) || a >= b) return false;
+    return prefix_[j][static_cast<std::size_t>(b)] == prefix_[j][static_cast<std::size_t>(a)];
+  }
+  void block(const Interval& p) {
+    for (std::size_t f = p.first; f < p.first + p.frames; ++f) blocked_[p.joint][f] = 1;
+    rebuild(p.joint);
+  }
+  // The nearest place for a probe of `length` frames with `guard` free frames on both sides,
+  // searching away from [first, first + gap) in direction dir (-1 before, +1 after).
+  bool place(std::size_t j, std::size_t first, std::size_t gap, std::size_t length, std::size_t guard, int dir,
+             Interval& out) const {
+    const auto L = static_cast<std::ptrdiff_t>(length), g = static_cast<std::ptrdiff_t>(guard);
+    if (dir < 0) {
+      for (std::ptrdiff_t p = static_cast<std::ptrdiff_t>(first) - g - L; p - g >= 0; --p) {
+        if (free(j, p - g, p + L + g)) return out = {j, static_cast<std::size_t>(p), length}, true;
+      }
+    } else {
+      for (std::ptrdiff_t p = static_cast<std::ptrdiff_t>(first + gap) + g; p + L + g <= static_cast<std::ptrdiff_t>(F_); ++p) {
+        if (free(j, p - g, p + L + g)) return out = {j, static_cast<std::size_t>(p), length}, true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  void rebuild(std::size_t j) {
+    prefix_[j].assign(F_ + 1, 0);
+    for (std::size_t f = 0; f < F_; ++f) prefix_[j][f + 1] = prefix_[j][f] + blocked_[j][f];
+  }
+  std::size_t F_;
+  std::vector<std::vector<std::uint8_t>> blocked_;
+  std::vector<std::vector<std::size_t>> prefix_;
+};
+
+// Metres per unit of the clip's positions; 0 when unknown.
+double clip_metres(const Motion& m) {
+  if (m.unit == Unit::File) return m.file_unit_metres;
+  return metres_per(m.unit);
+}
+
+// Squared-error sums of each member over a set of probes, and the sample count.
+struct ProbeScore {
+  std::vector<double> sse;
+  std::size_t frames = 0;
+  void add(const std::vector<Motion>& probe_fills, const Motion& truth, const Interval& p) {
+    if (sse.empty()) sse.assign(probe_fills.size(), 0.0);
+    for (std::size_t k = 0; k < probe_fills.size(); ++k) {
+      for (std::size_t f = p.first; f < p.first + p.frames; ++f) {
+        for (int a = 0; a < 3; ++a) {
+          const double d = probe_fills[k].at(f, p.joint, a) - truth.at(f, p.joint, a);
+          sse[k] += d * d;
+        }
+      }
+    }
+    frames += p.frames;
+  }
+  void add(const ProbeScore& other) {
+    if (other.frames == 0) return;
+    if (sse.empty()) sse.assign(other.sse.size(), 0.0);
+    for (std::size_t k = 0; k < sse.size(); ++k) sse[k] += other.sse[k];
+    frames += other.frames;
+  }
+  std::vector<double> rmse() const {
+    std::vector<double> r(sse.size());
+    for (std::size_t k = 0; k < sse.size(); ++k) r[k] = std::sqrt(sse[k] / (3.0 * static_cast<double>(frames)));
+    return r;
+  }
+};
+
+// Inverse-squared-error weights over the members within keep_within of the best.
+std::vector<double> probe_weights(const std::vector<double>& rmse, double floor, double keep_within) {
+  const double best = *std::min_element(rmse.begin(), rmse.end());
+  std::vector<double> w(rmse.size(), 0.0);
+  double sum = 0.0;
+  for (std::size_t k = 0; k < rmse.size(); ++k) {
+    if (!(rmse[k] <= keep_within * best + floor)) continue;
+    w[k] = 1.0 / (rmse[k] * rmse[k] + floor * floor);
+    sum += w[k];
+  }
+  for (double& v : w) v /= sum;
+  return w;
+}
+
+std::vector<double> prior_weights(const std::vector<EnsembleMember>& members) {
+  std::vector<double> w;
+  double sum = 0.0;
+  for (const auto& m : members) sum += m.prior;
+  for (const auto& m : members) w.push_back(m.prior / sum);
+  return w;
+}
+
+void check_filled(const Motion& filled, const Motion& damaged, const std::string& member) {
+  if (filled.frames() != damaged.frames() || filled.joints() != damaged.joints()) {
+    throw InternalError("ensemble member '" + member + "' returned a clip of another shape", damaged.source);
+  }
+}
+
+}  // namespace
+
+EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOptions options, std::string name)
+    : members_(std::move(members)), options_(options), name_(std::move(name)) {
+  if (members_.empty()) throw ArgumentError("ensemble: at least one member is needed");
+  for (const auto& m : members_) {
+    if (!m.filler) throw ArgumentError("ensemble: a member has no filler");
+    if (!(m.prior > 0.0 && std::isfinite(m.prior))) throw ArgumentError("ensemble: member priors must be positive");
+  }
+  for (auto& m : members_)
+    if (m.name.empty()) m.name = m.filler->name();
+  const auto& o = options_;
+  if (!(o.guard_fraction >= 0 && o.min_guard_seconds >= 0 && o.floor_metres >= 0 && o.keep_within >= 1 &&
+        o.min_probe_share >= 0 && o.min_probe_share <= 1)) {
+    throw ArgumentError("ensemble: guard, floor and probe share must be >= 0, keep_within >= 1");
+  }
+}
+
+Motion EnsembleFiller::fill(const Motion& damaged) const { return fill(damaged, nullptr); }
+
+Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report) const {
+  damaged.validate();
+  if (damaged.frames() == 0) throw DataError("the clip has no frames", damaged.source);
+  if (damaged.observed_count() == 0) throw DataError("nothing to recover from: every value is missing", damaged.source);
+  const std::size_t F = damaged.frames(), J = damaged.joints(), K = members_.size();
+  const std::vector<Interval> gaps = find_gaps(damaged);
+
+  // ---- probes: observed stretches of each gap's joint, hidden in a copy ----------------------
+  ProbePlanner planner(damaged);
+  std::vector<std::vector<Interval>> probes(gaps.size());
+  const double min_guard = options_.min_guard_seconds * damaged.fps;
+  for (std::size_t round = 0; round < options_.probes_per_gap; ++round) {
+    for (std::size_t i = 0; i < gaps.size(); ++i) {
+      const Interval& gap = gaps[i];
+      if (gap.frames >= F) continue;
+      const auto guard = static_cast<std::size_t>(std::ceil(std::max(min_guard, options_.guard_fraction * static_cast<double>(gap.frames))));
+      const int dir = round % 2 == 0 ? -1 : 1;
+      Interval p;
+      bool ok = false;
+      // The gap's own length first, then halves down to min_probe_share of it.
+      const double shortest = std::max(1.0, options_.min_probe_share * static_cast<double>(gap.frames));
+      for (std::size_t length = gap.frames; static_cast<double>(length) >= shortest && !ok; length /= 2) {
+        ok = planner.place(gap.joint, gap.first, gap.frames, length, guard, dir, p) ||
+             planner.place(gap.joint, gap.first, gap.frames, length, guard, -dir, p);
+      }
+      if (!ok) continue;
+      planner.block(p);
+      probes[i].push_back(p);
+    }
+  }
+  Motion probed = damaged;
+  bool any_probe = false;
+  for (const auto& list : probes) {
+    for (const Interval& p : list) {
+      any_probe = true;
+      for (std::size_t f = p.first; f < p.first + p.frames; ++f) {
+        probed.observed[f * J + p.joint] = 0;
+        for (int a = 0; a < 3; ++a) probed.at(f, p.joint, a) = std::numeric_limits<double>::quiet_NaN();
+      }
+    }
+  }
+
+  // ---- every member fills the clip (and the probed copy) -------------------------------------
+  std::vector<Motion> fills, probe_fills;
+  for (const auto& m : members_) {
+    fills.push_back(m.filler->fill(damaged));
+    check_filled(fills.back(), damaged, m.name);
+    if (any_probe) {
+      probe_fills.push_back(m.filler->fill(probed));
+      check_filled(probe_fills.back(), damaged, m.name);
+    }
+  }
+
+  // ---- per-gap weights from the probes (pooled per joint, then per clip, when too few) --------
+  std::vector<ProbeScore> gap_score(gaps.size()), joint_score(J);
+  ProbeScore clip_score;
+  for (std::size_t i = 0; i < gaps.size(); ++i) {
+    for (const Interval& p : probes[i]) gap_score[i].add(probe_fills, damaged, p);
+    joint_score[gaps[i].joint].add(gap_score[i]);
+    clip_score.add(gap_score[i]);
+  }
+  const double metres = clip_metres(damaged);
+  const double floor = metres > 0 ? options_.floor_metres / metres : 0.0;
+  Motion out = damaged;
+  for (std::size_t i = 0; i < gaps.size(); ++i) {
+    const Interval& gap = gaps[i];
+    EnsembleGap g;
+    g.joint = gap.joint;
+    g.first = gap.first;
+    g.frames = gap.frames;
+    const ProbeScore* score = nullptr;
+    if (gap_score[i].frames > 0 &&
+        static_cast<double>(gap_score[i].frames) >= options_.min_probe_share * static_cast<double>(gap.frames)) {
+      score = &gap_score[i], g.source = "probes";
+    } else if (joint_score[gap.joint].frames > 0) {
+      score = &joint_score[gap.joint], g.source = "joint";
+    } else if (clip_score.frames > 0) {
+      score = &clip_score, g.source = "clip";
+    } else {
+      g.source = "prior";
+    }
+    if (score) {
+      g.probe_frames = score->frames;
+      g.probe_rmse = score->rmse();
+      g.weights = probe_weights(g.probe_rmse, floor, options_.keep_within);
+    } else {
+      g.probe_rmse.assign(K, std::numeric_limits<double>::quiet_NaN());
+      g.weights = prior_weights(members_);
+    }
+    for (std::size_t f = gap.first; f < gap.first + gap.frames; ++f) {
+      for (int a = 0; a < 3; ++a) {
+        double v = 0.0;
+        for (std::size_t k = 0; k < K; ++k) {
+          if (g.weights[k] > 0.0) v += g.weights[k] * fills[k].at(f, gap.joint, a);
+        }
+        out.at(f, gap.joint, a) = v;
+      }
+      out.observed[f * J + gap.joint] = 1;
+    }
+    if (report) report->push_back(std::move(g));
+  }
+  for (std::size_t i = 0; i < out.positions.size(); ++i) {
+    if (!std::isfinite(out.positions[i])) throw InternalError("ensemble produced a non-finite value", damaged.source);
+  }
+  return out;
+}
+
+}  // namespace ban

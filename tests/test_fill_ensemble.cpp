@@ -1,0 +1,179 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <memory>
+
+#include "ban/error.hpp"
+#include "ban/fill/ensemble.hpp"
+#include "ban/fill/interpolate.hpp"
+
+#include "support/fill_expect.hpp"
+
+namespace {
+
+using ban::test::chain;
+using ban::test::hide;
+using ban::test::max_missing_error;
+using ban::test::require_contract;
+
+// A smooth clip: joint j moves on its own sine.
+ban::Motion sines(std::size_t J, std::size_t F, double fps = 30.0) {
+  ban::Motion m = ban::Motion::make(chain(J), F, fps);
+  m.unit = ban::Unit::Centimetre;
+  for (std::size_t f = 0; f < F; ++f)
+    for (std::size_t j = 0; j < J; ++j)
+      for (int a = 0; a < 3; ++a) m.at(f, j, a) = 10.0 * std::sin(0.07 * static_cast<double>(f) * (1 + a) + static_cast<double>(j));
+  return m;
+}
+
+// Knows the truth: fills every missing entry with it, plus a fixed offset (0 = an oracle).
+class TruthFiller : public ban::GapFiller {
+ public:
+  TruthFiller(ban::Motion truth, double offset, std::string name) : truth_(std::move(truth)), offset_(offset), name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  ban::Motion fill(const ban::Motion& damaged) const override {
+    ++calls;
+    seen.push_back(damaged);
+    ban::Motion out = damaged;
+    for (std::size_t i = 0; i < out.observed.size(); ++i) {
+      if (out.observed[i]) continue;
+      out.observed[i] = 1;
+      for (std::size_t a = 0; a < 3; ++a) out.positions[3 * i + a] = truth_.positions[3 * i + a] + offset_;
+    }
+    return out;
+  }
+  mutable int calls = 0;
+  mutable std::vector<ban::Motion> seen;
+
+ private:
+  ban::Motion truth_;
+  double offset_;
+  std::string name_;
+};
+
+}  // namespace
+
+TEST_CASE("the ensemble gives a gap to the member that was right on its probes") {
+  const ban::Motion truth = sines(4, 300);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 2);
+  auto good = std::make_shared<TruthFiller>(truth, 0.01, "good");
+  auto bad = std::make_shared<TruthFiller>(truth, 5.0, "bad");
+  const ban::EnsembleFiller ensemble({{bad, 1.0}, {good, 1.0}});
+  std::vector<ban::EnsembleGap> report;
+  const ban::Motion out = ensemble.fill(damaged, &report);
+  require_contract(damaged, out);
+  REQUIRE(report.size() == 1);
+  const ban::EnsembleGap& g = report[0];
+  CHECK(g.joint == 2);
+  CHECK(g.first == 140);
+  CHECK(g.frames == 30);
+  CHECK(g.source == "probes");
+  CHECK(g.probe_frames == 60);  // one probe before and one after, each as long as the gap
+  CHECK(g.probe_rmse[0] == Approx(5.0));
+  CHECK(g.probe_rmse[1] == Approx(0.01));
+  CHECK(g.weights[0] == 0.0);  // more than keep_within times the best error: left out
+  CHECK(g.weights[1] == 1.0);
+  CHECK(max_missing_error(truth, damaged, out) == Approx(0.01));
+  // Each member filled the clip and the probed copy once.
+  CHECK(good->calls == 2);
+}
+
+TEST_CASE("probes are separate gaps of the same joint and length, away from every real gap") {
+  const ban::Motion truth = sines(3, 400);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 100; f < 120; ++f) hide(damaged, f, 1);
+  for (std::size_t f = 200; f < 260; ++f) hide(damaged, f, 1);
+  for (std::size_t f = 0; f < 50; ++f) hide(damaged, f, 0);
+  auto probe_seer = std::make_shared<TruthFiller>(truth, 0.0, "oracle");
+  ban::EnsembleOptions o;
+  o.guard_fraction = 0.5;
+  o.min_guard_seconds = 0.0;
+  const ban::EnsembleFiller ensemble({{probe_seer, 1.0}}, o);
+  std::vector<ban::EnsembleGap> report;
+  (void)ensemble.fill(damaged, &report);
+  REQUIRE(probe_seer->seen.size() == 2);
+  const ban::Motion& probed = probe_seer->seen[1];
+  // Every originally missing entry is still missing; new missing runs are probes.
+  for (std::size_t i = 0; i < damaged.observed.size(); ++i)
+    if (!damaged.observed[i]) REQUIRE(!probed.observed[i]);
+  for (std::size_t j = 0; j < 3; ++j) {
+    std::size_t run = 0;
+    for (std::size_t f = 0; f <= probed.frames(); ++f) {
+      const bool probe = f < probed.frames() && !probed.is_observed(f, j) && damaged.is_observed(f, j);
+      if (probe) {
+        ++run;
+        // guard: at least half the probe's gap length of observed frames on both sides
+        continue;
+      }
+      if (run > 0) {
+        const std::size_t first = f - run;
+        INFO("joint " << j << " probe at " << first << " of " << run << " frames");
+        CHECK((run == 20 || run == 60 || run == 50 || run == 25));
+        const std::size_t guard = (run + 1) / 2;
+        for (std::size_t k = (first >= guard ? first - guard : 0); k < std::min(probed.frames(), f + guard); ++k) {
+          if (k >= first && k < f) continue;
+          CHECK(probed.is_observed(k, j));
+        }
+        run = 0;
+      }
+    }
+  }
+  for (const auto& g : report) CHECK(g.source == "probes");
+}
+
+TEST_CASE("a gap with no room for probes borrows its joint's probes, then the clip's, then the priors") {
+  const ban::Motion truth = sines(3, 100);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 0; f < 100; ++f) hide(damaged, f, 0);  // never observed: no probe possible
+  auto a = std::make_shared<TruthFiller>(truth, 1.0, "a");
+  auto b = std::make_shared<TruthFiller>(truth, 2.0, "b");
+  {
+    const ban::EnsembleFiller ensemble({{a, 3.0}, {b, 1.0}});
+    std::vector<ban::EnsembleGap> report;
+    const ban::Motion out = ensemble.fill(damaged, &report);
+    require_contract(damaged, out);
+    REQUIRE(report.size() == 1);
+    CHECK(report[0].source == "prior");
+    CHECK(report[0].weights[0] == Approx(0.75));
+    CHECK(report[0].weights[1] == Approx(0.25));
+    CHECK(std::isnan(report[0].probe_rmse[0]));
+    CHECK(out.at(50, 0, 1) == Approx(truth.at(50, 0, 1) + 1.25));
+  }
+  for (std::size_t f = 40; f < 50; ++f) hide(damaged, f, 1);  // a probed gap elsewhere in the clip
+  const ban::EnsembleFiller ensemble({{a, 3.0}, {b, 1.0}});
+  std::vector<ban::EnsembleGap> report;
+  (void)ensemble.fill(damaged, &report);
+  REQUIRE(report.size() == 2);
+  CHECK(report[0].source == "clip");
+  CHECK(report[1].source == "probes");
+  // 1 / (1^2 + floor^2) against 1 / (2^2 + floor^2), floor 0.2 cm
+  CHECK(report[0].weights[0] == Approx((1 / 1.04) / (1 / 1.04 + 1 / 4.04)));
+}
+
+TEST_CASE("the ensemble keeps observed values bit for bit and works with real fillers") {
+  const ban::Motion truth = sines(5, 240);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 60; f < 75; ++f) hide(damaged, f, 3);
+  for (std::size_t f = 150; f < 190; ++f) hide(damaged, f, 1);
+  const ban::EnsembleFiller ensemble({{std::make_shared<ban::LinearFiller>(), 1.0}, {std::make_shared<ban::SplineFiller>(), 1.0}});
+  const ban::Motion out = ensemble.fill(damaged);
+  require_contract(damaged, out);
+  // On a smooth sine the spline beats linear on the probes, and so on the gaps.
+  const ban::Motion spline = ban::SplineFiller().fill(damaged), linear = ban::LinearFiller().fill(damaged);
+  CHECK(max_missing_error(truth, damaged, out) <= max_missing_error(truth, damaged, linear));
+  (void)spline;
+}
+
+TEST_CASE("the ensemble refuses bad members and options") {
+  auto f = std::make_shared<ban::LinearFiller>();
+  CHECK_THROWS_AS(ban::EnsembleFiller({}), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::EnsembleFiller({{nullptr, 1.0}}), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::EnsembleFiller({{f, 0.0}}), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::EnsembleFiller({{f, std::nan("")}}), ban::ArgumentError);
+  ban::EnsembleOptions o;
+  o.keep_within = 0.5;
+  CHECK_THROWS_AS(ban::EnsembleFiller({{f, 1.0}}, o), ban::ArgumentError);
+  const ban::EnsembleFiller ok({{f, 1.0}});
+  ban::Motion empty = ban::Motion::make(chain(2), 10, 30.0, false);
+  CHECK_THROWS_AS(ok.fill(empty), ban::DataError);
+}
