@@ -174,6 +174,22 @@ std::vector<std::string> available_methods(const std::string& model_path, const 
   return m;
 }
 
+namespace {
+
+// The clip turned by `degrees` about the x axis (y -> z); NaN stays NaN.
+Motion turned(Motion m, double degrees) {
+  if (degrees == 0.0) return m;
+  const double r = degrees * M_PI / 180.0, c = std::cos(r), s = std::sin(r);
+  for (std::size_t i = 0; i + 2 < m.positions.size(); i += 3) {
+    const double y = m.positions[i + 1], z = m.positions[i + 2];
+    m.positions[i + 1] = c * y - s * z;
+    m.positions[i + 2] = s * y + c * z;
+  }
+  return m;
+}
+
+}  // namespace
+
 EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_ptr<GapFiller>>& methods,
                     const std::function<void(const std::string&)>& progress) {
   if (methods.empty()) throw ArgumentError("eval: no methods");
@@ -197,7 +213,7 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
     io::LoadOptions lo;
     lo.unit = Unit::Centimetre;
     lo.asf = (fs::path(manifest.root) / e.skeleton).string();
-    const Motion truth = io::read_motion((fs::path(manifest.root) / e.path).string(), lo);
+    const Motion truth = turned(io::read_motion((fs::path(manifest.root) / e.path).string(), lo), options.turn_degrees);
     activities.insert(e.activity);
     for (std::size_t p = 0; p < protocols.size(); ++p) {
       const MaskProtocol& protocol = protocols[p];

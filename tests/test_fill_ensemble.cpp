@@ -58,7 +58,10 @@ TEST_CASE("the ensemble gives a gap to the member that was right on its probes")
   for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 2);
   auto good = std::make_shared<TruthFiller>(truth, 0.01, "good");
   auto bad = std::make_shared<TruthFiller>(truth, 5.0, "bad");
-  const ban::EnsembleFiller ensemble({{bad, 1.0}, {good, 1.0}});
+  ban::EnsembleOptions o;
+  o.prior_seconds = 0.0;  // probes alone
+  o.single_pass = GENERATE(true, false);
+  const ban::EnsembleFiller ensemble({{bad}, {good}}, o);
   std::vector<ban::EnsembleGap> report;
   const ban::Motion out = ensemble.fill(damaged, &report);
   require_contract(damaged, out);
@@ -71,11 +74,12 @@ TEST_CASE("the ensemble gives a gap to the member that was right on its probes")
   CHECK(g.probe_frames == 60);  // one probe before and one after, each as long as the gap
   CHECK(g.probe_rmse[0] == Approx(5.0));
   CHECK(g.probe_rmse[1] == Approx(0.01));
+  CHECK(g.expected_rmse[1] == Approx(0.01));
   CHECK(g.weights[0] == 0.0);  // more than keep_within times the best error: left out
   CHECK(g.weights[1] == 1.0);
   CHECK(max_missing_error(truth, damaged, out) == Approx(0.01));
-  // Each member filled the clip and the probed copy once.
-  CHECK(good->calls == 2);
+  // Each member filled the probed copy once, and the clip itself once unless single_pass.
+  CHECK(good->calls == (o.single_pass ? 1 : 2));
 }
 
 TEST_CASE("probes are separate gaps of the same joint and length, away from every real gap") {
@@ -88,11 +92,11 @@ TEST_CASE("probes are separate gaps of the same joint and length, away from ever
   ban::EnsembleOptions o;
   o.guard_fraction = 0.5;
   o.min_guard_seconds = 0.0;
-  const ban::EnsembleFiller ensemble({{probe_seer, 1.0}}, o);
+  const ban::EnsembleFiller ensemble({{probe_seer}}, o);
   std::vector<ban::EnsembleGap> report;
   (void)ensemble.fill(damaged, &report);
-  REQUIRE(probe_seer->seen.size() == 2);
-  const ban::Motion& probed = probe_seer->seen[1];
+  REQUIRE(probe_seer->seen.size() == 1);  // single pass: only the probed copy
+  const ban::Motion& probed = probe_seer->seen[0];
   // Every originally missing entry is still missing; new missing runs are probes.
   for (std::size_t i = 0; i < damaged.observed.size(); ++i)
     if (!damaged.observed[i]) REQUIRE(!probed.observed[i]);
@@ -122,32 +126,43 @@ TEST_CASE("probes are separate gaps of the same joint and length, away from ever
 }
 
 TEST_CASE("a gap with no room for probes borrows its joint's probes, then the clip's, then the priors") {
-  const ban::Motion truth = sines(3, 100);
+  const ban::Motion truth = sines(3, 100);  // 30 fps, cm
   ban::Motion damaged = truth;
   for (std::size_t f = 0; f < 100; ++f) hide(damaged, f, 0);  // never observed: no probe possible
   auto a = std::make_shared<TruthFiller>(truth, 1.0, "a");
   auto b = std::make_shared<TruthFiller>(truth, 2.0, "b");
+  // Priors: a 1 cm + 0 cm/s, b 0.5 cm + 1 cm/s; the gap is 100 frames = 3.33 s.
+  const std::vector<ban::EnsembleMember> members{{a, 0.01, 0.0}, {b, 0.005, 0.01}};
+  const double pb = 0.5 + 100.0 / 30.0;
   {
-    const ban::EnsembleFiller ensemble({{a, 3.0}, {b, 1.0}});
+    ban::EnsembleOptions o;
+    o.keep_within = 10;
+    const ban::EnsembleFiller ensemble(members, o);
     std::vector<ban::EnsembleGap> report;
     const ban::Motion out = ensemble.fill(damaged, &report);
     require_contract(damaged, out);
     REQUIRE(report.size() == 1);
     CHECK(report[0].source == "prior");
-    CHECK(report[0].weights[0] == Approx(0.75));
-    CHECK(report[0].weights[1] == Approx(0.25));
+    CHECK(report[0].expected_rmse[0] == Approx(1.0));
+    CHECK(report[0].expected_rmse[1] == Approx(pb));
+    const double wa = 1 / (1 + 0.04), wb = 1 / (pb * pb + 0.04);  // floor 0.2 cm
+    CHECK(report[0].weights[0] == Approx(wa / (wa + wb)));
     CHECK(std::isnan(report[0].probe_rmse[0]));
-    CHECK(out.at(50, 0, 1) == Approx(truth.at(50, 0, 1) + 1.25));
+    CHECK(out.at(50, 0, 1) == Approx(truth.at(50, 0, 1) + (wa * 1 + wb * 2) / (wa + wb)));
   }
   for (std::size_t f = 40; f < 50; ++f) hide(damaged, f, 1);  // a probed gap elsewhere in the clip
-  const ban::EnsembleFiller ensemble({{a, 3.0}, {b, 1.0}});
+  ban::EnsembleOptions o;
+  o.prior_seconds = 0.5;  // 15 frames at 30 fps
+  const ban::EnsembleFiller ensemble(members, o);
   std::vector<ban::EnsembleGap> report;
   (void)ensemble.fill(damaged, &report);
   REQUIRE(report.size() == 2);
   CHECK(report[0].source == "clip");
   CHECK(report[1].source == "probes");
-  // 1 / (1^2 + floor^2) against 1 / (2^2 + floor^2), floor 0.2 cm
-  CHECK(report[0].weights[0] == Approx((1 / 1.04) / (1 / 1.04 + 1 / 4.04)));
+  REQUIRE(report[0].probe_frames == 20);
+  // Probe RMSE 1 and 2 cm over 20 frames, shrunk towards the priors with 15 frames' weight.
+  CHECK(report[0].expected_rmse[0] == Approx(std::sqrt((20 * 1.0 + 15 * 1.0) / 35)));
+  CHECK(report[0].expected_rmse[1] == Approx(std::sqrt((20 * 4.0 + 15 * pb * pb) / 35)));
 }
 
 TEST_CASE("the ensemble keeps observed values bit for bit and works with real fillers") {
@@ -155,25 +170,33 @@ TEST_CASE("the ensemble keeps observed values bit for bit and works with real fi
   ban::Motion damaged = truth;
   for (std::size_t f = 60; f < 75; ++f) hide(damaged, f, 3);
   for (std::size_t f = 150; f < 190; ++f) hide(damaged, f, 1);
-  const ban::EnsembleFiller ensemble({{std::make_shared<ban::LinearFiller>(), 1.0}, {std::make_shared<ban::SplineFiller>(), 1.0}});
-  const ban::Motion out = ensemble.fill(damaged);
+  const ban::EnsembleFiller ensemble({{std::make_shared<ban::LinearFiller>()}, {std::make_shared<ban::SplineFiller>()}});
+  std::vector<ban::EnsembleGap> report;
+  const ban::Motion out = ensemble.fill(damaged, &report);
   require_contract(damaged, out);
-  // On a smooth sine the spline beats linear on the probes, and so on the gaps.
+  // A weighted mean of the two fills, each gap leaning towards the member its probes favour.
   const ban::Motion spline = ban::SplineFiller().fill(damaged), linear = ban::LinearFiller().fill(damaged);
-  CHECK(max_missing_error(truth, damaged, out) <= max_missing_error(truth, damaged, linear));
-  (void)spline;
+  CHECK(max_missing_error(truth, damaged, out) <=
+        std::max(max_missing_error(truth, damaged, linear), max_missing_error(truth, damaged, spline)) + 1e-9);
+  REQUIRE(report.size() == 2);
+  for (const auto& g : report) {
+    CHECK(g.source == "probes");
+    CHECK((g.probe_rmse[0] < g.probe_rmse[1]) == (g.weights[0] > g.weights[1]));
+    CHECK(g.weights[0] + g.weights[1] == Approx(1.0));
+  }
 }
 
 TEST_CASE("the ensemble refuses bad members and options") {
   auto f = std::make_shared<ban::LinearFiller>();
   CHECK_THROWS_AS(ban::EnsembleFiller({}), ban::ArgumentError);
-  CHECK_THROWS_AS(ban::EnsembleFiller({{nullptr, 1.0}}), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::EnsembleFiller({{nullptr}}), ban::ArgumentError);
   CHECK_THROWS_AS(ban::EnsembleFiller({{f, 0.0}}), ban::ArgumentError);
   CHECK_THROWS_AS(ban::EnsembleFiller({{f, std::nan("")}}), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::EnsembleFiller({{f, 0.01, -1.0}}), ban::ArgumentError);
   ban::EnsembleOptions o;
   o.keep_within = 0.5;
-  CHECK_THROWS_AS(ban::EnsembleFiller({{f, 1.0}}, o), ban::ArgumentError);
-  const ban::EnsembleFiller ok({{f, 1.0}});
+  CHECK_THROWS_AS(ban::EnsembleFiller({{f}}, o), ban::ArgumentError);
+  const ban::EnsembleFiller ok({{f}});
   ban::Motion empty = ban::Motion::make(chain(2), 10, 30.0, false);
   CHECK_THROWS_AS(ok.fill(empty), ban::DataError);
 }

@@ -11,6 +11,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -21,6 +22,7 @@
 #include "ban/cmu_skeleton.hpp"
 #include "ban/error.hpp"
 #include "ban/io/manifest.hpp"
+#include "ban/fill/default_fill.hpp"
 #include "ban/recover.hpp"
 #include "ban/runtime.hpp"
 #include "commands.hpp"
@@ -37,6 +39,7 @@ struct BenchRecoverSettings {
   double missing = 0.4;
   int repeats = 3;
   unsigned seed = 1;
+  std::string method = "ensemble";  // or "ban" (the network with its boundary blend)
 };
 
 double peak_rss_mib() {
@@ -98,10 +101,17 @@ void damage(Motion& m, double missing, unsigned seed) {
 void run(const BenchRecoverSettings& s) {
   if (s.frames == 0) throw ArgumentError("bench-recover: --frames must be positive");
   if (!(s.missing > 0.0 && s.missing < 1.0)) throw ArgumentError("bench-recover: --missing must be in (0, 1)");
+  if (s.method != "ensemble" && s.method != "ban") throw ArgumentError("bench-recover: --method must be ensemble or ban");
   RecoverOptions options;
   options.model_path = s.model;
   const double rss_before_model = peak_rss_mib();
   const Recoverer recoverer(options);
+  std::shared_ptr<EnsembleFiller> ensemble;
+  if (s.method == "ensemble") {
+    DefaultFillOptions d;
+    d.ban = options;
+    ensemble = make_default_filler(d);
+  }
   const double rss_model = peak_rss_mib();
 
   Motion clip;
@@ -124,6 +134,23 @@ void run(const BenchRecoverSettings& s) {
   std::vector<double> seconds;
   std::size_t windows = 0, filled = 0;
   for (int r = 0; r < s.repeats + 1; ++r) {  // the first run warms up allocator and caches
+    if (ensemble) {
+      const auto t0 = std::chrono::steady_clock::now();
+      std::vector<EnsembleGap> gaps;
+      std::vector<double> member_seconds;
+      (void)ensemble->fill(clip, &gaps, &member_seconds);
+      if (r == s.repeats) {
+        std::string parts;
+        for (std::size_t k = 0; k < member_seconds.size(); ++k)
+          parts += fmt::format("{}{} {:.2f} s", k ? ", " : "", ensemble->members()[k].name, member_seconds[k]);
+        fmt::print("members (last run): {}\n", parts);
+      }
+      filled = 0;
+      for (const auto& g : gaps) filled += g.frames;
+      windows = gaps.size();
+      if (r > 0) seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      continue;
+    }
     const Recovery out = recoverer.recover(clip);
     windows = out.stats.windows;
     filled = out.stats.filled;
@@ -131,8 +158,8 @@ void run(const BenchRecoverSettings& s) {
   }
   std::sort(seconds.begin(), seconds.end());
   const double median = seconds[seconds.size() / 2];
-  fmt::print("recover: {} windows, {} samples filled; median {:.3f} s over {} runs (min {:.3f}, max {:.3f})\n",
-             windows, filled, median, seconds.size(), seconds.front(), seconds.back());
+  fmt::print("recover ({}): {} {}, {} samples filled; median {:.3f} s over {} runs (min {:.3f}, max {:.3f})\n",
+             s.method, windows, ensemble ? "gaps" : "windows", filled, median, seconds.size(), seconds.front(), seconds.back());
   fmt::print("throughput: {:.0f} frames/s\n", static_cast<double>(clip.frames()) / median);
   fmt::print("peak resident memory: {:.0f} MiB (process start to model loaded: {:.0f} -> {:.0f} MiB)\n", peak_rss_mib(),
              rss_before_model, rss_model);
@@ -154,6 +181,7 @@ void add_bench_recover_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--seed", s->seed, "seed of the damage")->capture_default_str();
+  cmd->add_option("--method", s->method, "ensemble (the default fill) or ban (the network with its blend)")->capture_default_str();
   cmd->callback([s] { run(*s); });
 }
 

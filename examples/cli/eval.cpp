@@ -28,7 +28,7 @@ void add_eval_command(CLI::App& app) {
   static int repeats = 3;
   static std::size_t max_clips = 0;
   static bool quick = false;
-  static double blend = -1.0;
+  static double blend = -1.0, turn = 0.0;
   cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
   cmd->add_option("--split", split, "train or val")->capture_default_str();
   cmd->add_option("--methods", methods, "all, or a comma list of ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn")->capture_default_str();
@@ -47,6 +47,8 @@ void add_eval_command(CLI::App& app) {
                   "boundary blend of method ban: spline weight exp(-d/S) at d s from the gap's edge (0 = off; "
                   "default: the recoverer's)")
       ->check(CLI::Range(0.0, 60.0));
+  cmd->add_option("--turn", turn, "turn every clip by this many degrees about x before damage (180 = upside down)")
+      ->check(CLI::Range(-360.0, 360.0));
   cmd->add_flag("--quick", quick, "a few clips, one mask each (minutes on 2 cores)");
   cmd->callback([] {
     EvalOptions o;
@@ -56,6 +58,7 @@ void add_eval_command(CLI::App& app) {
     o.repeats = quick ? 1 : repeats;
     o.max_clips = quick && max_clips == 0 ? 4 : max_clips;
     o.out_dir = out;
+    o.turn_degrees = turn;
     o.protocols.clear();
     for (const auto& p : split_list(protocols)) {
       if (p == "long-gap") for (const char* s : {"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2"}) o.protocols.push_back(s);

@@ -26,6 +26,9 @@ struct EvalOptions {
   std::size_t max_clips = 0;     // 0 = every clip of the split
   std::string out_dir;           // empty = no files
   bool strips = true;            // skeleton strips for a few clips (long-gap 1 s)
+  // Stress test for poses the training data rarely has: every clip is turned by this many
+  // degrees about the world x axis before damage (CMU is y-up: 90 = lying, 180 = upside down).
+  double turn_degrees = 0.0;
 };
 
 struct EvalCell {

@@ -6,19 +6,21 @@
 namespace ban {
 
 std::shared_ptr<EnsembleFiller> make_default_filler(const DefaultFillOptions& options) {
+  // Priors: RMSE = a + b * gap seconds, least-squares fits to the pooled RMSE of each method on
+  // one-joint and extremity gaps of 0.5-2 s on the val split (docs/model.md, "The default fill").
   std::vector<EnsembleMember> members;
-  members.push_back({std::make_shared<Recoverer>(options.ban), 1.0, "ban"});
+  members.emplace_back(std::make_shared<Recoverer>(options.ban), 0.034, 0.023, "ban");
   RecoverOptions lstm = options.ban;
   lstm.model_path = options.lstm_model.empty() ? Recoverer::shipped_model_path("baselines/lstm-cmu31.pt") : options.lstm_model;
-  members.push_back({std::make_shared<Recoverer>(lstm), 1.0, "lstm"});
+  members.emplace_back(std::make_shared<Recoverer>(lstm), 0.036, 0.012, "lstm");
   SrL1Options sr;
   sr.match_scale = true;
   const std::string dictionary =
       options.dictionary.empty() ? Recoverer::shipped_model_path("sr-l1-cmu31.json") : options.dictionary;
-  members.push_back({std::make_shared<SrL1Filler>(SrL1Filler::load_dictionary(dictionary, sr)), 1.0, "sr-l1"});
-  members.push_back({std::make_shared<SplineFiller>(), 0.2, "spline"});
-  members.push_back({std::make_shared<SplineFiller>(SplineOptions{0}), 0.1, "spline-global"});
-  members.push_back({std::make_shared<LinearFiller>(), 0.2, "linear"});
+  members.emplace_back(std::make_shared<SrL1Filler>(SrL1Filler::load_dictionary(dictionary, sr)), 0.028, 0.004, "sr-l1");
+  members.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
+  members.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
+  members.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
   return std::make_shared<EnsembleFiller>(std::move(members), options.ensemble, "ensemble");
 }
 

@@ -1,6 +1,7 @@
 #include "ban/fill/ensemble.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -115,25 +116,18 @@ struct ProbeScore {
   }
 };
 
-// Inverse-squared-error weights over the members within keep_within of the best.
-std::vector<double> probe_weights(const std::vector<double>& rmse, double floor, double keep_within) {
-  const double best = *std::min_element(rmse.begin(), rmse.end());
-  std::vector<double> w(rmse.size(), 0.0);
+// Inverse-squared-error weights over the members whose expected error is within keep_within of
+// the best.
+std::vector<double> inverse_square_weights(const std::vector<double>& expected, double floor, double keep_within) {
+  const double best = *std::min_element(expected.begin(), expected.end());
+  std::vector<double> w(expected.size(), 0.0);
   double sum = 0.0;
-  for (std::size_t k = 0; k < rmse.size(); ++k) {
-    if (!(rmse[k] <= keep_within * best + floor)) continue;
-    w[k] = 1.0 / (rmse[k] * rmse[k] + floor * floor);
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    if (!(expected[k] <= keep_within * best + floor)) continue;
+    w[k] = 1.0 / (expected[k] * expected[k] + floor * floor);
     sum += w[k];
   }
   for (double& v : w) v /= sum;
-  return w;
-}
-
-std::vector<double> prior_weights(const std::vector<EnsembleMember>& members) {
-  std::vector<double> w;
-  double sum = 0.0;
-  for (const auto& m : members) sum += m.prior;
-  for (const auto& m : members) w.push_back(m.prior / sum);
   return w;
 }
 
@@ -150,20 +144,23 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
   if (members_.empty()) throw ArgumentError("ensemble: at least one member is needed");
   for (const auto& m : members_) {
     if (!m.filler) throw ArgumentError("ensemble: a member has no filler");
-    if (!(m.prior > 0.0 && std::isfinite(m.prior))) throw ArgumentError("ensemble: member priors must be positive");
+    if (!(m.prior_metres > 0.0 && std::isfinite(m.prior_metres) && m.prior_metres_per_second >= 0.0 &&
+          std::isfinite(m.prior_metres_per_second))) {
+      throw ArgumentError("ensemble: member priors must be finite, positive at 0 s and not falling with the gap's length");
+    }
   }
   for (auto& m : members_)
     if (m.name.empty()) m.name = m.filler->name();
   const auto& o = options_;
   if (!(o.guard_fraction >= 0 && o.min_guard_seconds >= 0 && o.floor_metres >= 0 && o.keep_within >= 1 &&
-        o.min_probe_share >= 0 && o.min_probe_share <= 1)) {
+        o.min_probe_share >= 0 && o.min_probe_share <= 1 && o.prior_seconds >= 0)) {
     throw ArgumentError("ensemble: guard, floor and probe share must be >= 0, keep_within >= 1");
   }
 }
 
 Motion EnsembleFiller::fill(const Motion& damaged) const { return fill(damaged, nullptr); }
 
-Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report) const {
+Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds) const {
   damaged.validate();
   if (damaged.frames() == 0) throw DataError("the clip has no frames", damaged.source);
   if (damaged.observed_count() == 0) throw DataError("nothing to recover from: every value is missing", damaged.source);
@@ -207,14 +204,21 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
 
   // ---- every member fills the clip (and the probed copy) -------------------------------------
   std::vector<Motion> fills, probe_fills;
-  for (const auto& m : members_) {
-    fills.push_back(m.filler->fill(damaged));
-    check_filled(fills.back(), damaged, m.name);
+  if (member_seconds) member_seconds->assign(K, 0.0);
+  for (std::size_t k = 0; k < K; ++k) {
+    const EnsembleMember& m = members_[k];
+    const auto started = std::chrono::steady_clock::now();
     if (any_probe) {
       probe_fills.push_back(m.filler->fill(probed));
       check_filled(probe_fills.back(), damaged, m.name);
     }
+    if (!any_probe || !options_.single_pass) {
+      fills.push_back(m.filler->fill(damaged));
+      check_filled(fills.back(), damaged, m.name);
+    }
+    if (member_seconds) (*member_seconds)[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
+  if (any_probe && options_.single_pass) fills = probe_fills;
 
   // ---- per-gap weights from the probes (pooled per joint, then per clip, when too few) --------
   std::vector<ProbeScore> gap_score(gaps.size()), joint_score(J);
@@ -224,8 +228,9 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
     joint_score[gaps[i].joint].add(gap_score[i]);
     clip_score.add(gap_score[i]);
   }
-  const double metres = clip_metres(damaged);
-  const double floor = metres > 0 ? options_.floor_metres / metres : 0.0;
+  double metres = clip_metres(damaged);
+  if (!(metres > 0.0)) metres = 1.0;  // unknown unit: read as metres
+  const double floor = options_.floor_metres / metres, n0 = options_.prior_seconds * damaged.fps;
   Motion out = damaged;
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     const Interval& gap = gaps[i];
@@ -244,14 +249,16 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
     } else {
       g.source = "prior";
     }
-    if (score) {
-      g.probe_frames = score->frames;
-      g.probe_rmse = score->rmse();
-      g.weights = probe_weights(g.probe_rmse, floor, options_.keep_within);
-    } else {
-      g.probe_rmse.assign(K, std::numeric_limits<double>::quiet_NaN());
-      g.weights = prior_weights(members_);
+    const double n = score ? static_cast<double>(score->frames) : 0.0;
+    g.probe_frames = score ? score->frames : 0;
+    g.probe_rmse = score ? score->rmse() : std::vector<double>(K, std::numeric_limits<double>::quiet_NaN());
+    const double seconds = static_cast<double>(gap.frames) / damaged.fps;
+    for (std::size_t k = 0; k < K; ++k) {
+      const double prior = members_[k].prior(seconds) / metres;
+      const double e2 = n > 0 ? (n * g.probe_rmse[k] * g.probe_rmse[k] + n0 * prior * prior) / (n + n0) : prior * prior;
+      g.expected_rmse.push_back(std::sqrt(e2));
     }
+    g.weights = inverse_square_weights(g.expected_rmse, floor, options_.keep_within);
     for (std::size_t f = gap.first; f < gap.first + gap.frames; ++f) {
       for (int a = 0; a < 3; ++a) {
         double v = 0.0;

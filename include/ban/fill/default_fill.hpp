@@ -22,8 +22,7 @@ struct DefaultFillOptions {
   EnsembleOptions ensemble;
 };
 
-// Member priors (used only for gaps where nothing could be probed): networks and SR-L1 1,
-// local spline and linear 0.2, global spline 0.1. Throws IoError / CheckpointError / ParseError when a file cannot be loaded.
+// Member priors (EnsembleMember): expected RMSE against gap length, fitted on the val split. Throws IoError / CheckpointError / ParseError when a file cannot be loaded.
 std::shared_ptr<EnsembleFiller> make_default_filler(const DefaultFillOptions& options = {});
 
 }  // namespace ban

@@ -26,22 +26,37 @@ struct EnsembleOptions {
   // Probes per gap (the nearest free places before and after it). 0 disables probing: every
   // gap then uses the members' prior weights.
   std::size_t probes_per_gap = 2;
-  // A member's weight is prior * 1 / (error^2 + floor^2), error the RMS over its probes (in the
-  // clip's units: floor_metres converted), so near-perfect probes cannot take all the weight.
+  // A member's weight is 1 / (expected^2 + floor^2), expected its probe RMSE shrunk towards its
+  // prior (EnsembleMember; in the clip's units: floor_metres converted), so near-perfect probes
+  // cannot take all the weight.
   double floor_metres = 0.002;
   // Only members whose probe error is within this factor of the best member's are averaged.
   double keep_within = 2.0;
   // Gaps whose probes are shorter than this share of the gap borrow the errors measured on all
   // probes of the same joint, then of the whole clip (pooled), before falling back to priors.
   double min_probe_share = 0.5;
+  // How many seconds of probe samples the prior counts as (see EnsembleMember). 0 = probes alone.
+  double prior_seconds = 0.25;
+  // true: each member fills only the probed copy, and the real gaps take their values from that
+  // fill too (half the work; the probes then hide a little context near real gaps; on the val
+  // split the RMSE changed by less than 1 %, docs/model.md). false: each member also fills the
+  // clip as it is.
+  bool single_pass = true;
 };
 
+// A member and its prior: the RMSE it is expected to make on a gap of L seconds,
+// prior_metres + prior_metres_per_second * L (fitted on validation data). The prior weights gaps
+// where nothing could be probed, and shrinks probe errors measured on few samples:
+//   expected^2 = (n * probe_rmse^2 + n0 * prior(L)^2) / (n + n0),
+// n the probe samples, n0 = EnsembleOptions::prior_seconds * fps.
 struct EnsembleMember {
-  EnsembleMember(std::shared_ptr<const GapFiller> f, double p = 1.0, std::string n = {})
-      : filler(std::move(f)), prior(p), name(std::move(n)) {}
+  EnsembleMember(std::shared_ptr<const GapFiller> f, double metres = 0.03, double metres_per_second = 0.0, std::string n = {})
+      : filler(std::move(f)), prior_metres(metres), prior_metres_per_second(metres_per_second), name(std::move(n)) {}
   std::shared_ptr<const GapFiller> filler;
-  double prior;        // relative weight for gaps where nothing could be probed; > 0
-  std::string name;    // in reports; empty = filler->name()
+  double prior_metres;             // > 0
+  double prior_metres_per_second;  // >= 0
+  std::string name;                // in reports; empty = filler->name()
+  double prior(double seconds) const { return prior_metres + prior_metres_per_second * seconds; }
 };
 
 // One filled gap and how it was filled (the fill report).
@@ -50,18 +65,21 @@ struct EnsembleGap {
   std::size_t probe_frames = 0;                  // probe samples this gap's weights come from
   std::string source;                            // "probes", "joint", "clip" or "prior"
   std::vector<double> probe_rmse;                // per member (clip units; NaN = not probed)
+  std::vector<double> expected_rmse;             // per member, probes and prior together (clip units)
   std::vector<double> weights;                   // per member, summing to 1
 };
 
 class EnsembleFiller : public GapFiller {
  public:
-  // ArgumentError for no members, a null filler, a prior <= 0 or bad options.
+  // ArgumentError for no members, a null filler, a bad prior or bad options. A clip whose unit's
+  // size is unknown (Unit::File without a scale) is filled as if it were in metres.
   EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOptions options = {}, std::string name = "ensemble");
 
   std::string name() const override { return name_; }
   Motion fill(const Motion& damaged) const override;
-  // The fill and, per gap, the weights used.
-  Motion fill(const Motion& damaged, std::vector<EnsembleGap>* report) const;
+  // The fill and, per gap, the weights used; member_seconds (may be null) gets each member's
+  // fill time.
+  Motion fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds = nullptr) const;
 
   const std::vector<EnsembleMember>& members() const noexcept { return members_; }
 
