@@ -94,6 +94,19 @@ class RenamedFiller : public GapFiller {
 };
 }  // namespace
 
+SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& options) {
+  const io::Manifest manifest = io::read_manifest(io::find_manifest_dir(data_dir));
+  std::vector<Motion> training;
+  for (const auto& e : manifest.entries) {
+    if (e.split != "train" || e.format != "amc") continue;
+    io::LoadOptions lo;
+    lo.unit = Unit::Centimetre;
+    lo.asf = (fs::path(manifest.root) / e.skeleton).string();
+    training.push_back(io::read_motion((fs::path(manifest.root) / e.path).string(), lo));
+  }
+  return SrL1Filler(training, options);  // subsampled to options.max_atoms poses
+}
+
 std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path, const std::string& data_dir,
                                        const std::string& baseline_dir, double boundary_blend_seconds) {
   RecoverOptions recover_options;
@@ -104,16 +117,7 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
   if (name == "pca") return std::make_shared<PcaFiller>();
   if (name == "sr-l1") {
     if (data_dir.empty()) return std::make_shared<SrL1Filler>();
-    const io::Manifest manifest = io::read_manifest(io::find_manifest_dir(data_dir));
-    std::vector<Motion> training;
-    for (const auto& e : manifest.entries) {
-      if (e.split != "train" || e.format != "amc") continue;
-      io::LoadOptions lo;
-      lo.unit = Unit::Centimetre;
-      lo.asf = (fs::path(manifest.root) / e.skeleton).string();
-      training.push_back(io::read_motion((fs::path(manifest.root) / e.path).string(), lo));
-    }
-    return std::make_shared<SrL1Filler>(training);  // subsampled to SrL1Options::max_atoms poses
+    return std::make_shared<SrL1Filler>(sr_l1_from_manifest(data_dir));
   }
   if (name == "ban" || name == "ban-network") {
     RecoverOptions o = recover_options;

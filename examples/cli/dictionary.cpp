@@ -12,13 +12,16 @@ namespace ban::cli {
 void add_dictionary_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("dictionary", "Build SR-L1's pose dictionary from a manifest's train split and save it");
   static std::string data, out;
+  static std::size_t atoms = SrL1Options{}.max_atoms;
   cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
   cmd->add_option("--out", out, "JSON file to write (atomically)")->required();
+  cmd->add_option("--atoms", atoms, "poses kept (evenly spaced over the training frames)")->capture_default_str()->check(CLI::Range(1, 1000000));
   cmd->callback([] {
-    const auto filler = std::dynamic_pointer_cast<SrL1Filler>(make_filler("sr-l1", {}, data));
-    if (!filler || filler->atoms() == 0) throw DataError("no training poses for the dictionary", data);
-    filler->save_dictionary(out, "cm");
-    fmt::print("wrote {} poses of {} joints (cm) to {}\n", filler->atoms(), filler->joint_names().size(), out);
+    SrL1Options o;
+    o.max_atoms = atoms;
+    const SrL1Filler filler = sr_l1_from_manifest(data, o);
+    filler.save_dictionary(out, "cm");
+    fmt::print("wrote {} poses of {} joints (cm) to {}\n", filler.atoms(), filler.joint_names().size(), out);
   });
 }
 

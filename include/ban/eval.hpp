@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ban/fill/gap_filler.hpp"
+#include "ban/fill/sr_l1.hpp"
 #include "ban/metrics.hpp"
 
 namespace ban {
@@ -58,6 +59,9 @@ struct EvalResult {
 std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path = {},
                                        const std::string& data_dir = {}, const std::string& baseline_dir = {},
                                        double boundary_blend_seconds = -1.0);
+// SR-L1 over the fully observed frames of the AMC clips of data_dir's train split, in cm.
+SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& options = {});
+
 // The model file of a learned baseline ("lstm" | "fcnn"): baseline_dir/<name>-cmu31.pt when
 // baseline_dir is given, else the shipped models/baselines/<name>-cmu31.pt
 // (Recoverer::shipped_model_path). IoError when it does not exist.

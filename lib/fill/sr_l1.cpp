@@ -111,6 +111,7 @@ SrL1Filler::SrL1Filler(const std::vector<Motion>& training, SrL1Options options)
   if (poses.empty()) throw DataError("SR-L1 training clips have no fully observed frame");
   set_dictionary(std::move(poses), skeleton.size());
   joint_names_ = skeleton.names();
+  turn_dictionary();
 }
 
 SrL1Filler::SrL1Filler(const std::vector<double>& poses, std::size_t joints, SrL1Options options)
@@ -155,6 +156,76 @@ static double mean_bone_length(const Motion& m) {
   return n ? sum / static_cast<double>(n) : 0.0;
 }
 
+// Per frame, the angle that turns the first observed (left, right) pair's horizontal right - left
+// vector onto +x (rotation about y); frames without one take the nearest frame's; 0 if none has.
+static std::vector<double> frame_headings(const Motion& m, const std::vector<std::pair<std::string, std::string>>& pairs) {
+  std::vector<std::pair<std::size_t, std::size_t>> idx;
+  for (const auto& [l, r] : pairs) {
+    const auto a = m.skeleton.find(l), b = m.skeleton.find(r);
+    if (a && b) idx.emplace_back(*a, *b);
+  }
+  const std::size_t F = m.frames();
+  std::vector<double> h(F, std::nan(""));
+  for (std::size_t f = 0; f < F; ++f) {
+    for (const auto& [a, b] : idx) {
+      if (!m.is_observed(f, a) || !m.is_observed(f, b)) continue;
+      const double vx = m.at(f, b, 0) - m.at(f, a, 0), vz = m.at(f, b, 2) - m.at(f, a, 2);
+      if (std::hypot(vx, vz) < 1e-9) continue;
+      h[f] = std::atan2(vz, vx);
+      break;
+    }
+  }
+  // Nearest known heading (forward, then backward pass by distance).
+  std::vector<std::size_t> dist(F, F + 1);
+  std::vector<double> out(F, 0.0);
+  for (std::size_t pass = 0; pass < 2; ++pass) {
+    std::size_t d = F + 1;
+    double last = 0.0;
+    for (std::size_t k = 0; k < F; ++k) {
+      const std::size_t f = pass == 0 ? k : F - 1 - k;
+      if (!std::isnan(h[f])) d = 0, last = h[f];
+      else if (d <= F) ++d;
+      if (d < dist[f]) dist[f] = d, out[f] = last;
+    }
+  }
+  return out;
+}
+
+// Turns frame f of `m` by angle[f] about y (sign +1) or back (sign -1); NaN stays NaN.
+static void turn_frames(Motion& m, const std::vector<double>& angle, double sign) {
+  for (std::size_t f = 0; f < m.frames(); ++f) {
+    const double c = std::cos(angle[f]), s = sign * std::sin(angle[f]);
+    for (std::size_t j = 0; j < m.joints(); ++j) {
+      const double x = m.at(f, j, 0), z = m.at(f, j, 2);
+      m.at(f, j, 0) = c * x + s * z;
+      m.at(f, j, 2) = -s * x + c * z;
+    }
+  }
+}
+
+void SrL1Filler::turn_dictionary() {
+  if (!options_.heading || joints_ == 0 || joint_names_.empty()) return;
+  std::vector<int> parents(joints_, -1);
+  Motion atoms_motion = Motion::make(Skeleton(joint_names_, parents), atoms(), 1.0);
+  atoms_motion.positions = dictionary_;
+  turn_frames(atoms_motion, frame_headings(atoms_motion, options_.heading_pairs), 1.0);
+  dictionary_ = atoms_motion.positions;
+}
+
+Motion SrL1Filler::fill_turned(const Motion& damaged) const {
+  if (!options_.heading || joints_ == 0 || joint_names_.empty()) return fill_as_is(damaged);
+  const std::vector<double> angle = frame_headings(damaged, options_.heading_pairs);
+  Motion turned = damaged;
+  turn_frames(turned, angle, 1.0);
+  Motion out = fill_as_is(turned);
+  turn_frames(out, angle, -1.0);
+  for (std::size_t i = 0; i < out.observed.size(); ++i) {
+    if (!damaged.observed[i]) continue;
+    for (std::size_t a = 0; a < 3; ++a) out.positions[3 * i + a] = damaged.positions[3 * i + a];
+  }
+  return out;
+}
+
 double SrL1Filler::dictionary_bone_length(const Skeleton& skeleton) const {
   const std::size_t D = 3 * joints_;
   double sum = 0.0;
@@ -175,15 +246,15 @@ double SrL1Filler::dictionary_bone_length(const Skeleton& skeleton) const {
 }
 
 Motion SrL1Filler::fill(const Motion& damaged) const {
-  if (!options_.match_scale || joints_ == 0) return fill_as_is(damaged);
+  if (!options_.match_scale || joints_ == 0) return fill_turned(damaged);
   fill_detail::require_fillable(damaged);
   if (damaged.joints() != joints_) return fill_as_is(damaged);  // fill_as_is names the mismatch
   const double clip = mean_bone_length(damaged), dict = dictionary_bone_length(damaged.skeleton);
-  if (!(clip > 0.0) || !(dict > 0.0)) return fill_as_is(damaged);
+  if (!(clip > 0.0) || !(dict > 0.0)) return fill_turned(damaged);
   const double k = dict / clip;
   Motion scaled = damaged;
   for (double& v : scaled.positions) v *= k;
-  Motion out = fill_as_is(scaled);
+  Motion out = fill_turned(scaled);
   for (std::size_t i = 0; i < out.observed.size(); ++i) {
     for (std::size_t a = 0; a < 3; ++a) {
       const std::size_t c = 3 * i + a;
@@ -304,6 +375,7 @@ SrL1Filler SrL1Filler::load_dictionary(const std::string& path, SrL1Options opti
     }
     SrL1Filler filler(poses, names.size(), options);
     filler.joint_names_ = names;
+    filler.turn_dictionary();
     if (unit) *unit = doc.at("unit").get<std::string>();
     return filler;
   } catch (const nlohmann::json::exception& e) {

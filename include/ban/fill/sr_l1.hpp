@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ban/fill/gap_filler.hpp"
@@ -31,6 +32,13 @@ struct SrL1Options {
   // ends of a bone are observed) equals the dictionary's, fill, scale back. Makes the dictionary
   // work for any length unit and for people of another size. Off = the clip as it is.
   bool match_scale = false;
+  // With a named training dictionary: turn every pose (dictionary and clip) about the vertical y
+  // axis so the first of heading_pairs (right - left) observed in that frame points along +x, fill,
+  // turn back. Frames with no pair observed take the heading of the nearest frame that has one.
+  // The dictionary then spends no atoms on facing directions. Off = poses as they are.
+  bool heading = false;
+  std::vector<std::pair<std::string, std::string>> heading_pairs{
+      {"lclavicle", "rclavicle"}, {"lhipjoint", "rhipjoint"}, {"LeftShoulder", "RightShoulder"}, {"LeftUpLeg", "RightUpLeg"}};
 };
 
 class SrL1Filler : public GapFiller {
@@ -67,6 +75,8 @@ class SrL1Filler : public GapFiller {
  private:
   void set_dictionary(std::vector<double> poses, std::size_t joints);
   Motion fill_as_is(const Motion& damaged) const;
+  Motion fill_turned(const Motion& damaged) const;
+  void turn_dictionary();
   double dictionary_bone_length(const Skeleton& skeleton) const;
 
   SrL1Options options_;
