@@ -1,6 +1,11 @@
 // Every file in tests/data/malformed/ (plus a few generated at test time because they are
 // large) goes through its reader and must raise the expected ban::Error kind, naming the file
 // and, for text formats, the 1-based line. New files must be added to the table (checked).
+//
+// Issue 17 made some former cases valid; they moved to tests/data/io/ and are read (with their
+// expected content) in tests/test_io_wild.cpp: {asf,amc,bvh,csv}_cr_endings -> cr_endings.*
+// (CR-only line ends), bvh_non_utf8_name.bvh and csv_non_utf8_name.csv -> latin1_name.*
+// (non-UTF-8 names are read as Latin-1). Cases that still fail but for another reason now say so.
 #include <sys/resource.h>
 
 #include <catch2/catch.hpp>
@@ -67,9 +72,9 @@ const Case kCases[] = {
   {"asf_direction_nan.asf",        ErrorKind::Parse, 37, "'nan'"},
   {"asf_unknown_dof.asf",          ErrorKind::Parse, 40, "unknown dof 'rw'"},
   {"asf_translation_dof.asf",      ErrorKind::Parse, 40, "not supported"},
-  {"asf_non_utf8_name.asf",        ErrorKind::Parse, 45, "not valid UTF-8"},
+  // Its bone name 'sp\xc3(ne' now reads as Latin-1; :hierarchy still names 'spine' (issue 17).
+  {"asf_non_utf8_name.asf",        ErrorKind::Parse, 53, "unknown bone 'spine' in :hierarchy"},
   {"asf_units_zero.asf",           ErrorKind::Parse, 6,  "must be positive"},
-  {"asf_cr_endings.asf",           ErrorKind::Parse, 1,  "CR-only line endings"},
   // AMC (against tiny.asf)
   {"empty.amc",                    ErrorKind::Parse, 1,  "empty AMC file"},
   {"amc_no_frames.amc",            ErrorKind::Parse, 3,  "no frames"},
@@ -86,8 +91,7 @@ const Case kCases[] = {
   {"amc_negative_frame.amc",       ErrorKind::Parse, 4,  "before the first frame number"},
   {"amc_frame_number_huge.amc",    ErrorKind::Parse, 4,  "expected a frame number"},
   {"amc_header_after_frame.amc",   ErrorKind::Parse, 9,  "after the first frame"},
-  {"amc_non_utf8_bone.amc",        ErrorKind::Parse, 10, "unknown bone 'sp\\xffine'"},
-  {"amc_cr_endings.amc",           ErrorKind::Parse, 1,  "CR-only line endings"},
+  {"amc_non_utf8_bone.amc",        ErrorKind::Parse, 10, "unknown bone 'sp\\xffine'"},  // 'spÿine' as Latin-1
   // BVH
   {"empty.bvh",                    ErrorKind::Parse, 1,  "empty BVH file"},
   {"bvh_binary_garbage.bvh",       ErrorKind::Parse, 1,  "expected HIERARCHY, got '\\x00\\x01"},
@@ -116,8 +120,6 @@ const Case kCases[] = {
   {"bvh_frames_declared_many.bvh", ErrorKind::Parse, 19, "says 'Frames: 9000000'"},
   {"bvh_frame_time_zero.bvh",      ErrorKind::Parse, 18, "positive number"},
   {"bvh_frame_time_denormal.bvh",  ErrorKind::Parse, 18, "too small"},
-  {"bvh_non_utf8_name.bvh",        ErrorKind::Parse, 6,  "'\\xe9paule' is not valid UTF-8"},
-  {"bvh_cr_endings.bvh",           ErrorKind::Parse, 1,  "CR-only line endings"},
   // CSV
   {"empty.csv",                    ErrorKind::Parse, 1,  "empty CSV file"},
   {"csv_comments_only.csv",        ErrorKind::Parse, 2,  "no header line"},
@@ -126,7 +128,6 @@ const Case kCases[] = {
   {"csv_first_column.csv",         ErrorKind::Parse, 2,  "must be 'frame', got 'time'"},
   {"csv_bad_axis.csv",             ErrorKind::Parse, 2,  "'b_w' is not <joint>_x"},
   {"csv_duplicate_column.csv",     ErrorKind::Parse, 1,  "duplicate column 'a_y'"},
-  {"csv_non_utf8_name.csv",        ErrorKind::Parse, 2,  "not valid UTF-8"},
   {"csv_ragged.csv",               ErrorKind::Parse, 5,  "6 cells"},
   {"csv_partial_joint.csv",        ErrorKind::Parse, 4,  "only 1 of its 3 values"},
   {"csv_not_a_number.csv",         ErrorKind::Parse, 3,  "'two'"},
@@ -139,7 +140,6 @@ const Case kCases[] = {
   {"csv_fps_nan.csv",              ErrorKind::Parse, 1,  "got 'nan'"},
   {"csv_unknown_units.csv",        ErrorKind::Parse, 1,  "unknown units 'furlong'"},
   {"csv_scale_without_file_units.csv", ErrorKind::Parse, 6, "only meaningful with units=file"},
-  {"csv_cr_endings.csv",           ErrorKind::Parse, 1,  "CR-only line endings"},
   {"csv_unknown_joint.csv",        ErrorKind::Skeleton, 2, "joint 'elbow' is not in the skeleton"},
   // Manifest folders
   {"manifest_missing_column",      ErrorKind::Parse, 1,  "no 'skeleton' column"},

@@ -110,7 +110,7 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
       if (key == ":version") { section = Section::Version; continue; }
       if (key == ":name") {
         section = Section::Name;
-        if (tok.size() > 1) asf.name = std::string(tok[1]);
+        if (tok.size() > 1) asf.name = detail::utf8_name(tok[1]);
         continue;
       }
       if (key == ":units") {
@@ -134,7 +134,7 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
       case Section::Documentation:
         break;
       case Section::Name:
-        if (asf.name.empty()) asf.name = std::string(body);
+        if (asf.name.empty()) asf.name = detail::utf8_name(body);
         break;
       case Section::Units: {
         for (std::size_t i = 0; i < tok.size(); i += 2) {
@@ -202,9 +202,8 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
           // Informational only.
         } else if (key == "name") {
           if (tok.size() != 2) fail(cur, "bone name must be one word");
-          bone.name = std::string(tok[1]);
+          bone.name = detail::utf8_name(tok[1]);
           if (bone.name == "root") fail(cur, "a bone cannot be called 'root'");
-          detail::require_utf8_name(bone.name, "bone name", source_name, cur.line_number());
           bone_has_name = true;
         } else if (key == "direction") {
           bone.direction = three_numbers(cur, tok, 1, "direction");
@@ -257,13 +256,13 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
         if (tok.size() < 2) fail(cur, "hierarchy line needs a parent and at least one child");
         std::vector<std::string> children;
         for (std::size_t i = 1; i < tok.size(); ++i) {
-          children.emplace_back(tok[i]);
+          children.push_back(detail::utf8_name(tok[i]));
           if (link_line.count(children.back())) {
             fail(cur, "bone " + quote(tok[i]) + " has two parents in :hierarchy");
           }
           link_line[children.back()] = cur.line_number();
         }
-        links.emplace_back(std::string(tok[0]), std::move(children));
+        links.emplace_back(detail::utf8_name(tok[0]), std::move(children));
         break;
       }
     }
@@ -511,6 +510,7 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
     }
     if (!in_frame) fail(cur, "bone line before the first frame number: " + quote(first));
     auto it = slot.find(first);
+    if (it == slot.end() && !detail::is_utf8(first)) it = slot.find(detail::utf8_name(first));  // Latin-1 name
     if (it == slot.end()) fail(cur, "unknown bone " + quote(first) + " (not in " + asf.source + ")");
     const std::size_t s = it->second;
     if (seen[s]) fail(cur, "bone " + quote(first) + " appears twice in frame " + std::to_string(expected_frame - 1));

@@ -122,9 +122,9 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
       node.end_site = true;
       node.name = nodes[static_cast<std::size_t>(node.parent)].name + "_end";
     } else {
-      node.name = std::string(ts.expect("a joint name"));
-      if (node.name == "{") ts.fail("joint has no name");
-      detail::require_utf8_name(node.name, "joint name", source, ts.line());
+      const std::string_view name = ts.expect("a joint name");
+      if (name == "{") ts.fail("joint has no name");
+      node.name = detail::utf8_name(name);
     }
     if (open.size() + 1 > detail::kMaxDepth) {
       throw LimitError("hierarchy deeper than " + std::to_string(detail::kMaxDepth) + " levels", source, ts.line());

@@ -129,8 +129,7 @@ Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const
           throw ParseError("column " + std::to_string(c + 1) + " " + quote(name) + " is not <joint>_x, _y or _z", source,
                            header_line);
         }
-        const std::string joint(name.substr(0, us));
-        detail::require_utf8_name(joint, "joint name", source, header_line);
+        const std::string joint = detail::utf8_name(name.substr(0, us));
         auto [it, added] = joint_index.emplace(joint, csv_joints.size());
         if (added) {
           csv_joints.push_back(joint);
@@ -159,7 +158,7 @@ Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const
       nj = motion.skeleton.size();
       for (std::size_t c = 1; c < columns; ++c) {
         const std::string_view name = cells[c];
-        const std::string joint(name.substr(0, name.rfind('_')));
+        const std::string joint = detail::utf8_name(name.substr(0, name.rfind('_')));
         if (skeleton) {
           auto found = skeleton->find(joint);
           if (!found) {

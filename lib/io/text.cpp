@@ -51,19 +51,16 @@ std::string read_stream_bytes(std::istream& in, const std::string& source) {
 bool LineCursor::next(std::string_view& line) {
   if (pos_ == 0 && text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
   if (pos_ >= text_.size()) return false;
-  std::size_t end = text_.find('\n', pos_);
-  if (end == std::string_view::npos) end = text_.size();
+  // A line ends at "\r\n", "\n" or a lone "\r", whichever comes first.
+  std::size_t end = pos_;
+  while (end < text_.size() && text_[end] != '\n' && text_[end] != '\r') ++end;
   ++line_no_;
   if (end - pos_ > kMaxLineBytes) {
     throw LimitError("line is longer than the 1 MiB limit", source_, line_no_);
   }
   line = text_.substr(pos_, end - pos_);
-  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
   pos_ = end + 1;
-  if (line.find('\r') != std::string_view::npos) {
-    throw ParseError("carriage return inside a line (CR-only line endings are not supported: use LF or CRLF)", source_,
-                     line_no_);
-  }
+  if (end < text_.size() && text_[end] == '\r' && pos_ < text_.size() && text_[pos_] == '\n') ++pos_;
   return true;
 }
 
@@ -94,9 +91,20 @@ bool is_utf8(std::string_view s) {
   return true;
 }
 
-void require_utf8_name(std::string_view name, const char* what, const std::string& source, std::size_t line) {
-  if (is_utf8(name)) return;
-  throw ParseError(std::string(what) + " " + quote(name) + " is not valid UTF-8", source, line);
+std::string utf8_name(std::string_view name) {
+  if (is_utf8(name)) return std::string(name);
+  std::string out;
+  out.reserve(name.size() * 2);
+  for (char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x80) {
+      out += c;
+    } else {  // Latin-1 byte = code point U+0080..U+00FF, two UTF-8 bytes
+      out += static_cast<char>(0xC0 | (u >> 6));
+      out += static_cast<char>(0x80 | (u & 0x3F));
+    }
+  }
+  return out;
 }
 
 std::string_view trim(std::string_view s) {

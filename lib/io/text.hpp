@@ -1,5 +1,5 @@
 // Private helpers shared by the text readers in lib/io: whole-file reading with a size limit,
-// a line cursor that tracks 1-based line numbers and strips CR, and fast number parsing
+// a line cursor that tracks 1-based line numbers (LF, CRLF and CR line ends), and fast number parsing
 // (std::from_chars, no streams, no locale). Not installed.
 #pragma once
 
@@ -23,9 +23,9 @@ inline constexpr std::size_t kMaxFrameJointValues = std::size_t{200'000'000};  /
 std::string read_file_bytes(const std::string& path);
 std::string read_stream_bytes(std::istream& in, const std::string& source);
 
-// Iterates the lines of a buffer. A leading UTF-8 byte-order mark is skipped and a trailing
-// '\r' removed (CRLF files). LimitError when a line exceeds kMaxLineBytes; ParseError for a '\r'
-// inside a line (CR-only "classic Mac" files would otherwise read as one long line).
+// Iterates the lines of a buffer. A leading UTF-8 byte-order mark is skipped. A line ends at
+// "\r\n", "\n" or a lone "\r" (CRLF, LF and CR-only "classic Mac" files, also mixed in one
+// file); the ending is not part of the line. LimitError when a line exceeds kMaxLineBytes.
 class LineCursor {
  public:
   LineCursor(std::string_view text, const std::string& source) : text_(text), source_(source) {}
@@ -56,9 +56,10 @@ bool parse_long(std::string_view text, long& value);
 
 // True when `s` is well-formed UTF-8 (no overlong forms, surrogates or code points > U+10FFFF).
 bool is_utf8(std::string_view s);
-// ParseError at `line` unless `name` (a joint / bone name) is well-formed UTF-8: names go into
-// JSON model files and messages, which need valid text.
-void require_utf8_name(std::string_view name, const char* what, const std::string& source, std::size_t line);
+// `name` (a joint / bone name) as UTF-8 text: unchanged when it is well-formed UTF-8, else read
+// as Latin-1 (each byte is the code point of that value), so names that go into JSON model files
+// and messages are always valid text. Never fails.
+std::string utf8_name(std::string_view name);
 
 std::string lower(std::string_view s);
 bool iequals(std::string_view a, std::string_view b);
