@@ -62,6 +62,7 @@ Motion motion_from_tensors(const Motion& like, const at::Tensor& positions, cons
   m.unit = like.unit;
   m.file_unit_metres = like.file_unit_metres;
   m.source = like.source;
+  m.first_frame = like.first_frame;
   fill_from_tensors(m, positions, observed);
   return m;
 }

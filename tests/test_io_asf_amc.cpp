@@ -174,8 +174,26 @@ TEST_CASE("AMC: in-memory edge cases") {
     };
   };
   const std::string frame = "root 0 0 0 0 0 0\nthigh 0 0 0\nshin 0\nspine 0\n";
-  // Frames must start at 1.
-  require_error<ban::ParseError>(parse("0\n" + frame), "mem.amc", 1);
+  // Frame numbers may start anywhere (kept as first_frame), then count up by one.
+  for (long first : {0L, 1L, 10L, 135L}) {
+    const std::string n0 = std::to_string(first), n1 = std::to_string(first + 1);
+    std::istringstream in(n0 + "\n" + frame + n1 + "\n" + frame);
+    const ban::Motion m = ban::io::parse_amc(in, "mem.amc", asf);
+    CHECK(m.frames() == 2);
+    CHECK(m.first_frame == first);
+  }
+  // A gap or a repeat in the numbering is an error at the frame-number line.
+  std::string msg = require_error<ban::ParseError>(parse("135\n" + frame + "137\n" + frame), "mem.amc", 6);
+  CHECK_THAT(msg, Catch::Contains("frame number 137 where 136 was expected"));
+  msg = require_error<ban::ParseError>(parse("10\n" + frame + "11\n" + frame + "11\n" + frame), "mem.amc", 11);
+  CHECK_THAT(msg, Catch::Contains("frame number 11 where 12 was expected"));
+  require_error<ban::ParseError>(parse("10\n" + frame + "9\n" + frame), "mem.amc", 6);
+  // The largest frame number can start a clip of one frame, not of two.
+  {
+    std::istringstream in("9223372036854775807\n" + frame);
+    CHECK(ban::io::parse_amc(in, "mem.amc", asf).first_frame == 9223372036854775807L);
+  }
+  require_error<ban::ParseError>(parse("9223372036854775807\n" + frame + "0\n" + frame), "mem.amc", 6);
   // Only comments and headers: no frames.
   require_error<ban::ParseError>(parse("# nothing\n:FULLY-SPECIFIED\n"), "mem.amc", 2);
   // A bone line before any frame number.

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
@@ -178,6 +179,27 @@ TEST_CASE("CSV: in-memory edge cases") {
   require_error<ban::ParseError>(parser("# fps=30\n"), "mem.csv", 1);
   // Frame numbers: integers, consecutive from whatever the first is.
   CHECK(parse("frame,a_x,a_y,a_z\n1,1,2,3\n2,1,2,3\n").frames() == 2);
+  // The first frame number is kept (Motion::first_frame) and written back: files numbered
+  // from 0 (as write_csv wrote them before first_frame existed) read and write as before.
+  for (const char* first : {"0", "5", "-3"}) {
+    const std::string n0 = first, n1 = std::to_string(std::stol(first) + 1);
+    const ban::Motion f = parse("frame,a_x,a_y,a_z\n" + n0 + ",1,2,3\n" + n1 + ",1,2,3\n");
+    CHECK(f.first_frame == std::stol(first));
+    std::ostringstream out;
+    ban::io::write_csv(f, out);
+    CHECK_THAT(out.str(), Catch::EndsWith("\n" + n0 + ",1,2,3\n" + n1 + ",1,2,3\n"));
+  }
+  CHECK(ban::Motion::make(ban::Skeleton({"a"}, {-1}), 1, 30.0).first_frame == 0);
+  // No frame follows the largest number; a first_frame whose numbers would overflow is not written.
+  require_error<ban::ParseError>(parser("frame,a_x,a_y,a_z\n9223372036854775807,1,2,3\n-9223372036854775808,1,2,3\n"),
+                                 "mem.csv", 3);
+  {
+    ban::Motion big = ban::Motion::make(ban::Skeleton({"a"}, {-1}), 2, 30.0);
+    std::fill(big.positions.begin(), big.positions.end(), 1.0);
+    big.first_frame = 9223372036854775807;
+    std::ostringstream out;
+    CHECK_THROWS_AS(ban::io::write_csv(big, out), ban::DataError);
+  }
   require_error<ban::ParseError>(parser("frame,a_x,a_y,a_z\n0,1,2,3\n0,1,2,3\n"), "mem.csv", 3);
   require_error<ban::ParseError>(parser("frame,a_x,a_y,a_z\n0.5,1,2,3\n"), "mem.csv", 2);
   // Bad comments that the reader understands.

@@ -87,7 +87,9 @@ const Case kCases[] = {
   {"amc_frame_gap.amc",            ErrorKind::Parse, 8,  "frame number 3 where 2"},
   {"amc_inf.amc",                  ErrorKind::Parse, 6,  "'Inf'"},
   {"amc_huge_number.amc",          ErrorKind::Parse, 11, "'1e400'"},
-  {"amc_frame_zero.amc",           ErrorKind::Parse, 4,  "frame number 0 where 1"},
+  // Numbering may start at 0 (issue 17); this file's second frame is numbered 2, a gap.
+  {"amc_frame_zero.amc",           ErrorKind::Parse, 9,  "frame number 2 where 1"},
+  {"amc_frame_repeat.amc",         ErrorKind::Parse, 14, "frame number 136 where 137"},
   {"amc_negative_frame.amc",       ErrorKind::Parse, 4,  "before the first frame number"},
   {"amc_frame_number_huge.amc",    ErrorKind::Parse, 4,  "expected a frame number"},
   {"amc_header_after_frame.amc",   ErrorKind::Parse, 9,  "after the first frame"},

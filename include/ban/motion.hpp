@@ -35,6 +35,12 @@ struct Motion {
   std::vector<std::uint8_t> observed;
   // Where the clip came from (a path), for error messages.
   std::string source;
+  // The number of frame 0 as the source numbered it, so that a written file lines up with its
+  // source: an AMC's first frame number (1 for most CMU takes, 135 for some), a CSV's first
+  // `frame` cell; 0 for formats without frame numbers (BVH) and for new clips. write_csv numbers
+  // its rows first_frame, first_frame + 1, ... Copies (convert_units, resample, fillers) keep it;
+  // after resampling it numbers frames at the new rate.
+  int64_t first_frame = 0;
 
   std::size_t joints() const noexcept { return skeleton.size(); }
   std::size_t frames() const noexcept {

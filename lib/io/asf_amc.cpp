@@ -409,7 +409,8 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
   bool degrees = asf.degrees;
   std::vector<double> positions;
   std::size_t frames = 0;
-  long expected_frame = 1;
+  long first_number = -1;  // the first frame's number; the others count up by one from it
+  long frame_number = 0;   // the current frame's number, for messages
   bool in_frame = false;
   std::size_t frame_line = 0;
   std::size_t seen_count = 0;
@@ -424,7 +425,7 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
       for (std::size_t i = 0; i < nb && missing.empty(); ++i) {
         if (!seen[i + 1] && plan[i].dof_count > 0) missing = asf.bones[i].name;
       }
-      throw ParseError("frame " + std::to_string(expected_frame - 1) + " (line " + std::to_string(frame_line) +
+      throw ParseError("frame " + std::to_string(frame_number) + " (line " + std::to_string(frame_line) +
                            ") has no line for bone " + quote(missing) + (cur.at_end() ? " (truncated file?)" : ""),
                        source, cur.at_end() ? cur.line_number() : frame_line);
     }
@@ -458,7 +459,7 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
     }
     for (std::size_t k = 0; k < nj * 3; ++k) {
       if (!std::isfinite(out[k])) {
-        throw ParseError("frame " + std::to_string(expected_frame - 1) +
+        throw ParseError("frame " + std::to_string(frame_number) +
                              ": joint positions overflow (bone lengths, directions or root values too large)",
                          source, frame_line);
       }
@@ -496,14 +497,18 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
         fail(cur, "expected a frame number or a bone line, got " + quote(body));
       }
       if (in_frame) finish_frame();
-      if (number != expected_frame) {
-        fail(cur, "frame number " + std::to_string(number) + " where " + std::to_string(expected_frame) +
-                      " was expected (frames are numbered 1, 2, 3, ...)");
+      if (first_number < 0) first_number = number;
+      // Frame numbers are >= 0 here (a token starting with a digit), so the difference cannot overflow.
+      if (number < first_number || static_cast<unsigned long>(number - first_number) != frames) {
+        const unsigned long long expected = static_cast<unsigned long long>(first_number) + frames;
+        fail(cur, "frame number " + std::to_string(number) + " where " + std::to_string(expected) +
+                      " was expected (frame numbers count up by one from the first, " + std::to_string(first_number) +
+                      ")");
       }
       if (frames >= detail::kMaxFrames || (frames + 1) * nj > detail::kMaxFrameJointValues) {
         throw LimitError("more than " + std::to_string(detail::kMaxFrames) + " frames", source, cur.line_number());
       }
-      ++expected_frame;
+      frame_number = number;
       in_frame = true;
       frame_line = cur.line_number();
       continue;
@@ -513,7 +518,7 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
     if (it == slot.end() && !detail::is_utf8(first)) it = slot.find(detail::utf8_name(first));  // Latin-1 name
     if (it == slot.end()) fail(cur, "unknown bone " + quote(first) + " (not in " + asf.source + ")");
     const std::size_t s = it->second;
-    if (seen[s]) fail(cur, "bone " + quote(first) + " appears twice in frame " + std::to_string(expected_frame - 1));
+    if (seen[s]) fail(cur, "bone " + quote(first) + " appears twice in frame " + std::to_string(frame_number));
     const std::size_t want = s == 0 ? root_channels.size() : plan[s - 1].dof_count;
     double* v = values.data() + s * 6;
     std::size_t n = 0;
@@ -544,6 +549,7 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
   motion.file_unit_metres = asf.file_unit_metres();
   motion.positions = std::move(positions);
   motion.observed.assign(frames * nj, 1);
+  motion.first_frame = first_number;
   motion.source = source;
   if (unit != Unit::File) motion = convert_units(motion, unit);
   return motion;

@@ -96,7 +96,7 @@ Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const
 
   std::vector<double> row_values;
   std::vector<std::uint8_t> row_present;
-  long expected_frame = 0;
+  long last_frame = 0;  // the previous row's frame number
   std::size_t frames = 0;
 
   std::string_view line;
@@ -183,12 +183,16 @@ Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const
     if (!detail::parse_long(cells[0], frame)) {
       throw ParseError("frame must be an integer, got " + quote(cells[0]), source, cur.line_number());
     }
-    if (frames > 0 && frame != expected_frame) {
-      throw ParseError("frame " + std::to_string(frame) + " where " + std::to_string(expected_frame) +
+    if (frames == 0) {
+      motion.first_frame = frame;
+    } else if (last_frame == std::numeric_limits<long>::max() || frame != last_frame + 1) {
+      const std::string expected =
+          last_frame == std::numeric_limits<long>::max() ? "none" : std::to_string(last_frame + 1);
+      throw ParseError("frame " + std::to_string(frame) + " where " + expected +
                            " was expected (frames must be consecutive)",
                        source, cur.line_number());
     }
-    expected_frame = frame + 1;
+    last_frame = frame;
     if (frames >= detail::kMaxFrames || (frames + 1) * nj > detail::kMaxFrameJointValues) {
       throw LimitError("more than " + std::to_string(detail::kMaxFrames) + " frames", source, cur.line_number());
     }
@@ -287,11 +291,15 @@ void write_csv(const Motion& motion, std::ostream& out) {
     }
   }
   text += '\n';
-  out << text;
   const std::size_t frames = motion.frames();
+  if (motion.first_frame > std::numeric_limits<int64_t>::max() - static_cast<int64_t>(frames)) {
+    throw DataError("frame numbers from first_frame " + std::to_string(motion.first_frame) + " overflow",
+                    motion.source);
+  }
+  out << text;
   for (std::size_t f = 0; f < frames; ++f) {
     text.clear();
-    text += std::to_string(f);
+    text += std::to_string(motion.first_frame + static_cast<int64_t>(f));
     for (std::size_t j = 0; j < nj; ++j) {
       const bool seen = motion.is_observed(f, j);
       for (int a = 0; a < 3; ++a) {
