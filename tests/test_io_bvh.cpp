@@ -198,7 +198,10 @@ TEST_CASE("BVH: in-memory edge cases") {
   require_error<ban::ParseError>(parse(head + "}\nMOTION\nFrames: 0\nFrame Time: 0.1\n"), "mem.bvh", 8);
   require_error<ban::ParseError>(parse(head + "}\nMOTION\nFrames: 1\nFrame Time: -1\n0 0 0\n"), "mem.bvh", 9);
   // More frame lines than declared.
-  require_error<ban::ParseError>(parse(head + "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n1 1 1\n"), "mem.bvh", 11);
+  // More frame lines than declared: an error only with strict_frame_count (tests/test_io_wild.cpp).
+  ban::io::BvhOptions strict;
+  strict.strict_frame_count = true;
+  require_error<ban::ParseError>(parse(head + "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n1 1 1\n", strict), "mem.bvh", 11);
   // inf is not a rotation.
   require_error<ban::ParseError>(parse(head + "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 inf 0\n"), "mem.bvh", 10);
   // Not a BVH at all.

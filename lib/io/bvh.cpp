@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <unordered_set>
 
 #include "ban/error.hpp"
@@ -79,6 +80,19 @@ int channel_code(std::string_view name) {
     if (detail::iequals(name, kNames[i])) return i;
   }
   return -1;
+}
+
+// Frame lines go on past the declared count, from `line` on: a warning, or an error when strict.
+void extra_frame_lines(const BvhOptions& options, long frames, const std::string& source, std::size_t line) {
+  const std::string declared = "'Frames: " + std::to_string(frames) + "'";
+  if (options.strict_frame_count) {
+    throw ParseError("more frame lines than " + declared + " (strict frame count)", source, line);
+  }
+  const ParseError warning("more frame lines than " + declared + ": read " + std::to_string(frames) +
+                               " frames, ignored the lines from here on",
+                           source, line);
+  if (options.warning) options.warning(warning);
+  else std::fprintf(stderr, "warning: %s\n", warning.what());
 }
 
 Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const BvhOptions& options) {
@@ -258,7 +272,8 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
     std::string_view rest = detail::trim(line);
     if (rest.empty()) continue;
     if (frame >= frames) {
-      throw ParseError("more frame lines than 'Frames: " + std::to_string(frames) + "'", source, cur.line_number());
+      extra_frame_lines(options, frames, source, cur.line_number());
+      break;
     }
     std::size_t n = 0;
     for (std::string_view t = detail::next_token(rest); !t.empty(); t = detail::next_token(rest)) {
