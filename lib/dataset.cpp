@@ -55,7 +55,7 @@ std::vector<Clip> load_clips(const DatasetOptions& options) {
   if (split != "train" && split != "val" && split != "all") {
     throw ArgumentError("dataset split must be train, val or all, got '" + split + "'");
   }
-  const io::Manifest manifest = io::read_manifest(options.root());
+  const io::Manifest manifest = io::read_manifests(options.root(), options.manifests());
   std::vector<Clip> clips;
   for (const io::ManifestEntry& e : manifest.entries) {
     if (split != "all" && e.split != split) continue;

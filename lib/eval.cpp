@@ -179,7 +179,7 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
   if (methods.empty()) throw ArgumentError("eval: no methods");
   if (options.repeats <= 0) throw ArgumentError("eval: repeats must be positive");
   const auto started = std::chrono::steady_clock::now();
-  const io::Manifest manifest = io::read_manifest(io::find_manifest_dir(options.data_dir));
+  const io::Manifest manifest = io::read_manifests(io::find_manifest_dir(options.data_dir), options.manifests);
   std::vector<MaskProtocol> protocols;
   for (const auto& p : options.protocols) protocols.push_back(parse_mask_protocol(p));
 

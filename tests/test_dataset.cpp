@@ -148,3 +148,18 @@ TEST_CASE("real CMU running clips: splits, normaliser on train, windows, exact i
   REQUIRE_THROWS_AS(ban::load_clips(ban::DatasetOptions().root(root).activities({"basketball"})), ban::DataError);
   REQUIRE_THROWS_AS(ban::load_clips(ban::DatasetOptions().root(root).split("test")), ban::ArgumentError);
 }
+
+TEST_CASE("load_clips reads manifest.tsv and manifest-extra.tsv together when asked") {
+  const std::string root = ban::test::cmu_dir();
+  // manifest.tsv has no basketball take; manifest-extra.tsv has four (subject 06).
+  const auto options = ban::DatasetOptions().root(root).activities({"basketball"}).fps(30.0);
+  REQUIRE_THROWS_AS(ban::load_clips(options), ban::DataError);
+  const std::vector<ban::Clip> clips =
+      ban::load_clips(ban::DatasetOptions(options).manifests({"manifest.tsv", "manifest-extra.tsv"}));
+  REQUIRE(clips.size() == 4);
+  for (const ban::Clip& c : clips) {
+    CHECK(c.name.rfind("06_", 0) == 0);
+    CHECK(c.local.size(1) == 31);
+  }
+  CHECK(ban::load_clips(ban::DatasetOptions(options).manifests({"."})).size() == 4);
+}

@@ -122,6 +122,51 @@ TEST_CASE("read_motion: finds <subject>.asf in ../asf, converts units, dispatche
   require_error<ban::IoError>([&] { ban::io::read_motion(dir + "/77_01.amc"); }, dir + "/77_01.amc", 0);
 }
 
+TEST_CASE("manifests: manifest.tsv and manifest-extra.tsv read as one, by file or by folder") {
+  const std::string cmu = ban::test::cmu_dir();
+  const ban::io::Manifest both = ban::io::read_manifests(cmu, {"manifest.tsv", "manifest-extra.tsv"});
+  REQUIRE(both.entries.size() == 117 + 190);
+  CHECK(both.root == cmu);
+  CHECK(both.entries.front().path == "running/09_01.amc");
+  CHECK(both.entries.front().manifest == cmu + "/manifest.tsv");
+  CHECK(both.entries.front().line == 2);
+  CHECK(both.entries[117].path == "extra/06/06_01.amc");
+  CHECK(both.entries[117].manifest == cmu + "/manifest-extra.tsv");
+  // A folder: its manifest.tsv first, then the other manifest*.tsv by name.
+  CHECK(ban::io::manifest_files(cmu, {"."}) ==
+        std::vector<std::string>{cmu + "/./manifest.tsv", cmu + "/./manifest-extra.tsv"});
+  const ban::io::Manifest folder = ban::io::read_manifests(cmu, {"."});
+  REQUIRE(folder.entries.size() == both.entries.size());
+  for (std::size_t i = 0; i < both.entries.size(); ++i) CHECK(folder.entries[i].path == both.entries[i].path);
+  // No list: manifest.tsv alone, as read_manifest.
+  CHECK(ban::io::read_manifests(cmu, {}).entries.size() == 117);
+  // A manifest listed twice would train (or score) its clips twice: an error at the repeat.
+  const std::string msg = require_error<ban::ParseError>(
+      [&] { ban::io::read_manifests(cmu, {"manifest.tsv", "manifest.tsv"}); }, cmu + "/manifest.tsv", 2);
+  CHECK_THAT(msg, Catch::Contains("'running/09_01.amc' is listed twice"));
+  CHECK_THROWS_AS(ban::io::read_manifests(cmu, {"manifest-nope.tsv"}), ban::IoError);
+  CHECK_THROWS_AS(ban::io::read_manifests(cmu, {"asf"}), ban::ArgumentError);  // a folder without manifests
+}
+
+TEST_CASE("manifests: entries of a manifest in another folder get absolute paths") {
+  const std::string dir = ban::test::scratch_dir("io_manifests_other");
+  fs::create_directories(dir + "/other");
+  fs::copy_file(io_data("tiny.amc"), dir + "/other/tiny.amc");
+  fs::copy_file(io_data("tiny.asf"), dir + "/other/tiny.asf");
+  std::ofstream(dir + "/other/more.tsv")
+      << "path\tclip\tactivity\tframes\tfps\tjoints\tsplit\tformat\tsubject\tskeleton\n"
+      << "tiny.amc\ttiny\ttest\t2\t120\t5\tval\tamc\ttiny\ttiny.asf\n";
+  const std::string cmu = ban::test::cmu_dir();
+  const ban::io::Manifest m = ban::io::read_manifests(cmu, {"manifest.tsv", dir + "/other/more.tsv"});
+  REQUIRE(m.entries.size() == 118);
+  const ban::io::ManifestEntry& e = m.entries.back();
+  CHECK(fs::path(e.path).is_absolute());
+  CHECK(fs::equivalent(fs::path(m.root) / e.path, dir + "/other/tiny.amc"));
+  ban::io::LoadOptions load;
+  load.asf = (fs::path(m.root) / e.skeleton).string();
+  CHECK(ban::io::read_motion((fs::path(m.root) / e.path).string(), load).frames() == 2);
+}
+
 TEST_CASE("manifest: malformed manifests are ParseErrors naming file and line") {
   std::string msg = require_error<ban::ParseError>(
       [] { ban::io::read_manifest(malformed("manifest_missing_column")); },

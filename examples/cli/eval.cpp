@@ -24,12 +24,15 @@ std::vector<std::string> split_list(const std::string& s) {
 void add_eval_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval", "Compare gap fillers on identical damage (Tables 1, 2 and Fig. 4 analogues)");
   static std::string data, split = "val", methods = "all", protocols = "long-gap,random", out, model, baselines;
+  static std::vector<std::string> manifests;
   static std::uint64_t seed = 1;
   static int repeats = 3;
   static std::size_t max_clips = 0;
   static bool quick = false;
   static double blend = -1.0;
   cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
+  cmd->add_option("--manifest", manifests, "manifest file (or folder: its manifest*.tsv) to read instead of manifest.tsv, "
+                  "relative to the data folder; repeatable, e.g. --manifest manifest.tsv --manifest manifest-extra.tsv");
   cmd->add_option("--split", split, "train or val")->capture_default_str();
   cmd->add_option("--methods", methods, "all, or a comma list of ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn")->capture_default_str();
   cmd->add_option("--protocols", protocols,
@@ -51,6 +54,7 @@ void add_eval_command(CLI::App& app) {
   cmd->callback([] {
     EvalOptions o;
     o.data_dir = data;
+    o.manifests = manifests;
     o.split = split;
     o.seed = seed;
     o.repeats = quick ? 1 : repeats;

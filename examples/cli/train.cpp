@@ -17,6 +17,9 @@ void add_train_command(CLI::App& app) {
   static uint64_t seed = 1;
   static bool resume = false, no_mirror = false, no_mask_input = false, no_residual = false;
   cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
+  static std::vector<std::string> manifests;
+  cmd->add_option("--manifest", manifests, "manifest file (or folder: its manifest*.tsv) to read instead of manifest.tsv, "
+                  "relative to the data folder; repeatable, e.g. --manifest manifest.tsv --manifest manifest-extra.tsv");
   cmd->add_option("--out", out, "model file to write (best by validation); MODEL.pt.train is the resumable state")->required();
   cmd->add_option("--architecture", architecture,
                   "ban, or a learned baseline: lstm (masked bidirectional LSTM), fcnn (window FCNN); see docs/baselines.md")
@@ -53,6 +56,7 @@ void add_train_command(CLI::App& app) {
         .resume(resume).seed(seed).batch_size(batch).learning_rate(lr).fps(fps).window(window).stride(stride)
         .hidden_size(hidden).dropout(dropout).frames(frames).input_feeding(feeding).input_fill(fill).mirror(!no_mirror).rotate_probability(rotate).extremity_share(extremity).mask_as_input(!no_mask_input).residual(!no_residual)
         .val_every(val_every).checkpoint_seconds(checkpoint_seconds);
+    o.manifests(manifests);
     const TrainResult r = train(o);
     std::string val;
     for (const auto& [k, v] : r.last_validation) val += fmt::format(" {}={:.2f}", k, v);

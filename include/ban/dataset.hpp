@@ -23,6 +23,10 @@ namespace ban {
 
 struct DatasetOptions {
   TORCH_ARG(std::string, root);                               // folder holding manifest.tsv
+  // Manifest files (or folders: every manifest*.tsv in them) to read instead of
+  // <root>/manifest.tsv, relative to root unless absolute; e.g. {"manifest.tsv",
+  // "manifest-extra.tsv"} or {"."}. See ban::io::read_manifests.
+  TORCH_ARG(std::vector<std::string>, manifests) = {};
   TORCH_ARG(std::string, split) = "all";                      // "train", "val" or "all"
   TORCH_ARG(std::vector<std::string>, activities) = {};       // empty = every activity
   // The CMU bvh_samples duplicate AMC clips under other joint names, so only AMC by default.
@@ -46,7 +50,7 @@ struct Clip {
 Clip prepare_clip(Motion motion, const DatasetOptions& options, std::string name = {}, std::string activity = {},
                   std::string split = "train");
 
-// The manifest's entries of options.split / activities / formats, loaded with
+// The manifests' entries of options.split / activities / formats, loaded with
 // ban::io::read_motion (AMC with the entry's ASF) and prepared. Every clip must have the same
 // joint names in the same order (SkeletonError naming the clip otherwise). Throws DataError when
 // nothing matches the filters.

@@ -18,6 +18,7 @@ namespace ban {
 
 struct EvalOptions {
   std::string data_dir;          // folder with manifest.tsv (or holding cmu/manifest.tsv)
+  std::vector<std::string> manifests;  // instead of manifest.tsv: io::read_manifests(found data_dir, manifests)
   std::string split = "val";
   std::vector<std::string> protocols{"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2",
                                      "random:0.1",   "random:0.2", "random:0.3",   "random:0.4"};

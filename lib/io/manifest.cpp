@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <unordered_map>
 
 #include "ban/error.hpp"
 #include "ban/io/asf_amc.hpp"
@@ -35,11 +36,17 @@ void split_tabs(std::string_view line, std::vector<std::string_view>& out) {
 }  // namespace
 
 Manifest read_manifest(const std::string& dir) {
-  const std::string path = (fs::path(dir) / "manifest.tsv").string();
+  Manifest manifest = read_manifest_file((fs::path(dir) / "manifest.tsv").string());
+  manifest.root = dir;
+  return manifest;
+}
+
+Manifest read_manifest_file(const std::string& path) {
   const std::string bytes = detail::read_file_bytes(path);
   detail::LineCursor cur(bytes, path);
   Manifest manifest;
-  manifest.root = dir;
+  const fs::path folder = fs::path(path).parent_path();
+  manifest.root = folder.empty() ? "." : folder.string();
 
   static const char* const kRequired[] = {"path", "clip", "activity", "frames", "fps",
                                           "joints", "split", "format", "subject", "skeleton"};
@@ -79,6 +86,8 @@ Manifest read_manifest(const std::string& dir) {
     e.format = std::string(cells[col[Format]]);
     e.subject = std::string(cells[col[Subject]]);
     e.skeleton = std::string(cells[col[SkeletonCol]]);
+    e.manifest = path;
+    e.line = cur.line_number();
     long joints = 0;
     if (e.path.empty()) fail("empty path");
     if (!detail::parse_long(cells[col[Frames]], e.frames) || e.frames <= 0) {
@@ -102,6 +111,63 @@ Manifest read_manifest(const std::string& dir) {
   }
   if (!have_header) throw ParseError("empty manifest (no header line)", path, std::max<std::size_t>(cur.line_number(), 1));
   return manifest;
+}
+
+std::vector<std::string> manifest_files(const std::string& dir, const std::vector<std::string>& specs) {
+  if (specs.empty()) return {(fs::path(dir) / "manifest.tsv").string()};
+  std::vector<std::string> files;
+  for (const std::string& spec : specs) {
+    const fs::path p = fs::path(dir) / spec;  // an absolute spec replaces dir
+    if (!fs::is_directory(p)) {
+      files.push_back(p.string());
+      continue;
+    }
+    std::vector<std::string> found;
+    std::error_code ec;
+    for (fs::directory_iterator it(p, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (it->is_regular_file(ec) && name.rfind("manifest", 0) == 0 && it->path().extension() == ".tsv") {
+        found.push_back(name);
+      }
+    }
+    if (ec) throw IoError("cannot list the folder: " + ec.message(), p.string());
+    if (found.empty()) throw ArgumentError("no manifest*.tsv in '" + p.string() + "'");
+    // manifest.tsv first, then the others by name.
+    std::sort(found.begin(), found.end(), [](const std::string& a, const std::string& b) {
+      return a == "manifest.tsv" ? b != "manifest.tsv" : (b != "manifest.tsv" && a < b);
+    });
+    for (const std::string& name : found) files.push_back((p / name).string());
+  }
+  return files;
+}
+
+Manifest read_manifests(const std::string& dir, const std::vector<std::string>& specs) {
+  if (specs.empty()) return read_manifest(dir);
+  Manifest all;
+  all.root = dir;
+  std::unordered_map<std::string, const ManifestEntry*> files;  // by absolute path
+  std::vector<Manifest> parts;
+  for (const std::string& file : manifest_files(dir, specs)) parts.push_back(read_manifest_file(file));
+  for (Manifest& part : parts) {
+    std::error_code ec;
+    const bool here = fs::equivalent(part.root, dir, ec);  // false (paths made absolute) on error
+    for (ManifestEntry& e : part.entries) {
+      const std::string absolute = fs::absolute(fs::path(part.root) / e.path).lexically_normal().string();
+      auto [it, added] = files.emplace(absolute, &e);
+      if (!added) {
+        throw ParseError("clip file " + quote(e.path) + " is listed twice (first at " + it->second->manifest + ":" +
+                             std::to_string(it->second->line) + ")",
+                         e.manifest, e.line);
+      }
+      if (here) continue;
+      e.path = absolute;
+      if (!e.skeleton.empty()) e.skeleton = fs::absolute(fs::path(part.root) / e.skeleton).lexically_normal().string();
+    }
+  }
+  for (Manifest& part : parts) {
+    for (ManifestEntry& e : part.entries) all.entries.push_back(std::move(e));
+  }
+  return all;
 }
 
 Motion read_motion(const std::string& path, const LoadOptions& options) {

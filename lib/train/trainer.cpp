@@ -185,7 +185,7 @@ TrainResult train(const TrainerOptions& o) {
 
   // ---- data --------------------------------------------------------------------------------
   DatasetOptions dopt;
-  dopt.root(io::find_manifest_dir(o.data_dir())).fps(o.fps()).unit(Unit::Centimetre).max_clips(o.max_clips());
+  dopt.root(io::find_manifest_dir(o.data_dir())).manifests(o.manifests()).fps(o.fps()).unit(Unit::Centimetre).max_clips(o.max_clips());
   // Train and val are loaded separately so that max_clips limits each split.
   std::vector<Clip> clips = load_clips(DatasetOptions(dopt).split("train"));
   for (Clip& c : load_clips(DatasetOptions(dopt).split("val"))) clips.push_back(std::move(c));

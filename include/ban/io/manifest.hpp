@@ -19,6 +19,8 @@ struct ManifestEntry {
   std::string format;    // "amc" or "bvh"
   std::string subject;
   std::string skeleton;  // ASF path relative to the manifest's folder (amc only)
+  std::string manifest;  // the manifest file and line that list this entry (for messages)
+  std::size_t line = 0;
 };
 
 struct Manifest {
@@ -32,6 +34,21 @@ std::string find_manifest_dir(const std::string& dir);
 
 // Reads `<dir>/manifest.tsv` (tab-separated, header row names the columns).
 Manifest read_manifest(const std::string& dir);
+// Reads one manifest file of any name (e.g. manifest-extra.tsv); Manifest::root is its folder.
+Manifest read_manifest_file(const std::string& path);
+
+// The manifest files that `specs` name; a relative spec is relative to `dir`. A file is itself
+// (IoError later if it cannot be read); a folder gives its manifest.tsv (when present) and then
+// its other manifest*.tsv in name order, ArgumentError when it holds none. No specs:
+// `<dir>/manifest.tsv` alone.
+std::vector<std::string> manifest_files(const std::string& dir, const std::vector<std::string>& specs);
+
+// The manifests of manifest_files(dir, specs) as one, entries in file order, with root = `dir`:
+// the path and skeleton of an entry from a manifest in another folder are made absolute. A clip
+// file listed twice (across files too, e.g. one manifest given twice: it would be trained or
+// scored twice, or in both splits) is a ParseError at its second listing. No specs: the same as
+// read_manifest(dir).
+Manifest read_manifests(const std::string& dir, const std::vector<std::string>& specs);
 
 struct LoadOptions {
   std::string asf;         // skeleton for .amc; empty = look for <subject>.asf near the file

@@ -22,6 +22,7 @@ namespace ban {
 
 struct TrainerOptions {
   TORCH_ARG(std::string, data_dir);       // folder with manifest.tsv (or holding cmu/manifest.tsv)
+  TORCH_ARG(std::vector<std::string>, manifests) = {};  // instead of manifest.tsv: DatasetOptions::manifests
   TORCH_ARG(std::string, out);            // model file (best by validation)
   TORCH_ARG(std::string, architecture) = "ban";  // "ban" | "lstm" | "fcnn" (ban/nn/network.hpp)
   TORCH_ARG(std::string, preset) = "cpu";  // "cpu" | "paper" | "tiny" (tests), per architecture
