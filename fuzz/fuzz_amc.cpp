@@ -33,6 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const ban::Motion m = ban::io::parse_amc(in, "fuzz.amc", *skeleton);
     if (m.frames() == 0 || m.positions.size() != m.frames() * m.joints() * 3) std::abort();
+    if (m.first_frame < 0) std::abort();  // frame numbers start with a digit
     for (double v : m.positions)
       if (!std::isfinite(v)) std::abort();
   } catch (const ban::Error&) {

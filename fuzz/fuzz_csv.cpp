@@ -49,6 +49,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (back.skeleton.names() != m.skeleton.names() || back.observed != m.observed) std::abort();
   if (!same_bits(back.positions, m.positions)) std::abort();
   if (back.unit != m.unit || back.file_unit_metres != m.file_unit_metres) std::abort();
+  if (back.first_frame != m.first_frame) std::abort();
   if (!(back.fps == m.fps)) std::abort();
   return 0;
 }

@@ -29,7 +29,7 @@ mkdir -p "$seeds"/{asf,amc,bvh,csv,checkpoint_file}
 cp "$root"/tests/data/io/*.asf "$root"/tests/data/malformed/*.asf "$seeds/asf/" 2>/dev/null || true
 cp "$root"/tests/data/io/*.amc "$root"/tests/data/malformed/*.amc "$seeds/amc/" 2>/dev/null || true
 cp "$root"/tests/data/io/*.bvh "$root"/tests/data/malformed/*.bvh "$seeds/bvh/" 2>/dev/null || true
-cp "$root"/tests/data/malformed/*.csv "$seeds/csv/" 2>/dev/null || true
+cp "$root"/tests/data/io/*.csv "$root"/tests/data/malformed/*.csv "$seeds/csv/" 2>/dev/null || true
 for d in asf amc bvh csv checkpoint_file; do
   cp "$root"/tests/data/fuzz-regressions/$d/* "$seeds/$d/" 2>/dev/null || true
 done
