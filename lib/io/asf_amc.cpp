@@ -110,7 +110,7 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
       if (key == ":version") { section = Section::Version; continue; }
       if (key == ":name") {
         section = Section::Name;
-        if (tok.size() > 1) asf.name = std::string(tok[1]);
+        if (tok.size() > 1) asf.name = detail::utf8_name(tok[1]);
         continue;
       }
       if (key == ":units") {
@@ -134,7 +134,7 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
       case Section::Documentation:
         break;
       case Section::Name:
-        if (asf.name.empty()) asf.name = std::string(body);
+        if (asf.name.empty()) asf.name = detail::utf8_name(body);
         break;
       case Section::Units: {
         for (std::size_t i = 0; i < tok.size(); i += 2) {
@@ -202,9 +202,8 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
           // Informational only.
         } else if (key == "name") {
           if (tok.size() != 2) fail(cur, "bone name must be one word");
-          bone.name = std::string(tok[1]);
+          bone.name = detail::utf8_name(tok[1]);
           if (bone.name == "root") fail(cur, "a bone cannot be called 'root'");
-          detail::require_utf8_name(bone.name, "bone name", source_name, cur.line_number());
           bone_has_name = true;
         } else if (key == "direction") {
           bone.direction = three_numbers(cur, tok, 1, "direction");
@@ -257,13 +256,13 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
         if (tok.size() < 2) fail(cur, "hierarchy line needs a parent and at least one child");
         std::vector<std::string> children;
         for (std::size_t i = 1; i < tok.size(); ++i) {
-          children.emplace_back(tok[i]);
+          children.push_back(detail::utf8_name(tok[i]));
           if (link_line.count(children.back())) {
             fail(cur, "bone " + quote(tok[i]) + " has two parents in :hierarchy");
           }
           link_line[children.back()] = cur.line_number();
         }
-        links.emplace_back(std::string(tok[0]), std::move(children));
+        links.emplace_back(detail::utf8_name(tok[0]), std::move(children));
         break;
       }
     }
@@ -410,7 +409,8 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
   bool degrees = asf.degrees;
   std::vector<double> positions;
   std::size_t frames = 0;
-  long expected_frame = 1;
+  long first_number = -1;  // the first frame's number; the others count up by one from it
+  long frame_number = 0;   // the current frame's number, for messages
   bool in_frame = false;
   std::size_t frame_line = 0;
   std::size_t seen_count = 0;
@@ -425,7 +425,7 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
       for (std::size_t i = 0; i < nb && missing.empty(); ++i) {
         if (!seen[i + 1] && plan[i].dof_count > 0) missing = asf.bones[i].name;
       }
-      throw ParseError("frame " + std::to_string(expected_frame - 1) + " (line " + std::to_string(frame_line) +
+      throw ParseError("frame " + std::to_string(frame_number) + " (line " + std::to_string(frame_line) +
                            ") has no line for bone " + quote(missing) + (cur.at_end() ? " (truncated file?)" : ""),
                        source, cur.at_end() ? cur.line_number() : frame_line);
     }
@@ -459,7 +459,7 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
     }
     for (std::size_t k = 0; k < nj * 3; ++k) {
       if (!std::isfinite(out[k])) {
-        throw ParseError("frame " + std::to_string(expected_frame - 1) +
+        throw ParseError("frame " + std::to_string(frame_number) +
                              ": joint positions overflow (bone lengths, directions or root values too large)",
                          source, frame_line);
       }
@@ -497,23 +497,28 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
         fail(cur, "expected a frame number or a bone line, got " + quote(body));
       }
       if (in_frame) finish_frame();
-      if (number != expected_frame) {
-        fail(cur, "frame number " + std::to_string(number) + " where " + std::to_string(expected_frame) +
-                      " was expected (frames are numbered 1, 2, 3, ...)");
+      if (first_number < 0) first_number = number;
+      // Frame numbers are >= 0 here (a token starting with a digit), so the difference cannot overflow.
+      if (number < first_number || static_cast<unsigned long>(number - first_number) != frames) {
+        const unsigned long long expected = static_cast<unsigned long long>(first_number) + frames;
+        fail(cur, "frame number " + std::to_string(number) + " where " + std::to_string(expected) +
+                      " was expected (frame numbers count up by one from the first, " + std::to_string(first_number) +
+                      ")");
       }
       if (frames >= detail::kMaxFrames || (frames + 1) * nj > detail::kMaxFrameJointValues) {
         throw LimitError("more than " + std::to_string(detail::kMaxFrames) + " frames", source, cur.line_number());
       }
-      ++expected_frame;
+      frame_number = number;
       in_frame = true;
       frame_line = cur.line_number();
       continue;
     }
     if (!in_frame) fail(cur, "bone line before the first frame number: " + quote(first));
     auto it = slot.find(first);
+    if (it == slot.end() && !detail::is_utf8(first)) it = slot.find(detail::utf8_name(first));  // Latin-1 name
     if (it == slot.end()) fail(cur, "unknown bone " + quote(first) + " (not in " + asf.source + ")");
     const std::size_t s = it->second;
-    if (seen[s]) fail(cur, "bone " + quote(first) + " appears twice in frame " + std::to_string(expected_frame - 1));
+    if (seen[s]) fail(cur, "bone " + quote(first) + " appears twice in frame " + std::to_string(frame_number));
     const std::size_t want = s == 0 ? root_channels.size() : plan[s - 1].dof_count;
     double* v = values.data() + s * 6;
     std::size_t n = 0;
@@ -544,6 +549,7 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
   motion.file_unit_metres = asf.file_unit_metres();
   motion.positions = std::move(positions);
   motion.observed.assign(frames * nj, 1);
+  motion.first_frame = first_number;
   motion.source = source;
   if (unit != Unit::File) motion = convert_units(motion, unit);
   return motion;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <unordered_set>
 
 #include "ban/error.hpp"
@@ -81,6 +82,19 @@ int channel_code(std::string_view name) {
   return -1;
 }
 
+// Frame lines go on past the declared count, from `line` on: a warning, or an error when strict.
+void extra_frame_lines(const BvhOptions& options, long frames, const std::string& source, std::size_t line) {
+  const std::string declared = "'Frames: " + std::to_string(frames) + "'";
+  if (options.strict_frame_count) {
+    throw ParseError("more frame lines than " + declared + " (strict frame count)", source, line);
+  }
+  const ParseError warning("more frame lines than " + declared + ": read " + std::to_string(frames) +
+                               " frames, ignored the lines from here on",
+                           source, line);
+  if (options.warning) options.warning(warning);
+  else std::fprintf(stderr, "warning: %s\n", warning.what());
+}
+
 Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const BvhOptions& options) {
   LineCursor cur(bytes, source);
   TokenStream ts(cur);
@@ -122,9 +136,9 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
       node.end_site = true;
       node.name = nodes[static_cast<std::size_t>(node.parent)].name + "_end";
     } else {
-      node.name = std::string(ts.expect("a joint name"));
-      if (node.name == "{") ts.fail("joint has no name");
-      detail::require_utf8_name(node.name, "joint name", source, ts.line());
+      const std::string_view name = ts.expect("a joint name");
+      if (name == "{") ts.fail("joint has no name");
+      node.name = detail::utf8_name(name);
     }
     if (open.size() + 1 > detail::kMaxDepth) {
       throw LimitError("hierarchy deeper than " + std::to_string(detail::kMaxDepth) + " levels", source, ts.line());
@@ -258,7 +272,8 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
     std::string_view rest = detail::trim(line);
     if (rest.empty()) continue;
     if (frame >= frames) {
-      throw ParseError("more frame lines than 'Frames: " + std::to_string(frames) + "'", source, cur.line_number());
+      extra_frame_lines(options, frames, source, cur.line_number());
+      break;
     }
     std::size_t n = 0;
     for (std::string_view t = detail::next_token(rest); !t.empty(); t = detail::next_token(rest)) {
