@@ -134,7 +134,7 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
     if (!baseline_dir.empty() && fs::exists(fs::path(baseline_dir) / "sr-l1-cmu31.json")) {
       o.dictionary = (fs::path(baseline_dir) / "sr-l1-cmu31.json").string();
     }
-    return make_default_filler(o);
+    return std::make_shared<DefaultFiller>(o);
   }
   if (name == "lstm" || name == "fcnn") {
     RecoverOptions o;  // the published baselines: the network alone

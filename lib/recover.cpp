@@ -122,6 +122,7 @@ Recoverer::Recoverer(Recoverer&&) noexcept = default;
 Recoverer& Recoverer::operator=(Recoverer&&) noexcept = default;
 
 const std::vector<std::string>& Recoverer::joint_names() const { return impl_->loaded.info.skeleton.names(); }
+const Skeleton& Recoverer::skeleton() const { return impl_->loaded.info.skeleton; }
 double Recoverer::fps() const { return impl_->loaded.info.fps; }
 std::size_t Recoverer::window() const { return static_cast<std::size_t>(impl_->loaded.info.options.window()); }
 const std::string& Recoverer::model_path() const { return impl_->path; }

@@ -106,11 +106,11 @@ void run(const BenchRecoverSettings& s) {
   options.model_path = s.model;
   const double rss_before_model = peak_rss_mib();
   const Recoverer recoverer(options);
-  std::shared_ptr<EnsembleFiller> ensemble;
+  std::shared_ptr<DefaultFiller> ensemble;
   if (s.method == "ensemble") {
     DefaultFillOptions d;
     d.ban = options;
-    ensemble = make_default_filler(d);
+    ensemble = std::make_shared<DefaultFiller>(d);
   }
   const double rss_model = peak_rss_mib();
 
@@ -142,7 +142,7 @@ void run(const BenchRecoverSettings& s) {
       if (r == s.repeats) {
         std::string parts;
         for (std::size_t k = 0; k < member_seconds.size(); ++k)
-          parts += fmt::format("{}{} {:.2f} s", k ? ", " : "", ensemble->members()[k].name, member_seconds[k]);
+          parts += fmt::format("{}{} {:.2f} s", k ? ", " : "", ensemble->ensemble().members()[k].name, member_seconds[k]);
         fmt::print("members (last run): {}\n", parts);
       }
       filled = 0;

@@ -119,12 +119,12 @@ void add_recover_command(CLI::App& app) {
       DefaultFillOptions o;
       o.ban = options;
       o.ban.joint_map.clear();  // the clip is renamed once, for every member
-      const auto filler = make_default_filler(o);
+      const DefaultFiller filler(o);
       std::vector<EnsembleGap> gaps;
       Motion named = renamed(damaged, options.joint_map);
-      filled = filler->fill(named, &gaps);
+      filled = filler.fill(named, &gaps);
       filled.skeleton = damaged.skeleton;
-      detail = " (" + weight_summary(*filler, gaps) + ")";
+      detail = " (" + weight_summary(filler.ensemble(), gaps) + ")";
     } else if (method == "sr-l1") {
       SrL1Options sr;
       sr.match_scale = true;

@@ -11,7 +11,7 @@ namespace ban::cli {
 void add_train_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "Train a BAN model (or a learned baseline) on a mocap manifest (resumable)");
   static TrainerOptions o;
-  static std::string data, out, architecture = "ban", preset = "cpu", log, feeding = "attended_and_current", fill = "linear";
+  static std::string init, data, out, architecture = "ban", preset = "cpu", log, feeding = "attended_and_current", fill = "linear";
   static int64_t max_steps = 0, batch = 32, window = 128, stride = 16, hidden = 0, frames = 0, val_every = 250;
   static double max_minutes = 0, fps = 30, lr = 1e-3, checkpoint_seconds = 120, dropout = -1, rotate = 0, extremity = -1;
   static uint64_t seed = 1;
@@ -29,6 +29,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--max-minutes", max_minutes, "stop after this many minutes of this run (0 = no limit)");
   cmd->add_option("--log", log, "JSONL log (appended)");
   cmd->add_flag("--resume", resume, "continue from MODEL.pt.train");
+  cmd->add_option("--init", init, "fine-tune: start from this model file's weights and options (fresh optimizer and step count)");
   cmd->add_option("--seed", seed, "seed for batches, masks and dropout")->capture_default_str();
   cmd->add_option("--batch", batch, "windows per batch")->capture_default_str();
   cmd->add_option("--lr", lr, "Adam learning rate")->capture_default_str();
@@ -53,7 +54,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--checkpoint-seconds", checkpoint_seconds, "seconds between resumable checkpoints")->capture_default_str();
   cmd->callback([] {
     o.data_dir(data).out(out).architecture(architecture).preset(preset).max_steps(max_steps).max_minutes(max_minutes).log_path(log)
-        .resume(resume).seed(seed).batch_size(batch).learning_rate(lr).fps(fps).window(window).stride(stride)
+        .resume(resume).init(init).seed(seed).batch_size(batch).learning_rate(lr).fps(fps).window(window).stride(stride)
         .hidden_size(hidden).dropout(dropout).frames(frames).input_feeding(feeding).input_fill(fill).mirror(!no_mirror).rotate_probability(rotate).extremity_share(extremity).mask_as_input(!no_mask_input).residual(!no_residual)
         .val_every(val_every).checkpoint_seconds(checkpoint_seconds);
     o.manifests(manifests);

@@ -48,7 +48,7 @@ struct EvalResult {
 };
 
 // A gap filler by name: ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn.
-// "ensemble" is the default fill (make_default_filler) with BAN from `model_path`, the LSTM from
+// "ensemble" is the default fill (DefaultFiller) with BAN from `model_path`, the LSTM from
 // baseline_model_path("lstm", baseline_dir) and baseline_dir/sr-l1-cmu31.json when it exists
 // (else the shipped dictionary). BAN
 // uses `model_path` (empty = the shipped default); "ban" is the Recoverer as users get it (with

@@ -71,8 +71,9 @@ class Recoverer : public GapFiller {
   Motion fill(const Motion& damaged) const override;
   Recovery recover(const Motion& damaged) const;
 
-  // The model's joints, frame rate and window.
+  // The model's joints (and skeleton), frame rate and window.
   const std::vector<std::string>& joint_names() const;
+  const Skeleton& skeleton() const;
   double fps() const;
   std::size_t window() const;
   const std::string& model_path() const;

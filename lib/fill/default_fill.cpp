@@ -5,11 +5,13 @@
 
 namespace ban {
 
-std::shared_ptr<EnsembleFiller> make_default_filler(const DefaultFillOptions& options) {
+DefaultFiller::DefaultFiller(const DefaultFillOptions& options) {
   // Priors: RMSE = a + b * gap seconds, least-squares fits to the pooled RMSE of each method on
   // one-joint and extremity gaps of 0.5-2 s on the val split (docs/model.md, "The default fill").
   std::vector<EnsembleMember> members;
-  members.emplace_back(std::make_shared<Recoverer>(options.ban), 0.034, 0.023, "ban");
+  auto ban = std::make_shared<Recoverer>(options.ban);
+  model_skeleton_ = ban->skeleton();
+  members.emplace_back(ban, 0.034, 0.023, "ban");
   RecoverOptions lstm = options.ban;
   lstm.model_path = options.lstm_model.empty() ? Recoverer::shipped_model_path("baselines/lstm-cmu31.pt") : options.lstm_model;
   members.emplace_back(std::make_shared<Recoverer>(lstm), 0.036, 0.012, "lstm");
@@ -21,7 +23,18 @@ std::shared_ptr<EnsembleFiller> make_default_filler(const DefaultFillOptions& op
   members.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
   members.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
   members.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
-  return std::make_shared<EnsembleFiller>(std::move(members), options.ensemble, "ensemble");
+  ensemble_ = std::make_shared<EnsembleFiller>(std::move(members), options.ensemble, "ensemble");
+}
+
+Motion DefaultFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds) const {
+  if (!damaged.skeleton.bones().empty() || damaged.skeleton.names() != model_skeleton_.names()) {
+    return ensemble_->fill(damaged, report, member_seconds);
+  }
+  Motion adopted = damaged;
+  adopted.skeleton = model_skeleton_;
+  Motion out = ensemble_->fill(adopted, report, member_seconds);
+  out.skeleton = damaged.skeleton;
+  return out;
 }
 
 }  // namespace ban

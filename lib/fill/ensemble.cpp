@@ -271,6 +271,7 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
     }
     if (report) report->push_back(std::move(g));
   }
+  if (options_.constrain_bones) (void)constrain_bone_lengths(damaged, out, options_.bones);
   for (std::size_t i = 0; i < out.positions.size(); ++i) {
     if (!std::isfinite(out.positions[i])) throw InternalError("ensemble produced a non-finite value", damaged.source);
   }

@@ -83,7 +83,7 @@ json options_to_json(const TrainerOptions& o) {
               {"window", o.window()}, {"stride", o.stride()}, {"hidden_size", o.hidden_size()}, {"frames", o.frames()},
               {"dropout", o.dropout()}, {"input_feeding", o.input_feeding()}, {"mask_as_input", o.mask_as_input()},
               {"input_fill", o.input_fill()}, {"residual", o.residual()}, {"mirror", o.mirror()}, {"bone_weight", o.bone_weight()},
-              {"rotate_probability", o.rotate_probability()}, {"extremity_share", o.extremity_share()},
+              {"rotate_probability", o.rotate_probability()}, {"init", o.init()}, {"extremity_share", o.extremity_share()},
               {"val_every", o.val_every()}, {"val_protocols", o.val_protocols()}, {"val_seed", o.val_seed()},
               {"max_clips", o.max_clips()}};
 }
@@ -210,6 +210,21 @@ TrainResult train(const TrainerOptions& o) {
     info = loaded.info;
     model = loaded.network;
     state = *loaded.state;
+  } else if (!o.init().empty()) {
+    LoadedModel loaded = load_checkpoint(o.init(), &skeleton);
+    if (loaded.info.architecture != architecture) {
+      throw ArgumentError(std::string("--init model is of architecture ") + to_string(loaded.info.architecture) +
+                              ", not " + to_string(architecture),
+                          o.init());
+    }
+    if (loaded.info.fps != o.fps()) throw ArgumentError("--init model runs at another fps than --fps", o.init());
+    if (architecture == Architecture::ban && loaded.info.options.window() != o.window()) {
+      throw ArgumentError("--init model has window " + std::to_string(loaded.info.options.window()) + ", not --window " +
+                              std::to_string(o.window()),
+                          o.init());
+    }
+    info = loaded.info;
+    model = loaded.network;
   } else {
     preset_options(o, D, info);
     info.skeleton = skeleton;

@@ -79,7 +79,7 @@ expect_fail() {
   echo "refused ($mode output): $err"
 }
 
-model=(--model "$work/model.pt")
+model=(--model "$work/model.pt" --method ban)
 # Malformed text: refused while reading, before any filler runs.
 expect_fail "$bad/empty.csv:1: empty CSV file" "$bad/empty.csv" "${model[@]}"
 expect_fail "$bad/header_only.csv:$header_line: CSV file has no data rows" "$bad/header_only.csv" "${model[@]}"
@@ -93,7 +93,7 @@ expect_fail "$bad/long_row.csv:$((d1 + 6)): row has" "$bad/long_row.csv" --metho
 expect_fail "$bad/truncated.csv:$((d1 + 10)): row has" "$bad/truncated.csv" "${model[@]}"
 expect_fail "$work/nonexistent.csv: cannot open" "$work/nonexistent.csv" "${model[@]}"
 # Checked by the command, for every filler.
-for m in "--model=$work/model.pt" "--method=linear"; do
+for m in "--model=$work/model.pt" "--method=ban" "--method=linear"; do
   expect_fail "$bad/all_missing.csv: every cell is missing" "$bad/all_missing.csv" "$m"
   expect_fail "$bad/no_fps.csv: no frame rate" "$bad/no_fps.csv" "$m"
   expect_fail "$work/damaged.csv: --fps must be a positive number, got 0" "$work/damaged.csv" --fps 0 "$m"
@@ -109,6 +109,9 @@ expect_fail "$work/bad_map.txt:1: expected 'clip_name model_name'" "$work/damage
 expect_fail "$work/nonexistent.pt: cannot open" "$work/damaged.csv" --model "$work/nonexistent.pt"
 expect_fail "$work/truncated_model.pt: model file is corrupt or truncated" "$work/damaged.csv" --model "$work/truncated_model.pt"
 expect_fail "unknown --method 'nope'" "$work/damaged.csv" --method nope
+expect_fail "--allow-unmatched-joints works with the network methods only" "$bad/unknown_joints.csv" --allow-unmatched-joints
+# The default (ensemble) names the same joint mismatch as the network it contains.
+expect_fail "$bad/unknown_joints.csv: the clip's joints do not match the model's" "$bad/unknown_joints.csv" --model "$work/model.pt"
 
 # An output folder that does not exist: the error names the output; nothing is created.
 set +e
@@ -137,9 +140,9 @@ check_filled() {  # DAMAGED RECOVERED
            END { if (!bad && n == 0) { print "no rows"; bad = 1 } exit bad }' "$1" "$2"
 }
 awk -F, -v L=$((d1 + 2)) 'BEGIN { OFS = "," } NR == L { $2 = "nan"; $3 = "NaN"; $4 = "-nan" } { print }' "$work/damaged.csv" > "$work/with_nan.csv"
-for method in ban linear spline; do
+for method in ensemble ban linear spline; do
   m=(--method "$method")
-  [[ $method == ban ]] && m+=("${model[@]}")
+  [[ $method == ban || $method == ensemble ]] && m+=(--model "$work/model.pt")
   inputs=(damaged)
   [[ $method != spline ]] && inputs+=(with_nan)
   for input in "${inputs[@]}"; do

@@ -1,11 +1,12 @@
 // The default fill `ban recover` uses: an EnsembleFiller (ban/fill/ensemble.hpp) over the shipped
 // BAN model, the shipped masked-BiLSTM model, SR-L1 over the shipped pose dictionary, the local
-// spline and linear interpolation, weighted per gap by their errors on probe gaps of the same clip.
-// Torch-free header; the networks load when the filler is made.
+// spline, one global spline per joint axis and linear interpolation, weighted per gap by their
+// errors on probe gaps of the same clip. Torch-free header; the networks load when it is made.
 #pragma once
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ban/fill/ensemble.hpp"
 #include "ban/recover.hpp"
@@ -19,10 +20,32 @@ struct DefaultFillOptions {
   std::string lstm_model;
   // SR-L1's pose dictionary (SrL1Filler::load_dictionary); empty = the shipped models/sr-l1-cmu31.json.
   std::string dictionary;
-  EnsembleOptions ensemble;
+  // The ensemble's options; the default fill also pulls filled samples to the clip's own bone
+  // lengths (EnsembleOptions::constrain_bones on).
+  EnsembleOptions ensemble = [] {
+    EnsembleOptions o;
+    o.constrain_bones = true;
+    return o;
+  }();
 };
 
-// Member priors (EnsembleMember): expected RMSE against gap length, fitted on the val split. Throws IoError / CheckpointError / ParseError when a file cannot be loaded.
-std::shared_ptr<EnsembleFiller> make_default_filler(const DefaultFillOptions& options = {});
+class DefaultFiller : public GapFiller {
+ public:
+  // Loads every member now. Member priors (EnsembleMember): expected RMSE against gap length,
+  // fitted on the val split. Throws IoError / CheckpointError / ParseError when a file cannot be
+  // loaded.
+  explicit DefaultFiller(const DefaultFillOptions& options = {});
+  std::string name() const override { return "ensemble"; }
+  // A clip whose skeleton has no bones (CSV carries joint names only) but whose joint names are
+  // the model's is filled with the model's skeleton, so SR-L1's scale match and the bone
+  // constraint see its bones; the result keeps the clip's own skeleton.
+  Motion fill(const Motion& damaged) const override { return fill(damaged, nullptr); }
+  Motion fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds = nullptr) const;
+  const EnsembleFiller& ensemble() const noexcept { return *ensemble_; }
+
+ private:
+  std::shared_ptr<EnsembleFiller> ensemble_;
+  Skeleton model_skeleton_;
+};
 
 }  // namespace ban

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "ban/fill/bone_constraint.hpp"
 #include "ban/fill/gap_filler.hpp"
 
 namespace ban {
@@ -42,6 +43,10 @@ struct EnsembleOptions {
   // split the RMSE changed by less than 1 %, docs/model.md). false: each member also fills the
   // clip as it is.
   bool single_pass = true;
+  // After averaging, pull the filled samples to the bone lengths the clip shows
+  // (ban/fill/bone_constraint.hpp). Off = the weighted mean as it is.
+  bool constrain_bones = false;
+  BoneConstraintOptions bones;
 };
 
 // A member and its prior: the RMSE it is expected to make on a gap of L seconds,

@@ -30,6 +30,10 @@ struct TrainerOptions {
   TORCH_ARG(double, max_minutes) = 0;     // 0 = no time limit (this invocation's wall time)
   TORCH_ARG(std::string, log_path);       // JSONL log; empty = none
   TORCH_ARG(bool, resume) = false;        // continue from out + ".train"
+  // Fine-tuning: start from this model file's weights, architecture, options and normaliser
+  // (a fresh optimizer, step 0, fresh best-model tracking); preset, hidden size and dropout
+  // are then the model's. Empty = a fresh model. Ignored on resume (the state file has it).
+  TORCH_ARG(std::string, init);
   TORCH_ARG(uint64_t, seed) = 1;
   TORCH_ARG(int64_t, batch_size) = 32;
   TORCH_ARG(double, learning_rate) = 1e-3;

@@ -1,0 +1,41 @@
+// Soft skeleton constraint after a fill (after Tits, Tilmanne & Dutoit 2018): each filled sample
+// is pulled so its bones have the lengths the clip itself shows where both ends are observed.
+// A bone whose length the clip never shows is left alone; observed samples never move.
+// Torch-free.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+#include "ban/fill/gap_filler.hpp"
+
+namespace ban {
+
+struct BoneConstraintOptions {
+  // Gauss-Seidel sweeps over the bones of each frame that has a filled sample.
+  std::size_t iterations = 10;
+  // A bone's target length is the median over the frames where both ends are observed; a bone
+  // observed in fewer frames than this is not constrained.
+  std::size_t min_frames = 10;
+  // Each sweep moves a filled end this share of the way to the target length (1 = all the way).
+  double stiffness = 1.0;
+};
+
+class BoneConstraintFiller : public GapFiller {
+ public:
+  // ArgumentError for a null filler or a stiffness outside (0, 1].
+  explicit BoneConstraintFiller(std::shared_ptr<const GapFiller> inner, BoneConstraintOptions options = {});
+  std::string name() const override { return inner_->name(); }
+  Motion fill(const Motion& damaged) const override;
+
+ private:
+  std::shared_ptr<const GapFiller> inner_;
+  BoneConstraintOptions options_;
+};
+
+// The constraint alone: `filled` is `damaged` after some fill (same shape); moves the samples
+// missing in `damaged`. Returns the number of (frame, bone) corrections made.
+std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled, const BoneConstraintOptions& options = {});
+
+}  // namespace ban

@@ -1,0 +1,85 @@
+#include "ban/fill/bone_constraint.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "ban/error.hpp"
+
+namespace ban {
+
+namespace {
+
+double distance(const Motion& m, std::size_t f, std::size_t a, std::size_t b) {
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double d = m.at(f, b, k) - m.at(f, a, k);
+    d2 += d * d;
+  }
+  return std::sqrt(d2);
+}
+
+// Median observed length per bone (NaN where observed in fewer than min_frames frames).
+std::vector<double> target_lengths(const Motion& damaged, std::size_t min_frames) {
+  std::vector<double> out;
+  for (const auto& [p, c] : damaged.skeleton.bones()) {
+    std::vector<double> lengths;
+    for (std::size_t f = 0; f < damaged.frames(); ++f) {
+      const auto a = static_cast<std::size_t>(p), b = static_cast<std::size_t>(c);
+      if (damaged.is_observed(f, a) && damaged.is_observed(f, b)) lengths.push_back(distance(damaged, f, a, b));
+    }
+    if (lengths.size() < std::max<std::size_t>(min_frames, 1)) {
+      out.push_back(std::nan(""));
+      continue;
+    }
+    std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2), lengths.end());
+    out.push_back(lengths[lengths.size() / 2]);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled, const BoneConstraintOptions& o) {
+  if (filled.frames() != damaged.frames() || filled.joints() != damaged.joints()) {
+    throw ArgumentError("bone constraint: the filled clip has another shape", damaged.source);
+  }
+  const std::vector<double> target = target_lengths(damaged, o.min_frames);
+  const auto& bones = damaged.skeleton.bones();
+  std::size_t corrections = 0;
+  for (std::size_t f = 0; f < damaged.frames(); ++f) {
+    for (std::size_t it = 0; it < o.iterations; ++it) {
+      for (std::size_t b = 0; b < bones.size(); ++b) {
+        const auto p = static_cast<std::size_t>(bones[b].first), c = static_cast<std::size_t>(bones[b].second);
+        const bool mp = !damaged.is_observed(f, p), mc = !damaged.is_observed(f, c);
+        if ((!mp && !mc) || std::isnan(target[b])) continue;
+        const double d = distance(filled, f, p, c);
+        if (!(d > 1e-12)) continue;
+        // Move the filled end(s) along the bone so its length becomes the target.
+        const double excess = o.stiffness * (d - target[b]) / d;
+        const double share_p = mp && mc ? 0.5 : (mp ? 1.0 : 0.0), share_c = 1.0 - share_p;
+        for (int k = 0; k < 3; ++k) {
+          const double v = filled.at(f, c, k) - filled.at(f, p, k);
+          if (mp) filled.at(f, p, k) += share_p * excess * v;
+          if (mc) filled.at(f, c, k) -= share_c * excess * v;
+        }
+        if (it == 0) ++corrections;
+      }
+    }
+  }
+  return corrections;
+}
+
+BoneConstraintFiller::BoneConstraintFiller(std::shared_ptr<const GapFiller> inner, BoneConstraintOptions options)
+    : inner_(std::move(inner)), options_(options) {
+  if (!inner_) throw ArgumentError("bone constraint: no filler");
+  if (!(options_.stiffness > 0.0 && options_.stiffness <= 1.0)) throw ArgumentError("bone constraint: stiffness must be in (0, 1]");
+}
+
+Motion BoneConstraintFiller::fill(const Motion& damaged) const {
+  Motion out = inner_->fill(damaged);
+  (void)constrain_bone_lengths(damaged, out, options_);
+  return out;
+}
+
+}  // namespace ban

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Reproduces the shipped default fill and its held-out table from a fresh clone: splits the CMU
+# data by subject (02 and 49 held out, the extra takes included), trains the masked-BiLSTM member,
+# fine-tunes the BAN member, builds SR-L1's pose dictionary, and evaluates every method on the
+# held-out subjects (docs/results/heldout). Each training stage checkpoints and resumes: run the
+# script again after an interruption and it continues (a finished stage leaves OUT.stageN).
+#
+#   scripts/reproduce_heldout.sh WORK_DIR        (models and results under WORK_DIR)
+#
+# Budget (minutes, one core each stage, as shipped): LSTM 55 + 25 + 15 at lr 1e-3, 3e-4, 1e-4;
+# BAN fine-tune from models/ban-cmu31.pt: BAN_FT_MINUTES (default 30 + 15 at 3e-4, 1e-4).
+# Wall time as shipped: see docs/model.md ("The default fill").
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+work=${1:?usage: reproduce_heldout.sh WORK_DIR}
+mkdir -p "$work"
+export BAN_DATA_DIR=${BAN_DATA_DIR:-$root/../shared/data}
+"$root/scripts/setup.sh"
+"$root/scripts/build.sh"
+ban=$root/build/bin/ban
+BAN_MANIFESTS="manifest.tsv manifest-extra.tsv" "$root/scripts/heldout_split.sh" "$work/split" 02 49
+
+stage() {  # stage OUT N LR MINUTES ARGS...: one resumable training stage
+  local out=$1 n=$2 lr=$3 minutes=$4; shift 4
+  [[ -e "$out.stage$n" ]] && return 0
+  local resume=()
+  [[ -e "$out.train" ]] && resume=(--resume)
+  "$ban" train --data "$work/split/train" --out "$out" --log "$out.log.jsonl" --lr "$lr" --max-minutes "$minutes" "${resume[@]}" "$@"
+  touch "$out.stage$n"
+}
+aug=(--rotate 0.3 --extremity-share 0.5)
+lstm=$work/lstm-cmu31.pt
+stage "$lstm" 1 1e-3 55 --architecture lstm --preset cpu --hidden 192 "${aug[@]}"
+stage "$lstm" 2 3e-4 25 --architecture lstm --preset cpu --hidden 192 "${aug[@]}"
+stage "$lstm" 3 1e-4 15 --architecture lstm --preset cpu --hidden 192 "${aug[@]}"
+banm=$work/ban-cmu31.pt
+read -r ft1 ft2 <<< "${BAN_FT_MINUTES:-30 15}"
+stage "$banm" 1 3e-4 "$ft1" --init "$root/models/ban-cmu31.pt" "${aug[@]}"
+stage "$banm" 2 1e-4 "$ft2" --init "$root/models/ban-cmu31.pt" "${aug[@]}"
+[[ -e "$work/sr-l1-cmu31.json" ]] || "$ban" dictionary --data "$work/split/test" --out "$work/sr-l1-cmu31.json"
+mkdir -p "$work/baselines"
+cp "$lstm" "$work/baselines/lstm-cmu31.pt"
+cp "$root/models/baselines/fcnn-cmu31.pt" "$work/baselines/fcnn-cmu31.pt"
+cp "$work/sr-l1-cmu31.json" "$work/baselines/sr-l1-cmu31.json"
+time "$ban" eval --data "$work/split/test" --split val --protocols long-gap,random,hard \
+  --methods ensemble,ban,lstm,sr-l1,lrmc,pca,spline,linear --model "$banm" --baselines "$work/baselines" \
+  --out "$work/heldout"
+echo "results: $work/heldout/results.md"
