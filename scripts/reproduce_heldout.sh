@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # Reproduces the shipped default fill and its held-out table from a fresh clone: splits the CMU
 # data by subject (02 and 49 held out, the extra takes included), trains the masked-BiLSTM member,
-# fine-tunes the BAN member, builds SR-L1's pose dictionary, and evaluates every method on the
+# builds SR-L1's pose dictionary, and evaluates every method on the
 # held-out subjects (docs/results/heldout). Each training stage checkpoints and resumes: run the
 # script again after an interruption and it continues (a finished stage leaves OUT.stageN).
 #
 #   scripts/reproduce_heldout.sh WORK_DIR        (models and results under WORK_DIR)
 #
-# Budget (minutes, one core each stage, as shipped): LSTM 55 + 25 + 15 at lr 1e-3, 3e-4, 1e-4;
-# BAN fine-tune from models/ban-cmu31.pt: BAN_FT_MINUTES (default 30 + 15 at 3e-4, 1e-4).
+# Budget (minutes, one core, as shipped): LSTM 55 + 25 + 15 at lr 1e-3, 3e-4, 1e-4. The BAN member
+# is models/ban-cmu31.pt as shipped (trained on the same held-out split; docs/model-card.md).
 # Wall time as shipped: see docs/model.md ("The default fill").
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -33,16 +33,14 @@ lstm=$work/lstm-cmu31.pt
 stage "$lstm" 1 1e-3 55 --architecture lstm --preset cpu --hidden 192 "${aug[@]}"
 stage "$lstm" 2 3e-4 25 --architecture lstm --preset cpu --hidden 192 "${aug[@]}"
 stage "$lstm" 3 1e-4 15 --architecture lstm --preset cpu --hidden 192 "${aug[@]}"
-banm=$work/ban-cmu31.pt
-read -r ft1 ft2 <<< "${BAN_FT_MINUTES:-30 15}"
-stage "$banm" 1 3e-4 "$ft1" --init "$root/models/ban-cmu31.pt" "${aug[@]}"
-stage "$banm" 2 1e-4 "$ft2" --init "$root/models/ban-cmu31.pt" "${aug[@]}"
+banm=$root/models/ban-cmu31.pt  # the BAN member as shipped (docs/model-card.md has its own recipe)
 [[ -e "$work/sr-l1-cmu31.json" ]] || "$ban" dictionary --data "$work/split/test" --out "$work/sr-l1-cmu31.json"
 mkdir -p "$work/baselines"
 cp "$lstm" "$work/baselines/lstm-cmu31.pt"
 cp "$root/models/baselines/fcnn-cmu31.pt" "$work/baselines/fcnn-cmu31.pt"
 cp "$work/sr-l1-cmu31.json" "$work/baselines/sr-l1-cmu31.json"
-time "$ban" eval --data "$work/split/test" --split val --protocols long-gap,random,hard \
+time "$ban" eval --data "$work/split/test" --split val --repeats 2 \
+  --protocols long-gap,extremity,random:0.2,random:0.4,long-random:0.2,long-random:0.4 \
   --methods ensemble,ban,lstm,sr-l1,lrmc,pca,spline,linear --model "$banm" --baselines "$work/baselines" \
   --out "$work/heldout"
 echo "results: $work/heldout/results.md"

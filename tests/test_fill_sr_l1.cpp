@@ -4,8 +4,10 @@
 
 #include "ban/error.hpp"
 #include "ban/fill/sr_l1.hpp"
+#include "ban/util/atomic_file.hpp"
 
 #include "support/fill_expect.hpp"
+#include "support/test_data.hpp"
 
 namespace {
 
@@ -98,4 +100,71 @@ TEST_CASE("SR-L1 takes its dictionary from training clips or the clip's complete
   REQUIRE_THROWS_AS(ban::SrL1Filler().fill(empty), ban::DataError);
   REQUIRE_THROWS_AS(ban::SrL1Filler(std::vector<ban::Motion>{empty}), ban::DataError);
   REQUIRE_THROWS_AS(ban::SrL1Filler(std::vector<double>(7, 0.0), 2), ban::ArgumentError);
+}
+
+namespace {
+
+// A clip of a 4-joint chain whose frames are mixes of two poses, and those poses as training.
+std::pair<ban::Motion, ban::Motion> two_pose_data() {
+  ban::Motion train = ban::Motion::make(chain(4), 20, 30.0);
+  train.unit = ban::Unit::Centimetre;
+  ban::Motion clip = train;
+  for (std::size_t f = 0; f < 20; ++f) {
+    const double w = static_cast<double>(f) / 19.0;
+    for (std::size_t j = 0; j < 4; ++j) {
+      const double a[3] = {10.0 * static_cast<double>(j), 5.0 * static_cast<double>(j * j), 1.0};
+      const double b[3] = {-4.0 * static_cast<double>(j), 12.0 * static_cast<double>(j), 2.0 * static_cast<double>(j)};
+      for (int k = 0; k < 3; ++k) {
+        train.at(f, j, k) = (f % 2 ? a[k] : b[k]);
+        clip.at(f, j, k) = 100.0 + w * a[k] + (1 - w) * b[k];
+      }
+    }
+  }
+  return {train, clip};
+}
+
+}  // namespace
+
+TEST_CASE("SR-L1 dictionary files round-trip, and damage to them is a ParseError naming the file") {
+  const auto [train, clip] = two_pose_data();
+  const ban::SrL1Filler filler(std::vector<ban::Motion>{train});
+  const std::string dir = ban::test::scratch_dir("sr_l1_dictionary");
+  const std::string path = dir + "/dict.json";
+  filler.save_dictionary(path, "cm");
+  std::string unit;
+  const ban::SrL1Filler back = ban::SrL1Filler::load_dictionary(path, {}, &unit);
+  CHECK(unit == "cm");
+  CHECK(back.atoms() == filler.atoms());
+  CHECK(back.joint_names() == train.skeleton.names());
+  ban::Motion damaged = clip;
+  for (std::size_t f = 5; f < 9; ++f) hide(damaged, f, 3);
+  const ban::Motion a = filler.fill(damaged), b = back.fill(damaged);
+  CHECK(a.positions == b.positions);
+
+  std::string text = ban::read_file(path);
+  text[text.size() / 2] = '}';
+  ban::write_file_atomic(dir + "/bad.json", text);
+  try {
+    (void)ban::SrL1Filler::load_dictionary(dir + "/bad.json");
+    FAIL("no error");
+  } catch (const ban::ParseError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("bad.json"));
+  }
+  ban::write_file_atomic(dir + "/other.json", R"({"format":"something","version":1})");
+  CHECK_THROWS_AS(ban::SrL1Filler::load_dictionary(dir + "/other.json"), ban::ParseError);
+  CHECK_THROWS_AS(ban::SrL1Filler::load_dictionary(dir + "/missing.json"), ban::IoError);
+  CHECK_THROWS_AS(ban::SrL1Filler().save_dictionary(dir + "/none.json", "cm"), ban::ArgumentError);
+}
+
+TEST_CASE("SR-L1 with match_scale fills a clip in any unit the same") {
+  const auto [train, clip] = two_pose_data();
+  ban::SrL1Options o;
+  o.match_scale = true;
+  const ban::SrL1Filler filler(std::vector<ban::Motion>{train}, o);
+  ban::Motion damaged = clip;
+  for (std::size_t f = 5; f < 12; ++f) hide(damaged, f, 2);
+  const ban::Motion cm = filler.fill(damaged);
+  const ban::Motion mm = filler.fill(ban::convert_units(damaged, ban::Unit::Millimetre));
+  require_contract(damaged, cm);
+  for (std::size_t i = 0; i < cm.positions.size(); ++i) CHECK(mm.positions[i] == Approx(10.0 * cm.positions[i]).margin(1e-6));
 }

@@ -1,7 +1,9 @@
 #include <ATen/ATen.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
+#include <set>
 #include <vector>
 
 #include "ban/cmu_skeleton.hpp"
@@ -166,4 +168,53 @@ TEST_CASE("make_mask keeps the motion's own gaps; apply_mask removes cells") {
   }
   REQUIRE(damaged.at(0, 0, 0) == 1.0);
   REQUIRE_THROWS_AS(ban::apply_mask(m, at::ones({240, 30}, at::kBool)), ban::ArgumentError);
+}
+
+TEST_CASE("extremity and long-random protocols: the damage real occlusion looks like") {
+  const ban::Skeleton s = ban::cmu_skeleton();
+  const std::vector<std::size_t> ends = ban::extremity_joints(s);
+  std::vector<std::string> names;
+  for (std::size_t j : ends) names.push_back(s.name(j));
+  CHECK(names == std::vector<std::string>{"lfemur", "ltibia", "rfemur", "rtibia", "lhumerus", "lradius", "rhumerus", "rradius"});
+  // BVH names (a joint at its bone's start), with a namespace prefix.
+  const ban::Skeleton bvh({"mixamorig:Hips", "mixamorig:LeftLeg", "mixamorig:LeftFoot", "Spine"}, {-1, 0, 1, 0});
+  CHECK(ban::extremity_joints(bvh) == std::vector<std::size_t>{1, 2});
+
+  ban::Motion m = ban::Motion::make(s, 600, 120.0);
+  for (double& v : m.positions) v = 1.0;
+  std::set<std::size_t> hit;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    const at::Tensor mask = ban::make_mask(ban::parse_mask_protocol("extremity:1"), m, seed);
+    const at::Tensor missing_per_joint = mask.logical_not().sum(0);
+    std::size_t joints_hit = 0;
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      const auto n = missing_per_joint[static_cast<int64_t>(j)].item<int64_t>();
+      if (n == 0) continue;
+      ++joints_hit;
+      CHECK(n == 120);
+      CHECK(std::find(ends.begin(), ends.end(), j) != ends.end());
+      hit.insert(j);
+    }
+    CHECK(joints_hit == 1);
+  }
+  CHECK(hit.size() == ends.size());  // every extremity gets picked by some seed
+  const ban::Skeleton none({"a", "b"}, {-1, 0});
+  CHECK_THROWS_AS(ban::make_mask(ban::parse_mask_protocol("extremity:1"), ban::Motion::make(none, 600, 120.0), 1),
+                  ban::SkeletonError);
+
+  // long-random: each chosen joint loses most of the clip (mode 70 %), random loses less (40 %).
+  double long_share = 0, short_share = 0;
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const at::Tensor a = ban::make_mask(ban::parse_mask_protocol("long-random:0.4"), m, seed).logical_not().sum(0);
+    const at::Tensor b = ban::make_mask(ban::parse_mask_protocol("random:0.4"), m, seed).logical_not().sum(0);
+    CHECK(a.gt(0).sum().item<int64_t>() == 12);
+    long_share += a.sum().item<double>() / (12.0 * 600 * 20);
+    short_share += b.sum().item<double>() / (12.0 * 600 * 20);
+  }
+  CHECK(long_share > 0.6);
+  CHECK(short_share < 0.5);
+  for (const char* text : {"extremity:1.5", "long-random:0.2"}) CHECK(ban::to_string(ban::parse_mask_protocol(text)) == text);
+  CHECK_THROWS_AS(ban::parse_mask_protocol("extremity:0"), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::parse_mask_protocol("long-random:1.5"), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::parse_mask_protocol("extremity:1:lfemur"), ban::ArgumentError);
 }

@@ -1,0 +1,91 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <memory>
+
+#include "ban/error.hpp"
+#include "ban/fill/bone_constraint.hpp"
+#include "ban/fill/interpolate.hpp"
+
+#include "support/fill_expect.hpp"
+
+namespace {
+
+using ban::test::chain;
+using ban::test::hide;
+using ban::test::max_missing_error;
+using ban::test::require_contract;
+
+double length(const ban::Motion& m, std::size_t f, std::size_t a, std::size_t b) {
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) d2 += (m.at(f, b, k) - m.at(f, a, k)) * (m.at(f, b, k) - m.at(f, a, k));
+  return std::sqrt(d2);
+}
+
+// A 3-joint arm of bones 30 and 25 swinging: j0 fixed, j1 on a circle, j2 bending.
+ban::Motion arm(std::size_t F) {
+  ban::Motion m = ban::Motion::make(chain(3), F, 30.0);
+  m.unit = ban::Unit::Centimetre;
+  for (std::size_t f = 0; f < F; ++f) {
+    const double a = 0.05 * static_cast<double>(f), b = 0.5 + 0.4 * std::sin(0.09 * static_cast<double>(f));
+    m.at(f, 0, 0) = 0, m.at(f, 0, 1) = 100, m.at(f, 0, 2) = 0;
+    m.at(f, 1, 0) = 30 * std::cos(a), m.at(f, 1, 1) = 100 - 30 * std::sin(a), m.at(f, 1, 2) = 0;
+    m.at(f, 2, 0) = m.at(f, 1, 0) + 25 * std::cos(a + b), m.at(f, 2, 1) = m.at(f, 1, 1) - 25 * std::sin(a + b);
+    m.at(f, 2, 2) = 0;
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("the bone constraint gives filled joints the clip's own bone lengths") {
+  const ban::Motion truth = arm(200);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 80; f < 130; ++f) hide(damaged, f, 1);  // the elbow, for 50 frames
+  const auto linear = std::make_shared<ban::LinearFiller>();
+  const ban::Motion plain = linear->fill(damaged);
+  const ban::BoneConstraintFiller constrained(linear);
+  const ban::Motion out = constrained.fill(damaged);
+  require_contract(damaged, out);
+  // Two bones pull on the elbow; enough sweeps meet both lengths (the default 10 come close).
+  ban::BoneConstraintOptions many;
+  many.iterations = 500;
+  const ban::Motion exact = ban::BoneConstraintFiller(linear, many).fill(damaged);
+  for (std::size_t f = 80; f < 130; ++f) {
+    CHECK(length(exact, f, 0, 1) == Approx(30.0).margin(1e-3));
+    CHECK(length(exact, f, 1, 2) == Approx(25.0).margin(1e-3));
+    CHECK(length(out, f, 0, 1) == Approx(30.0).margin(1.5));
+  }
+  // Linear interpolation cuts across the circle; the constraint puts the elbow back near it.
+  CHECK(max_missing_error(truth, damaged, out) < 0.5 * max_missing_error(truth, damaged, plain));
+  ban::Motion again = plain;
+  CHECK(ban::constrain_bone_lengths(damaged, again) == 2 * 50);  // two bones in each of 50 frames
+}
+
+TEST_CASE("a bone the clip never shows whole is not constrained") {
+  const ban::Motion truth = arm(60);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 0; f < 60; ++f) hide(damaged, f, 2);  // the hand: bone 1-2 never observed
+  for (std::size_t f = 20; f < 30; ++f) hide(damaged, f, 1);
+  ban::Motion filled = ban::LinearFiller().fill(damaged);
+  const ban::Motion before = filled;
+  ban::BoneConstraintOptions o;
+  (void)ban::constrain_bone_lengths(damaged, filled, o);
+  for (std::size_t f = 0; f < 60; ++f) {
+    if (f < 20 || f >= 30) {  // elbow observed: the hand, moved only by bone 1-2, stays put
+      for (int k = 0; k < 3; ++k) CHECK(filled.at(f, 2, k) == before.at(f, 2, k));
+    } else {
+      CHECK(length(filled, f, 0, 1) == Approx(30.0).margin(1e-3));
+    }
+  }
+}
+
+TEST_CASE("the bone constraint refuses bad options and shapes") {
+  CHECK_THROWS_AS(ban::BoneConstraintFiller(nullptr), ban::ArgumentError);
+  ban::BoneConstraintOptions o;
+  o.stiffness = 0.0;
+  CHECK_THROWS_AS(ban::BoneConstraintFiller(std::make_shared<ban::LinearFiller>(), o), ban::ArgumentError);
+  o.stiffness = 1.5;
+  CHECK_THROWS_AS(ban::BoneConstraintFiller(std::make_shared<ban::LinearFiller>(), o), ban::ArgumentError);
+  ban::Motion a = arm(10), b = arm(11);
+  CHECK_THROWS_AS(ban::constrain_bone_lengths(a, b), ban::ArgumentError);
+}
