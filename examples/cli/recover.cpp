@@ -140,7 +140,8 @@ void add_recover_command(CLI::App& app) {
     } else {
       filled = SplineFiller().fill(damaged);
     }
-    io::write_csv(filled, out);
+    filled.source = damaged.source;  // a C3D source is rewritten (header, analog data, observed samples kept)
+    io::write_motion(filled, out);   // by the extension of `out`: .csv, .trc or .c3d
     fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, missing, total, used, detail, out);
   });
 }

@@ -9,6 +9,7 @@
 #include "ban/error.hpp"
 #include "ban/io/asf_amc.hpp"
 #include "ban/io/bvh.hpp"
+#include "ban/io/c3d.hpp"
 #include "ban/io/csv.hpp"
 #include "text.hpp"
 
@@ -202,12 +203,38 @@ Motion read_motion(const std::string& path, const LoadOptions& options) {
   } else if (ext == ".csv") {
     motion = read_csv(path);
     if (options.fps > 0.0 && motion.fps == 0.0) motion.fps = options.fps;
+  } else if (ext == ".c3d") {
+    motion = read_c3d(path);
+    if (options.fps > 0.0 && motion.fps == 0.0) motion.fps = options.fps;
+  } else if (ext == ".trc") {
+    motion = read_trc(path);
   } else {
-    throw ArgumentError("unknown motion file type " + quote(p.extension().string()) + " (use .amc, .bvh or .csv)", path);
+    throw ArgumentError("unknown motion file type " + quote(p.extension().string()) +
+                            " (use .amc, .bvh, .csv, .c3d or .trc)",
+                        path);
   }
   // Unit::File means "as the file has it" (a CSV may already be in cm).
   if (options.unit != Unit::File && options.unit != motion.unit) motion = convert_units(motion, options.unit);
   return motion;
+}
+
+void write_motion(const Motion& motion, const std::string& path, const WriteOptions& options) {
+  const std::string ext = detail::lower(fs::path(path).extension().string());
+  if (ext == ".csv") {
+    write_csv(motion, path);
+  } else if (ext == ".trc") {
+    TrcWriteOptions to;
+    to.missing = options.trc_missing;
+    write_trc(motion, path, to);
+  } else if (ext == ".c3d") {
+    C3dWriteOptions co;
+    co.rewrite_source = options.rewrite_source;
+    write_c3d(motion, path, co);
+  } else {
+    throw ArgumentError("unknown output file type " + quote(fs::path(path).extension().string()) +
+                            " (use .csv, .trc or .c3d)",
+                        path);
+  }
 }
 
 std::string find_manifest_dir(const std::string& dir) {

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "ban/io/trc.hpp"
 #include "ban/motion.hpp"
 
 namespace ban::io {
@@ -57,10 +58,22 @@ struct LoadOptions {
   bool include_end_sites = false;
 };
 
-// Dispatches on the extension: .amc, .bvh, .csv (ArgumentError otherwise). .amc without
+// Dispatches on the extension: .amc, .bvh, .csv, .c3d, .trc (ArgumentError otherwise). .amc without
 // options.asf uses <subject>.asf from the file's folder or <folder>/../asf/ (subject = file
 // name up to the first '_'); IoError when none exists.
 Motion read_motion(const std::string& path, const LoadOptions& options = {});
+
+struct WriteOptions {
+  // .c3d: rewrite motion.source when it is a C3D file with the same points and frames (keeping
+  // its header, parameters, analog data and observed samples byte for byte); else a new file.
+  bool rewrite_source = true;
+  // .trc: how missing samples are written (TrcMissing::Refuse for NaN-free OpenSim input).
+  TrcMissing trc_missing = TrcMissing::Blank;
+};
+
+// Dispatches on the extension of `path`: .csv (write_csv), .trc (write_trc), .c3d (write_c3d);
+// ArgumentError otherwise. Writes atomically; nothing is written on error.
+void write_motion(const Motion& motion, const std::string& path, const WriteOptions& options = {});
 
 // BAN_DATA_DIR if set, else "../shared/data".
 std::string default_data_dir();
