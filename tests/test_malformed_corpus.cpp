@@ -18,8 +18,10 @@
 #include "ban/error.hpp"
 #include "ban/io/asf_amc.hpp"
 #include "ban/io/bvh.hpp"
+#include "ban/io/c3d.hpp"
 #include "ban/io/csv.hpp"
 #include "ban/io/manifest.hpp"
+#include "ban/io/trc.hpp"
 #include "ban/train/checkpoint_file.hpp"
 #include "support/test_data.hpp"
 
@@ -47,6 +49,8 @@ void read_any(const std::string& path) {
   else if (ext == ".bvh") ban::io::read_bvh(path);
   else if (ext == ".csv") ban::io::read_csv(path);
   else if (ext == ".ban") ban::read_checkpoint_file(path);
+  else if (ext == ".c3d") ban::io::read_c3d(path);
+  else if (ext == ".trc") ban::io::read_trc(path);
   else FAIL("no reader for " << path);
 }
 
@@ -146,6 +150,37 @@ const Case kCases[] = {
   // Manifest folders
   {"manifest_missing_column",      ErrorKind::Parse, 1,  "no 'skeleton' column"},
   {"manifest_ragged",              ErrorKind::Parse, 3,  "fields"},
+  // C3D (binary: no line; the message names the byte offset). Made by
+  // tests/data/make_marker_files.py: header block 1, parameters from byte 512, data from 1024.
+  {"c3d_not_c3d.c3d",              ErrorKind::Parse, 0,  "at byte 1: not a C3D file (header key 0x00"},
+  {"c3d_truncated_header.c3d",     ErrorKind::Parse, 0,  "at byte 100: the file ends inside the 512-byte C3D header"},
+  {"c3d_truncated_parameters.c3d", ErrorKind::Parse, 0,  "at byte 559: the parameter section ends inside the data of the record at byte 548"},
+  {"c3d_truncated_data.c3d",       ErrorKind::Parse, 0,  "at byte 1088: the file ends inside frame 3 of 4"},
+  {"c3d_parameters_past_end.c3d",  ErrorKind::Parse, 0,  "at byte 101888: the parameter section starts past the end of the file"},
+  {"c3d_bad_processor.c3d",        ErrorKind::Parse, 0,  "at byte 515: unknown processor type 90"},
+  {"c3d_offset_negative.c3d",      ErrorKind::Parse, 0,  "at byte 541: the offset to the next parameter record is negative (-6)"},
+  {"c3d_offset_overlap.c3d",       ErrorKind::Parse, 0,  "at byte 541: the offset to the next parameter record (3) points into this record"},
+  {"c3d_offset_past_end.c3d",      ErrorKind::Parse, 0,  "at byte 541: the offset to the next parameter record (30000) points past the end"},
+  {"c3d_used_disagrees.c3d",       ErrorKind::Parse, 0,  "at byte 545: POINT:USED says 2 points per frame, the header (byte 2) says 3"},
+  {"c3d_data_start_disagrees.c3d", ErrorKind::Parse, 0,  "at byte 595: POINT:DATA_START says block 7, the header (byte 16) says block 3"},
+  {"c3d_data_overlaps_parameters.c3d", ErrorKind::Parse, 0, "at byte 16: the data section (block 2) starts at or before the parameter section"},
+  {"c3d_bad_data_type.c3d",        ErrorKind::Parse, 0,  "at byte 698: parameter 'ODD' has unknown data type 3"},
+  {"c3d_unknown_group.c3d",        ErrorKind::Parse, 0,  "at byte 691: parameter 'STRAY' belongs to group id 9, which is not defined"},
+  {"c3d_frames_reversed.c3d",      ErrorKind::Parse, 0,  "at byte 8: the last frame (5) comes before the first (10)"},
+  // TRC (lines: 1 path, 2 keys, 3 values, 4 names, 5 axes, 6 blank, 7... rows)
+  {"trc_not_trc.trc",              ErrorKind::Parse, 1,  "must start with 'PathFileType'"},
+  {"trc_truncated_header.trc",     ErrorKind::Parse, 3,  "truncated header: no line of values"},
+  {"trc_no_rate.trc",              ErrorKind::Parse, 2,  "no DataRate or CameraRate"},
+  {"trc_bad_units.trc",            ErrorKind::Parse, 3,  "unknown Units 'furlong'"},
+  {"trc_nummarkers.trc",           ErrorKind::Parse, 4,  "NumMarkers says 2, the name line has 3 markers"},
+  {"trc_name_line.trc",            ErrorKind::Parse, 4,  "must start with 'Frame#' and 'Time', got 'Frame'"},
+  {"trc_numframes_more.trc",       ErrorKind::Parse, 10, "NumFrames says 3 but the file has more rows"},
+  {"trc_numframes_fewer.trc",      ErrorKind::Parse, 10, "NumFrames says 6 but the file has 4 rows"},
+  {"trc_ragged.trc",               ErrorKind::Parse, 9,  "row has 10 cells, expected 11"},
+  {"trc_partial_marker.trc",       ErrorKind::Parse, 8,  "marker 'A' has only 2 of its 3 values"},
+  {"trc_not_a_number.trc",         ErrorKind::Parse, 9,  "'1.2.3' is not a number"},
+  {"trc_inf.trc",                  ErrorKind::Parse, 7,  "'-inf' is infinite"},
+  {"trc_no_rows.trc",              ErrorKind::Parse, 6,  "no data rows"},
   // Model-file containers (binary: no line)
   {"ckpt_empty.ban",               ErrorKind::Checkpoint, 0, "bad magic"},
   {"ckpt_not_a_model.ban",         ErrorKind::Checkpoint, 0, "bad magic"},

@@ -101,7 +101,7 @@ Motion parse_trc(std::string_view bytes, const std::string& source) {
   double rate = 0.0, camera_rate = 0.0;
   const bool have_rate = number("datarate", rate);
   const bool have_camera = number("camerarate", camera_rate);
-  if (!have_rate && !have_camera) fail("the header has no DataRate or CameraRate (line " + std::to_string(keys_line) + ")", keys_line);
+  if (!have_rate && !have_camera) fail("the header has no DataRate or CameraRate", keys_line);
   if (!have_rate) rate = camera_rate;
   if (!(rate > 0.0) || rate > 1e9) fail("DataRate must be a positive number, got " + quote(header["datarate"]), values_line);
   motion.fps = rate;
@@ -268,6 +268,9 @@ void write_trc(const Motion& motion, std::ostream& out, const TrcWriteOptions& o
     }
   }
   const int64_t first = motion.first_frame >= 1 ? motion.first_frame : 1;
+  if (first > std::numeric_limits<int64_t>::max() - static_cast<int64_t>(nf)) {
+    throw DataError("frame numbers from first_frame " + std::to_string(first) + " overflow", motion.source);
+  }
   std::string text;
   auto put = [&](std::string_view s) { text += s; };
   auto num = [&](double v) { append_double(text, v); };

@@ -127,7 +127,7 @@ File File::parse(std::string_view bytes, const std::string& source) {
   if (data_block < 2) fail(16, "the data section is said to start in block " + std::to_string(data_block), source);
   const std::size_t dstart = (data_block - 1) * 512;
   if (data_block <= b[0]) {
-    fail(16, "the data section (block " + std::to_string(data_block) + ") starts before the parameter section (block " +
+    fail(16, "the data section (block " + std::to_string(data_block) + ") starts at or before the parameter section (block " +
                  std::to_string(b[0]) + ")",
          source);
   }
@@ -178,8 +178,8 @@ File File::parse(std::string_view bytes, const std::string& source) {
     labels[j] = name;
   }
   file.labels = std::move(labels);
-  file.units = first_string(ps, "POINT", "UNITS");
-  if (file.units.empty()) file.units = "mm";
+  // POINT:UNITS absent: millimetres (the C3D default); present but blank: unknown (Unit::File).
+  file.units = ps.find("POINT", "UNITS") ? first_string(ps, "POINT", "UNITS") : std::string("mm");
   file.rate = h.rate;
   if (const Parameter* p = ps.find("POINT", "RATE"); p && p->type == DataType::Float && p->count() >= 1) {
     const double r = p->number(pr, 0);
@@ -259,9 +259,10 @@ std::string rewrite(const File& file, const Motion& input) {
       }
       float xyz[3];
       for (int a = 0; a < 3; ++a) xyz[a] = to_float(motion->at(f, j, a), file.labels[j], f, input.source);
-      Data::encode_point(layout, buf, xyz, 0, input.source);
-      if (was && std::memcmp(buf, dst, 3 * wb) == 0) continue;  // unchanged: keep residual and cameras
-      std::memcpy(dst, buf, 4 * wb);                              // filled or changed: residual 0, no cameras
+      // Unchanged (the same float as decoded from the file): keep every byte, residual and cameras.
+      if (was && std::memcmp(xyz, &file.data.xyz[(f * np + j) * 3], sizeof xyz) == 0) continue;
+      Data::encode_point(layout, buf, xyz, 0, input.source);  // filled or changed: residual 0, no cameras
+      std::memcpy(dst, buf, 4 * wb);
     }
   }
   return out;

@@ -258,9 +258,8 @@ Parameters Parameters::parse(std::string_view bytes, std::size_t start, const st
     }
     const std::size_t next_pos = offset_at + static_cast<std::size_t>(next);
     if (next_pos < end_of_record) {
-      // The description is optional in practice: an offset that skips it is not an overlap.
-      const std::size_t before_description = end_of_record;
-      (void)before_description;
+      // Some writers' offsets skip the description; pointing into the name, type, dimensions
+      // or data is an overlap.
       const Parameter* last = (id > 0 && !params.empty()) ? &params.back() : nullptr;
       const std::size_t minimum = last ? last->data_offset + last->data.size() : offset_at + 2;
       if (next_pos < minimum) {
@@ -269,6 +268,7 @@ Parameters Parameters::parse(std::string_view bytes, std::size_t start, const st
              source);
       }
       if (last) params.back().description.clear();
+      else out.groups.back().description.clear();
     }
     if (next_pos > size) {
       fail(offset_at, "the offset to the next parameter record (" + std::to_string(next) + ") points past the end of the file (" +
