@@ -37,13 +37,19 @@ set(BAN_FUZZ_CORE_SOURCES
   ${BAN_ROOT}/lib/io/asf_amc.cpp
   ${BAN_ROOT}/lib/io/bvh.cpp
   ${BAN_ROOT}/lib/io/csv.cpp
+  ${BAN_ROOT}/lib/io/trc.cpp
+  ${BAN_ROOT}/lib/io/c3d/processor.cpp
+  ${BAN_ROOT}/lib/io/c3d/header.cpp
+  ${BAN_ROOT}/lib/io/c3d/parameters.cpp
+  ${BAN_ROOT}/lib/io/c3d/data.cpp
+  ${BAN_ROOT}/lib/io/c3d/file.cpp
   ${BAN_ROOT}/lib/util/atomic_file.cpp
   ${BAN_ROOT}/lib/train/checkpoint_file.cpp)
 add_library(ban_fuzz_core STATIC ${BAN_FUZZ_CORE_SOURCES})
 target_include_directories(ban_fuzz_core PUBLIC ${BAN_ROOT}/include)
 target_compile_options(ban_fuzz_core PUBLIC ${BAN_FUZZ_FLAGS} PRIVATE -fsanitize=fuzzer-no-link)
 
-foreach(reader asf amc bvh csv checkpoint_file)
+foreach(reader asf amc bvh csv c3d trc checkpoint_file)
   add_executable(fuzz_${reader} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${reader}.cpp)
   target_link_libraries(fuzz_${reader} PRIVATE ban_fuzz_core)
   target_compile_options(fuzz_${reader} PRIVATE -fsanitize=fuzzer)

@@ -16,7 +16,9 @@
 #include "ban/error.hpp"
 #include "ban/io/asf_amc.hpp"
 #include "ban/io/bvh.hpp"
+#include "ban/io/c3d.hpp"
 #include "ban/io/csv.hpp"
+#include "ban/io/trc.hpp"
 #include "ban/train/checkpoint_file.hpp"
 #include "support/test_data.hpp"
 
@@ -137,5 +139,41 @@ TEST_CASE("Fuzz regressions: model-file container") {
     const std::string bytes = bytes_of(path);
     const ban::CheckpointSections s = ban::parse_checkpoint(bytes, path);
     CHECK(ban::serialize_checkpoint(s) == bytes);
+  });
+}
+
+// The C3D harness's invariants: an unmodified rewrite is the input byte for byte; a new file
+// made from the clip reads back to the same points, mask and positions.
+TEST_CASE("Fuzz regressions: C3D rewrite is identity, re-encode is bit-exact") {
+  const std::size_t n = replay("c3d", [](const std::string& path) {
+    const std::string bytes = bytes_of(path);
+    const ban::io::c3d::File file = ban::io::c3d::File::parse(bytes, path);
+    ban::Motion m = ban::io::c3d::to_motion(file);
+    CHECK(ban::io::c3d::rewrite(file, m) == bytes);
+    if (m.joints() == 0) return;
+    m.source.clear();
+    const ban::Motion back = ban::io::parse_c3d(ban::io::c3d::encode(m), "roundtrip.c3d");
+    CHECK(back.skeleton.names() == m.skeleton.names());
+    CHECK(back.observed == m.observed);
+    for (std::size_t i = 0; i < m.positions.size(); ++i) {
+      if (m.observed[i / 3]) CHECK(std::memcmp(&back.positions[i], &m.positions[i], sizeof(double)) == 0);
+    }
+  });
+  CHECK(n >= 2);  // analog_only_rewrite.c3d, denormal_scale.c3d
+}
+
+TEST_CASE("Fuzz regressions: TRC read, write, read again is bit-exact") {
+  replay("trc", [](const std::string& path) {
+    const ban::Motion m = ban::io::read_trc(path);
+    require_sane(m);
+    std::ostringstream out;
+    ban::io::write_trc(m, out);
+    const ban::Motion back = ban::io::parse_trc(out.str(), "roundtrip.trc");
+    CHECK(back.skeleton.names() == m.skeleton.names());
+    CHECK(back.observed == m.observed);
+    REQUIRE(back.positions.size() == m.positions.size());
+    for (std::size_t i = 0; i < m.positions.size(); ++i) {
+      if (m.observed[i / 3]) CHECK(std::memcmp(&back.positions[i], &m.positions[i], sizeof(double)) == 0);
+    }
   });
 }

@@ -217,7 +217,9 @@ Motion to_motion(const File& file) {
 }
 
 bool matches(const File& file, const Motion& motion) {
-  return motion.skeleton.names() == file.labels && motion.frames() == file.data.layout.frames &&
+  // A Motion without joints has no frame count (an analog-only file): it matches on names alone.
+  return motion.skeleton.names() == file.labels &&
+         (file.labels.empty() || motion.frames() == file.data.layout.frames) &&
          motion.positions.size() == motion.observed.size() * 3;
 }
 
@@ -307,7 +309,10 @@ std::string encode(const Motion& input) {
       }
     }
   }
-  const float scale = -(maxabs > 0.0f ? maxabs / 32000.0f : 0.01f);
+  // Float storage: a negative scale whose size (largest coordinate / 32000, as the guide asks)
+  // only scales residuals; never so small that it rounds to -0 (which would mean integers).
+  const float step = maxabs / 32000.0f;
+  const float scale = -(step > 1e-10f ? step : 0.01f);
   const Processor pr = Processor::Intel;
   const char* units = "";
   switch (motion->unit) {
