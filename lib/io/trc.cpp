@@ -229,7 +229,11 @@ void append_double(std::string& out, double v) {
 
 }  // namespace
 
-void write_trc(const Motion& motion, std::ostream& out, const TrcWriteOptions& options, const std::string& name) {
+void write_trc(const Motion& input, std::ostream& out, const TrcWriteOptions& options, const std::string& name) {
+  // File units of known size (CMU ASF/AMC) are written in millimetres.
+  Motion converted;
+  if (input.unit == Unit::File && input.file_unit_metres > 0.0) converted = convert_units(input, Unit::Millimetre);
+  const Motion& motion = converted.joints() ? converted : input;
   const std::size_t nm = motion.joints();
   const std::size_t nf = motion.frames();
   const char sep = options.separator;
