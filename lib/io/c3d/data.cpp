@@ -31,6 +31,7 @@ Data Data::parse(std::string_view bytes, const DataLayout& layout, const std::st
   const auto* base = reinterpret_cast<const unsigned char*>(bytes.data());
   const Processor pr = layout.processor;
   const float scale = std::fabs(layout.scale);
+  if (fb == 0) return d;  // no points and no analog data: frames without bytes
   for (std::size_t f = 0; f < nf; ++f) {
     const unsigned char* p = base + layout.start + f * fb;
     for (std::size_t j = 0; j < np; ++j) {
