@@ -69,6 +69,7 @@ std::vector<std::string> Parameter::strings() const {
 
 Parameter Parameter::make_ints(std::string name, const std::vector<std::int16_t>& values, Processor proc, bool scalar,
                                std::string description) {
+  if (values.size() > 255) throw ArgumentError("a built C3D parameter holds at most 255 values");
   Parameter p;
   p.name = std::move(name);
   p.type = DataType::Int16;
@@ -81,6 +82,7 @@ Parameter Parameter::make_ints(std::string name, const std::vector<std::int16_t>
 
 Parameter Parameter::make_floats(std::string name, const std::vector<float>& values, Processor proc, bool scalar,
                                  std::string description) {
+  if (values.size() > 255) throw ArgumentError("a built C3D parameter holds at most 255 values");
   Parameter p;
   p.name = std::move(name);
   p.type = DataType::Float;
@@ -93,6 +95,7 @@ Parameter Parameter::make_floats(std::string name, const std::vector<float>& val
 
 Parameter Parameter::make_strings(std::string name, const std::vector<std::string>& values, std::size_t min_length,
                                   std::string description) {
+  if (values.size() > 255) throw ArgumentError("a built C3D parameter holds at most 255 strings");
   Parameter p;
   p.name = std::move(name);
   p.type = DataType::Char;
@@ -310,6 +313,10 @@ std::string Parameters::encode() {
     out.append(name, 0, n);
     const std::size_t off_at = out.size();
     out.append(2, '\0');
+    if (2 + body.size() > 32767) {
+      throw DataError("C3D parameter " + detail::quote(name) + " is too large for a parameter record (" +
+                      std::to_string(body.size()) + " bytes)");
+    }
     out.append(reinterpret_cast<const char*>(body.data()), body.size());
     put16(off_at, last ? 0 : static_cast<std::int16_t>(2 + body.size()));
   };

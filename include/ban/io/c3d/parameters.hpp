@@ -37,7 +37,7 @@ struct Parameter {
   // count them (a scalar or 1-D array is one string). Trailing blanks and NULs are removed.
   std::vector<std::string> strings() const;
 
-  // Builders (Intel-style encoding for `proc`).
+  // Builders (numbers encoded for `proc`); at most 255 values (ArgumentError).
   static Parameter make_ints(std::string name, const std::vector<std::int16_t>& values, Processor proc,
                              bool scalar = true, std::string description = {});
   static Parameter make_floats(std::string name, const std::vector<float>& values, Processor proc,
@@ -78,7 +78,8 @@ struct Parameters {
   // parameter of a group that does not exist, a name repeated within its group.
   static Parameters parse(std::string_view bytes, std::size_t start, const std::string& source);
   // The section as bytes (records in group order, each group followed by its parameters),
-  // padded with zeros to whole blocks; `blocks` is updated.
+  // padded with zeros to whole blocks; `blocks` is updated. DataError when a record is larger
+  // than a 16-bit offset can skip.
   std::string encode();
 };
 
