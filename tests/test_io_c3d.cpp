@@ -306,3 +306,41 @@ TEST_CASE("C3D: the six encodings of c3d.org sample 01 give the same positions")
     CHECK(worst <= half_step);
   }
 }
+
+TEST_CASE("C3D: all-zero points are missing only under the Motion Analysis convention") {
+  ban::Motion m = ban::Motion::make(ban::Skeleton({"A", "B"}, {-1, -1}), 3, 100.0);
+  for (std::size_t f = 0; f < 3; ++f) {
+    for (int a = 0; a < 3; ++a) {
+      m.at(f, 0, a) = 1.0 + static_cast<double>(f) + a;
+      m.at(f, 1, a) = f == 1 ? 0.0 : 5.0;  // B at the origin in frame 1, with residual 0 (valid)
+    }
+  }
+  m.unit = ban::Unit::Millimetre;
+  const std::string plain = c3d::encode(m);
+  const c3d::File as_written = c3d::File::parse(plain, "plain.c3d");
+  CHECK_FALSE(as_written.zero_is_missing);
+  CHECK(c3d::to_motion(as_written).is_observed(1, 1));  // a real position at the origin
+
+  // The same data with MANUFACTURER:COMPANY = Motion Analysis: a new parameter section.
+  c3d::File file = as_written;
+  file.parameters.set("MANUFACTURER", c3d::Parameter::make_strings("COMPANY", {"Motion Analysis Corp."}));
+  std::string params = file.parameters.encode();
+  const std::size_t data_block = 2 + params.size() / 512;
+  file.parameters.find("POINT", "DATA_START")->data =
+      c3d::Parameter::make_ints("X", {static_cast<std::int16_t>(data_block)}, c3d::Processor::Intel).data;
+  params = file.parameters.encode();
+  c3d::Header h = file.header;
+  h.data_start = static_cast<std::uint16_t>(data_block);
+  const auto header = h.encode(c3d::Processor::Intel);
+  const std::string data = plain.substr(file.data.layout.start, 3 * file.data.layout.frame_bytes());
+  const std::string bytes = std::string(reinterpret_cast<const char*>(header.data()), header.size()) + params + data;
+  const c3d::File mac = c3d::File::parse(bytes, "mac.c3d");
+  CHECK(mac.manufacturer == "Motion Analysis Corp.");
+  CHECK(mac.zero_is_missing);
+  const ban::Motion read = c3d::to_motion(mac);
+  CHECK_FALSE(read.is_observed(1, 1));
+  CHECK(read.is_observed(0, 1));
+  CHECK(read.observed_count() == 5);
+  // Its rewrite still keeps the bytes (the zero point stays as written).
+  CHECK(c3d::rewrite(mac, read) == bytes);
+}
