@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -145,4 +146,39 @@ TEST_CASE("a tiny model learns: the training loss falls") {
       ban::train(tiny(dir, "m").max_steps(120).val_every(0).learning_rate(3e-3).input_fill("zeros"));
   INFO("first " << r.first_loss << " last " << r.last_loss);
   REQUIRE(r.last_loss < 0.8 * r.first_loss);
+}
+
+TEST_CASE("--init fine-tunes from a model file: its weights and options, a fresh step count") {
+  const std::string dir = ban::test::scratch_dir("train_init");
+  ban::train(tiny(dir, "base").max_steps(4));
+  auto base = ban::load_checkpoint(dir + "/base.pt.train");
+  // Four steps at lr 1e-12 from the base model's weights: the weights stay the base's, even
+  // with another hidden size asked for (the model's options win), and the step count restarts.
+  ban::train(tiny(dir, "ft").max_steps(4).init(dir + "/base.pt.train").learning_rate(1e-12).hidden_size(24).rotate_probability(1.0));
+  auto ft = ban::load_checkpoint(dir + "/ft.pt.train");
+  REQUIRE(ft.state->step == 4);
+  REQUIRE(ft.info.options.hidden_size() == base.info.options.hidden_size());
+  auto pa = base.model->named_parameters(), pb = ft.model->named_parameters();
+  for (const auto& item : pa) {
+    INFO(item.key());
+    REQUIRE((item.value() - pb[item.key()]).abs().max().item<double>() < 1e-9);
+  }
+  CHECK_THROWS_AS(ban::train(tiny(dir, "bad").max_steps(1).init(dir + "/base.pt.train").architecture("lstm")), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::train(tiny(dir, "bad2").max_steps(1).init(dir + "/base.pt.train").window(48)), ban::ArgumentError);
+}
+
+TEST_CASE("rotation and extremity augmentation train, are stored, and cannot change on resume") {
+  const std::string dir = ban::test::scratch_dir("train_augment");
+  const ban::TrainResult r = ban::train(tiny(dir, "a").max_steps(6).rotate_probability(1.0).extremity_share(1.0));
+  CHECK(std::isfinite(r.last_loss));
+  const auto state = ban::load_checkpoint(dir + "/a.pt.train");
+  const auto config = nlohmann::json::parse(state.state->config_json);
+  CHECK(config.at("rotate_probability") == 1.0);
+  CHECK(config.at("extremity_share") == 1.0);
+  CHECK_THROWS_AS(ban::train(tiny(dir, "a").max_steps(8).resume(true).rotate_probability(0.0).extremity_share(1.0)),
+                  ban::ArgumentError);
+  // A rotated window is a different batch: the first step's loss differs from the unrotated run's.
+  const ban::TrainResult plain = ban::train(tiny(dir, "b").max_steps(1).log_every(1));
+  const ban::TrainResult turned = ban::train(tiny(dir, "c").max_steps(1).log_every(1).rotate_probability(1.0));
+  CHECK(plain.first_loss != turned.first_loss);
 }

@@ -124,7 +124,12 @@ void add_recover_command(CLI::App& app) {
       Motion named = renamed(damaged, options.joint_map);
       filled = filler.fill(named, &gaps);
       filled.skeleton = damaged.skeleton;
-      detail = " (" + weight_summary(filler.ensemble(), gaps) + ")";
+      if (filler.fits_model(named)) {
+        detail = " (" + weight_summary(filler.ensemble(), gaps) + ")";
+      } else {
+        used = "the classical ensemble";
+        detail = " (the clip's joints are not the model's, so no network: " + weight_summary(filler.classical(), gaps) + ")";
+      }
     } else if (method == "sr-l1") {
       SrL1Options sr;
       sr.match_scale = true;

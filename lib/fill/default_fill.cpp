@@ -1,6 +1,8 @@
 #include "ban/fill/default_fill.hpp"
 
 #include "ban/fill/interpolate.hpp"
+#include "ban/fill/lrmc.hpp"
+#include "ban/fill/pca.hpp"
 #include "ban/fill/sr_l1.hpp"
 
 namespace ban {
@@ -24,12 +26,21 @@ DefaultFiller::DefaultFiller(const DefaultFillOptions& options) {
   members.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
   members.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
   ensemble_ = std::make_shared<EnsembleFiller>(std::move(members), options.ensemble, "ensemble");
+  // Without a model for the clip: the fillers that need none. Priors are rough guesses (no
+  // marker validation data was used); the probes decide wherever they can be placed.
+  std::vector<EnsembleMember> classical;
+  classical.emplace_back(std::make_shared<SrL1Filler>(), 0.03, 0.01, "sr-l1");
+  classical.emplace_back(std::make_shared<PcaFiller>(), 0.04, 0.04, "pca");
+  classical.emplace_back(std::make_shared<LrmcFiller>(), 0.04, 0.04, "lrmc");
+  classical.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
+  classical.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
+  classical.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
+  classical_ = std::make_shared<EnsembleFiller>(std::move(classical), options.ensemble, "classical");
 }
 
 Motion DefaultFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds) const {
-  if (!damaged.skeleton.bones().empty() || damaged.skeleton.names() != model_skeleton_.names()) {
-    return ensemble_->fill(damaged, report, member_seconds);
-  }
+  if (!fits_model(damaged)) return classical_->fill(damaged, report, member_seconds);
+  if (!damaged.skeleton.bones().empty()) return ensemble_->fill(damaged, report, member_seconds);
   Motion adopted = damaged;
   adopted.skeleton = model_skeleton_;
   Motion out = ensemble_->fill(adopted, report, member_seconds);

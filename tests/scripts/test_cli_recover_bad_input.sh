@@ -110,8 +110,7 @@ expect_fail "$work/nonexistent.pt: cannot open" "$work/damaged.csv" --model "$wo
 expect_fail "$work/truncated_model.pt: model file is corrupt or truncated" "$work/damaged.csv" --model "$work/truncated_model.pt"
 expect_fail "unknown --method 'nope'" "$work/damaged.csv" --method nope
 expect_fail "--allow-unmatched-joints works with the network methods only" "$bad/unknown_joints.csv" --allow-unmatched-joints
-# The default (ensemble) names the same joint mismatch as the network it contains.
-expect_fail "$bad/unknown_joints.csv: the clip's joints do not match the model's" "$bad/unknown_joints.csv" --model "$work/model.pt"
+
 
 # An output folder that does not exist: the error names the output; nothing is created.
 set +e
@@ -162,6 +161,11 @@ rm -rf "$out" && mkdir "$out"
 msg=$(ban recover "$bad/unknown_joints.csv" "${model[@]}" --allow-unmatched-joints -o "$out/r.csv")
 [[ "$msg" == *"interpolated (unknown to the model): rheel, lhumerusX"* ]] || fail "unmatched joints: $msg"
 check_filled "$bad/unknown_joints.csv" "$out/r.csv" || fail "unmatched joints: bad output"
+# The default on joints the model does not know: the classical ensemble, and it says so.
+rm -rf "$out" && mkdir "$out"
+msg=$(ban recover "$bad/unknown_joints.csv" --model "$work/model.pt" -o "$out/r.csv")
+[[ "$msg" == *"the clip's joints are not the model's, so no network"* ]] || fail "default on unknown joints: $msg"
+check_filled "$bad/unknown_joints.csv" "$out/r.csv" || fail "default on unknown joints: bad output"
 # The clip's own fps, overridden by --fps, is what the output says.
 ban recover "$bad/no_fps.csv" --method linear --fps 60 -o "$out/r60.csv" >/dev/null
 grep -q '^# fps=60$' "$out/r60.csv" || fail "--fps 60 not in the output"

@@ -36,15 +36,21 @@ class DefaultFiller : public GapFiller {
   // loaded.
   explicit DefaultFiller(const DefaultFillOptions& options = {});
   std::string name() const override { return "ensemble"; }
+  // A clip fits the model when its joint names are the model's (in any order is not enough: the
+  // same order, as `ban recover` renames with --joint-map first). A clip that does not fit (a
+  // marker set, another skeleton) is filled by the classical ensemble alone: SR-L1 and PCA over
+  // the clip's own complete frames, LRMC, the splines and linear, with the same probes.
+  bool fits_model(const Motion& clip) const noexcept { return clip.skeleton.names() == model_skeleton_.names(); }
   // A clip whose skeleton has no bones (CSV carries joint names only) but whose joint names are
   // the model's is filled with the model's skeleton, so SR-L1's scale match and the bone
   // constraint see its bones; the result keeps the clip's own skeleton.
   Motion fill(const Motion& damaged) const override { return fill(damaged, nullptr); }
   Motion fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds = nullptr) const;
   const EnsembleFiller& ensemble() const noexcept { return *ensemble_; }
+  const EnsembleFiller& classical() const noexcept { return *classical_; }
 
  private:
-  std::shared_ptr<EnsembleFiller> ensemble_;
+  std::shared_ptr<EnsembleFiller> ensemble_, classical_;
   Skeleton model_skeleton_;
 };
 

@@ -1,0 +1,79 @@
+// The default fill as users get it: the shipped models, dictionary and a real held-out clip.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "ban/error.hpp"
+#include "ban/fill/default_fill.hpp"
+#include "ban/fill/interpolate.hpp"
+#include "ban/io/manifest.hpp"
+#include "ban/masking.hpp"
+
+#include "support/fill_expect.hpp"
+#include "support/test_data.hpp"
+
+namespace {
+
+using ban::test::require_contract;
+
+double rmse(const ban::Motion& truth, const ban::Motion& damaged, const ban::Motion& out) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < damaged.observed.size(); ++i) {
+    if (damaged.observed[i]) continue;
+    for (std::size_t a = 0; a < 3; ++a) sum += std::pow(out.positions[3 * i + a] - truth.positions[3 * i + a], 2), ++n;
+  }
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+ban::Motion held_out_clip() {
+  ban::io::LoadOptions lo;
+  lo.unit = ban::Unit::Centimetre;
+  lo.asf = ban::test::cmu_dir() + "/asf/02.asf";
+  return ban::io::read_motion(ban::test::cmu_dir() + "/running/02_03.amc", lo);  // subject 02: never trained on
+}
+
+}  // namespace
+
+TEST_CASE("the default fill beats interpolation on a held-out clip and reports every gap") {
+  const ban::Motion truth = held_out_clip();
+  const ban::Motion damaged = ban::apply_mask(truth, ban::make_mask(ban::parse_mask_protocol("extremity:1"), truth, 7));
+  const ban::DefaultFiller filler;
+  REQUIRE(filler.fits_model(damaged));
+  std::vector<ban::EnsembleGap> gaps;
+  std::vector<double> seconds;
+  const ban::Motion out = filler.fill(damaged, &gaps, &seconds);
+  require_contract(damaged, out);
+  REQUIRE(gaps.size() == 1);
+  CHECK(gaps[0].frames == 120);
+  double sum = 0;
+  for (double w : gaps[0].weights) CHECK(w >= 0), sum += w;
+  CHECK(sum == Approx(1.0));
+  CHECK(seconds.size() == filler.ensemble().members().size());
+  const double ours = rmse(truth, damaged, out), spline = rmse(truth, damaged, ban::SplineFiller().fill(damaged));
+  INFO("default " << ours << " cm, spline " << spline << " cm");
+  CHECK(ours < spline);
+}
+
+TEST_CASE("a clip the model does not fit gets the classical ensemble, not an error") {
+  ban::Motion truth = held_out_clip();
+  std::vector<std::string> names = truth.skeleton.names();
+  for (auto& n : names) n = "marker_" + n;
+  truth.skeleton = ban::Skeleton(names, truth.skeleton.parents());
+  const ban::Motion damaged = ban::apply_mask(truth, ban::make_mask(ban::parse_mask_protocol("random:0.2"), truth, 3));
+  const ban::DefaultFiller filler;
+  CHECK_FALSE(filler.fits_model(damaged));
+  std::vector<ban::EnsembleGap> gaps;
+  const ban::Motion out = filler.fill(damaged, &gaps);
+  require_contract(damaged, out);
+  REQUIRE(!gaps.empty());
+  CHECK(gaps[0].weights.size() == filler.classical().members().size());
+}
+
+TEST_CASE("the default fill names a missing model file") {
+  ban::DefaultFillOptions o;
+  o.lstm_model = ban::test::scratch_dir("default_fill") + "/none.pt";
+  CHECK_THROWS_AS(ban::DefaultFiller(o), ban::IoError);
+  o.lstm_model.clear();
+  o.dictionary = ban::test::scratch_dir("default_fill2") + "/none.json";
+  CHECK_THROWS_AS(ban::DefaultFiller(o), ban::IoError);
+}
