@@ -21,20 +21,10 @@
 namespace fs = std::filesystem;
 namespace c3d = ban::io::c3d;
 using ban::test::io_data;
+using ban::test::put;
+using ban::test::slurp;
 
 namespace {
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE(in);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-std::string put(const std::string& dir, const std::string& name, const std::string& bytes) {
-  const std::string path = dir + "/" + name;
-  std::ofstream(path, std::ios::binary) << bytes;
-  return path;
-}
 
 std::vector<std::string> real_c3d_files() {
   std::vector<std::string> files;

@@ -22,21 +22,11 @@
 
 namespace fs = std::filesystem;
 using ban::test::io_data;
+using ban::test::put;
+using ban::test::slurp;
 using ban::test::require_error;
 
 namespace {
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  REQUIRE(in);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-std::string put(const std::string& dir, const std::string& name, const std::string& bytes) {
-  const std::string path = dir + "/" + name;
-  std::ofstream(path, std::ios::binary) << bytes;
-  return path;
-}
 
 // The lines of `text` without their ends (LF, CRLF or CR).
 std::vector<std::string> lines_of(const std::string& text) {

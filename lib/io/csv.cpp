@@ -21,19 +21,7 @@ using detail::LineCursor;
 using detail::quote;
 
 // Splits a line at commas (no quoting: see docs/formats.md); cells are trimmed.
-void split_commas(std::string_view line, std::vector<std::string_view>& out) {
-  out.clear();
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    if (comma == std::string_view::npos) {
-      out.push_back(detail::trim(line.substr(start)));
-      return;
-    }
-    out.push_back(detail::trim(line.substr(start, comma - start)));
-    start = comma + 1;
-  }
-}
+void split_commas(std::string_view line, std::vector<std::string_view>& out) { detail::split_at(line, ',', out); }
 
 bool is_nan_text(std::string_view cell) {
   if (!cell.empty() && (cell.front() == '-' || cell.front() == '+')) cell.remove_prefix(1);

@@ -196,4 +196,18 @@ std::string quote(std::string_view token) {
   return out;
 }
 
+void split_at(std::string_view line, char sep, std::vector<std::string_view>& out) {
+  out.clear();
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t at = line.find(sep, start);
+    if (at == std::string_view::npos) {
+      out.push_back(trim(line.substr(start)));
+      return;
+    }
+    out.push_back(trim(line.substr(start, at - start)));
+    start = at + 1;
+  }
+}
+
 }  // namespace ban::io::detail

@@ -28,16 +28,7 @@ void split_cells(std::string_view line, std::vector<std::string_view>& out) {
     detail::split_blanks(line, out);
     return;
   }
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t at = line.find(sep, start);
-    if (at == std::string_view::npos) {
-      out.push_back(detail::trim(line.substr(start)));
-      return;
-    }
-    out.push_back(detail::trim(line.substr(start, at - start)));
-    start = at + 1;
-  }
+  detail::split_at(line, sep, out);
 }
 
 bool is_nan_text(std::string_view cell) {

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <catch2/catch.hpp>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "ban/error.hpp"
@@ -28,6 +30,19 @@ std::string require_error(Fn&& fn, const std::string& file, std::size_t line) {
 }
 
 // Files under tests/data/io and tests/data/malformed.
+// A file's bytes (REQUIREs that it opens), and bytes written as dir/name (returns the path).
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE(in);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+inline std::string put(const std::string& dir, const std::string& name, const std::string& bytes) {
+  const std::string path = dir + "/" + name;
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
 inline std::string io_data(const std::string& name) { return source_dir() + "/tests/data/io/" + name; }
 inline std::string malformed(const std::string& name) { return source_dir() + "/tests/data/malformed/" + name; }
 
