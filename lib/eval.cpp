@@ -178,10 +178,7 @@ std::vector<std::string> available_methods(const std::string& model_path, const 
   return m;
 }
 
-namespace {
-
-// The clip turned by `degrees` about the x axis (y -> z); NaN stays NaN.
-Motion turned(Motion m, double degrees) {
+Motion turn_about_x(Motion m, double degrees) {
   if (degrees == 0.0) return m;
   const double r = degrees * M_PI / 180.0, c = std::cos(r), s = std::sin(r);
   for (std::size_t i = 0; i + 2 < m.positions.size(); i += 3) {
@@ -191,8 +188,6 @@ Motion turned(Motion m, double degrees) {
   }
   return m;
 }
-
-}  // namespace
 
 EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_ptr<GapFiller>>& methods,
                     const std::function<void(const std::string&)>& progress) {
@@ -217,7 +212,7 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
     io::LoadOptions lo;
     lo.unit = Unit::Centimetre;
     lo.asf = (fs::path(manifest.root) / e.skeleton).string();
-    const Motion truth = turned(io::read_motion((fs::path(manifest.root) / e.path).string(), lo), options.turn_degrees);
+    const Motion truth = turn_about_x(io::read_motion((fs::path(manifest.root) / e.path).string(), lo), options.turn_degrees);
     activities.insert(e.activity);
     for (std::size_t p = 0; p < protocols.size(); ++p) {
       const MaskProtocol& protocol = protocols[p];

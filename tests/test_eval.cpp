@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 
 #include "ban/error.hpp"
@@ -51,4 +52,33 @@ TEST_CASE("eval writes tables, CSV, JSON and plots") {
   }
   REQUIRE(ban::table1_markdown(r).find("| all | spline |") != std::string::npos);
   REQUIRE_THROWS_AS(ban::make_filler("magic"), ban::ArgumentError);
+}
+
+TEST_CASE("eval's extremity and long-random protocols get their own tables; --turn turns the clips") {
+  const std::string dir = ban::test::scratch_dir("eval_hard");
+  ban::EvalOptions o = quick(dir);
+  o.protocols = {"extremity:0.5", "long-random:0.2"};
+  o.strips = false;
+  const auto linear = ban::make_filler("linear");
+  const ban::EvalResult r = ban::evaluate(o, {linear});
+  REQUIRE(r.find("linear", "extremity:0.5", "all"));
+  REQUIRE(r.find("linear", "long-random:0.2", "all"));
+  CHECK_THAT(ban::extremity_markdown(r), Catch::Contains("| 500 ms |"));
+  CHECK_THAT(ban::long_random_markdown(r), Catch::Contains("| 20 % |"));
+  // Linear interpolation does not care how the body is turned: the same masks give the same
+  // RMSE upside down (the clips really are turned: the bone errors are the same, positions not).
+  o.turn_degrees = 180;
+  const ban::EvalResult t = ban::evaluate(o, {linear});
+  for (const char* p : {"extremity:0.5", "long-random:0.2"}) {
+    CHECK(t.find("linear", p, "all")->scores.rmse == Approx(r.find("linear", p, "all")->scores.rmse).epsilon(1e-9));
+  }
+  // What --turn does to a clip: 180 degrees about x sends (x, y, z) to (x, -y, -z); NaN stays NaN.
+  ban::Motion m = ban::Motion::make(ban::Skeleton({"a"}, {-1}), 2, 30.0);
+  m.positions = {1, 2, 3, std::nan(""), 5, 6};
+  const ban::Motion turned = ban::turn_about_x(m, 180);
+  CHECK(turned.positions[0] == 1);
+  CHECK(turned.positions[1] == Approx(-2));
+  CHECK(turned.positions[2] == Approx(-3));
+  CHECK(std::isnan(turned.positions[3]));
+  CHECK(ban::turn_about_x(m, 90).positions[2] == Approx(2));  // y -> z
 }

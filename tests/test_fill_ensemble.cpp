@@ -160,9 +160,10 @@ TEST_CASE("a gap with no room for probes borrows its joint's probes, then the cl
   CHECK(report[0].source == "clip");
   CHECK(report[1].source == "probes");
   REQUIRE(report[0].probe_frames == 20);
-  // Probe RMSE 1 and 2 cm over 20 frames, shrunk towards the priors with 15 frames' weight.
-  CHECK(report[0].expected_rmse[0] == Approx(std::sqrt((20 * 1.0 + 15 * 1.0) / 35)));
-  CHECK(report[0].expected_rmse[1] == Approx(std::sqrt((20 * 4.0 + 15 * pb * pb) / 35)));
+  // Probe RMSE 1 and 2 cm over 20 frames, shrunk (geometrically) towards the priors with 15
+  // frames' weight.
+  CHECK(report[0].expected_rmse[0] == Approx(1.0));
+  CHECK(report[0].expected_rmse[1] == Approx(std::exp((20 * std::log(2.0) + 15 * std::log(pb)) / 35)));
 }
 
 TEST_CASE("the ensemble keeps observed values bit for bit and works with real fillers") {

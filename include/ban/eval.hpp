@@ -70,6 +70,10 @@ std::string baseline_model_path(const std::string& name, const std::string& base
 // "all" = every method available (ban, lstm, fcnn only when their model files are found).
 std::vector<std::string> available_methods(const std::string& model_path = {}, const std::string& baseline_dir = {});
 
+// The clip turned by `degrees` about the world x axis (y towards z), as EvalOptions::turn_degrees
+// does to every clip; NaN stays NaN.
+Motion turn_about_x(Motion motion, double degrees);
+
 // Runs the evaluation; `progress` (may be empty) is told each finished clip.
 EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_ptr<GapFiller>>& methods,
                     const std::function<void(const std::string&)>& progress = {});

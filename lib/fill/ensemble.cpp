@@ -255,8 +255,10 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
     const double seconds = static_cast<double>(gap.frames) / damaged.fps;
     for (std::size_t k = 0; k < K; ++k) {
       const double prior = members_[k].prior(seconds) / metres;
-      const double e2 = n > 0 ? (n * g.probe_rmse[k] * g.probe_rmse[k] + n0 * prior * prior) / (n + n0) : prior * prior;
-      g.expected_rmse.push_back(std::sqrt(e2));
+      // Geometric shrinkage: a slow clip's interpolation error of 2 mm on its probes must not be
+      // pulled up to the centimetres its prior expects on average (the squared mean did that).
+      const double probe = std::max(g.probe_rmse[k], 1e-12);
+      g.expected_rmse.push_back(n > 0 ? std::exp((n * std::log(probe) + n0 * std::log(prior)) / (n + n0)) : prior);
     }
     g.weights = inverse_square_weights(g.expected_rmse, floor, options_.keep_within);
     for (std::size_t f = gap.first; f < gap.first + gap.frames; ++f) {

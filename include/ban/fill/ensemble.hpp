@@ -52,7 +52,7 @@ struct EnsembleOptions {
 // A member and its prior: the RMSE it is expected to make on a gap of L seconds,
 // prior_metres + prior_metres_per_second * L (fitted on validation data). The prior weights gaps
 // where nothing could be probed, and shrinks probe errors measured on few samples:
-//   expected^2 = (n * probe_rmse^2 + n0 * prior(L)^2) / (n + n0),
+//   log expected = (n * log probe_rmse + n0 * log prior(L)) / (n + n0),
 // n the probe samples, n0 = EnsembleOptions::prior_seconds * fps.
 struct EnsembleMember {
   EnsembleMember(std::shared_ptr<const GapFiller> f, double metres = 0.03, double metres_per_second = 0.0, std::string n = {})
