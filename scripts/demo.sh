@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job, on a fresh Debian 12 machine: installs dependencies, builds, takes a real CMU
-# clip, damages it with the paper's protocols, recovers it with the shipped BAN model, and
+# clip, damages it with the paper's protocols, recovers it with the default fill (BAN, the LSTM, SR-L1 and interpolation, weighted per gap), BAN alone, spline and linear, and
 # prints RMSE and bone-length error for BAN, linear and spline side by side; writes an SVG (and
 # PNG) strip of skeleton poses: ground truth, damaged, and each recovery with the recovered
 # joints in green (like the paper's Fig. 3).
@@ -37,35 +37,33 @@ for protocol in "long-gap --seconds 0.5" "long-gap --seconds 1.0" "long-gap --se
   name=$(echo "$protocol" | sed -e 's/long-gap --seconds /gap-/' -e 's/random --ratio /random-/')
   names+=("$name")
   "$ban" corrupt "$out/truth.csv" --protocol $protocol --seed 7 -o "$out/damaged-$name.csv" >/dev/null
-  for method in ban spline linear; do
+  for method in ensemble ban spline linear; do
     "$ban" recover "$out/damaged-$name.csv" --method "$method" -o "$out/$method-$name.csv" >/dev/null
     "$ban" score "$out/truth.csv" "$out/$method-$name.csv" --mask "$out/damaged-$name.csv" --json > "$out/score-$method-$name.json"
   done
 done
-# One table: RMSE and bone-length error per method, and how many times lower BAN's RMSE is
-# than the better of the two interpolations (awk, so that the demo needs no Python).
+# One table: RMSE per method (the default ensemble, BAN alone, spline, linear), and how many times
+# lower the default's RMSE is than the better of the two interpolations (awk: no Python needed).
 value() {  # value FILE KEY: a number from ban score's flat JSON
   sed -n "s/.*\"$2\":\([-0-9.eE+]*\).*/\1/p" "$1"
 }
-printf '\n%-11s %26s %26s  %s\n' "" "RMSE cm" "bone-length error cm" "BAN against the better"
-printf '%-11s %8s %8s %8s %8s %8s %8s  %s\n' damage BAN spline linear BAN spline linear "interpolation (RMSE)"
+printf '\n%-11s %35s  %s\n' "" "RMSE cm" "the default against the better"
+printf '%-11s %8s %8s %8s %8s  %s\n' damage default BAN spline linear "interpolation"
 for name in "${names[@]}"; do
   row=()
-  for key in rmse bone_length_error; do
-    for method in ban spline linear; do row+=("$(value "$out/score-$method-$name.json" "$key")"); done
-  done
-  awk -v n="$name" -v rb="${row[0]}" -v rs="${row[1]}" -v rl="${row[2]}" -v bb="${row[3]}" -v bs="${row[4]}" -v bl="${row[5]}" 'BEGIN {
+  for method in ensemble ban spline linear; do row+=("$(value "$out/score-$method-$name.json" rmse)"); done
+  awk -v n="$name" -v re="${row[0]}" -v rb="${row[1]}" -v rs="${row[2]}" -v rl="${row[3]}" 'BEGIN {
     best = (rs < rl) ? rs : rl
-    if (rb < best) verdict = sprintf("%.1fx lower (%.2f cm less)", best / rb, best - rb)
-    else verdict = sprintf("HIGHER by %.2f cm", rb - best)
-    printf "%-11s %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f  %s\n", n, rb, rs, rl, bb, bs, bl, verdict
+    if (re < best) verdict = sprintf("%.1fx lower (%.2f cm less)", best / re, best - re)
+    else verdict = sprintf("HIGHER by %.2f cm", re - best)
+    printf "%-11s %8.2f %8.2f %8.2f %8.2f  %s\n", n, re, rb, rs, rl, verdict
   }'
 done
 
-"$ban" strip "$out/truth.csv" "$out/damaged-gap-1.0.csv" --row "BAN=$out/ban-gap-1.0.csv" \
+"$ban" strip "$out/truth.csv" "$out/damaged-gap-1.0.csv" --row "default=$out/ensemble-gap-1.0.csv" --row "BAN=$out/ban-gap-1.0.csv" \
   --row "spline=$out/spline-gap-1.0.csv" --row "linear=$out/linear-gap-1.0.csv" \
   --title "one joint missing for 1 s: recovered joints in green" -o "$out/strip-gap-1.0.svg"
-"$ban" strip "$out/truth.csv" "$out/damaged-random-0.4.csv" --row "BAN=$out/ban-random-0.4.csv" \
+"$ban" strip "$out/truth.csv" "$out/damaged-random-0.4.csv" --row "default=$out/ensemble-random-0.4.csv" --row "BAN=$out/ban-random-0.4.csv" \
   --row "spline=$out/spline-random-0.4.csv" --title "40 % of joints missing in gaps" -o "$out/strip-random-0.4.svg"
 echo
 echo "files in $out"
