@@ -9,7 +9,7 @@
 
 namespace ban {
 
-namespace {
+namespace ensemble_detail {
 
 struct Interval {
   std::size_t joint = 0, first = 0, frames = 0;
@@ -131,13 +131,45 @@ std::vector<double> inverse_square_weights(const std::vector<double>& expected, 
   return w;
 }
 
-void check_filled(const Motion& filled, const Motion& damaged, const std::string& member) {
+// `damaged` with the probes hidden too (NaN, not observed).
+Motion hidden(const Motion& damaged, const std::vector<std::vector<Interval>>& probes) {
+  Motion probed = damaged;
+  for (const auto& list : probes) {
+    for (const Interval& p : list) {
+      for (std::size_t f = p.first; f < p.first + p.frames; ++f) {
+        probed.observed[f * damaged.joints() + p.joint] = 0;
+        for (int a = 0; a < 3; ++a) probed.at(f, p.joint, a) = std::numeric_limits<double>::quiet_NaN();
+      }
+    }
+  }
+  return probed;
+}
+
+Motion checked_fill(const EnsembleMember& member, const Motion& clip, const Motion& damaged) {
+  Motion filled = member.filler->fill(clip);
   if (filled.frames() != damaged.frames() || filled.joints() != damaged.joints()) {
-    throw InternalError("ensemble member '" + member + "' returned a clip of another shape", damaged.source);
+    throw InternalError("ensemble member '" + member.name + "' returned a clip of another shape", damaged.source);
+  }
+  return filled;
+}
+
+// The gap's samples in `out`: the members' fills weighted, marked observed.
+void blend_gap(const Interval& gap, const std::vector<double>& weights, const std::vector<Motion>& fills, Motion& out) {
+  for (std::size_t f = gap.first; f < gap.first + gap.frames; ++f) {
+    for (int a = 0; a < 3; ++a) {
+      double v = 0.0;
+      for (std::size_t k = 0; k < fills.size(); ++k) {
+        if (weights[k] > 0.0) v += weights[k] * fills[k].at(f, gap.joint, a);
+      }
+      out.at(f, gap.joint, a) = v;
+    }
+    out.observed[f * out.joints() + gap.joint] = 1;
   }
 }
 
-}  // namespace
+}  // namespace ensemble_detail
+
+using namespace ensemble_detail;
 
 EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOptions options, std::string name)
     : members_(std::move(members)), options_(options), name_(std::move(name)) {
@@ -160,27 +192,20 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
 
 Motion EnsembleFiller::fill(const Motion& damaged) const { return fill(damaged, nullptr); }
 
-Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds) const {
-  damaged.validate();
-  if (damaged.frames() == 0) throw DataError("the clip has no frames", damaged.source);
-  if (damaged.observed_count() == 0) throw DataError("nothing to recover from: every value is missing", damaged.source);
-  const std::size_t F = damaged.frames(), J = damaged.joints(), K = members_.size();
-  const std::vector<Interval> gaps = find_gaps(damaged);
-
-  // ---- probes: observed stretches of each gap's joint, hidden in a copy ----------------------
+std::vector<std::vector<Interval>> EnsembleFiller::plan_probes(const Motion& damaged, const std::vector<Interval>& gaps) const {
   ProbePlanner planner(damaged);
   std::vector<std::vector<Interval>> probes(gaps.size());
   const double min_guard = options_.min_guard_seconds * damaged.fps;
   for (std::size_t round = 0; round < options_.probes_per_gap; ++round) {
+    const int dir = round % 2 == 0 ? -1 : 1;
     for (std::size_t i = 0; i < gaps.size(); ++i) {
       const Interval& gap = gaps[i];
-      if (gap.frames >= F) continue;
+      if (gap.frames >= damaged.frames()) continue;
       const auto guard = static_cast<std::size_t>(std::ceil(std::max(min_guard, options_.guard_fraction * static_cast<double>(gap.frames))));
-      const int dir = round % 2 == 0 ? -1 : 1;
-      Interval p;
-      bool ok = false;
       // The gap's own length first, then halves down to min_probe_share of it.
       const double shortest = std::max(1.0, options_.min_probe_share * static_cast<double>(gap.frames));
+      Interval p;
+      bool ok = false;
       for (std::size_t length = gap.frames; static_cast<double>(length) >= shortest && !ok; length /= 2) {
         ok = planner.place(gap.joint, gap.first, gap.frames, length, guard, dir, p) ||
              planner.place(gap.joint, gap.first, gap.frames, length, guard, -dir, p);
@@ -190,35 +215,52 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
       probes[i].push_back(p);
     }
   }
-  Motion probed = damaged;
-  bool any_probe = false;
-  for (const auto& list : probes) {
-    for (const Interval& p : list) {
-      any_probe = true;
-      for (std::size_t f = p.first; f < p.first + p.frames; ++f) {
-        probed.observed[f * J + p.joint] = 0;
-        for (int a = 0; a < 3; ++a) probed.at(f, p.joint, a) = std::numeric_limits<double>::quiet_NaN();
-      }
-    }
-  }
+  return probes;
+}
 
-  // ---- every member fills the clip (and the probed copy) -------------------------------------
+EnsembleGap EnsembleFiller::gap_weights(const Interval& gap, const ProbeScore* score, const std::string& source,
+                                        double fps, double metres) const {
+  const std::size_t K = members_.size();
+  EnsembleGap g;
+  g.joint = gap.joint;
+  g.first = gap.first;
+  g.frames = gap.frames;
+  g.source = source;
+  const double n = score ? static_cast<double>(score->frames) : 0.0, n0 = options_.prior_seconds * fps;
+  g.probe_frames = score ? score->frames : 0;
+  g.probe_rmse = score ? score->rmse() : std::vector<double>(K, std::numeric_limits<double>::quiet_NaN());
+  const double seconds = static_cast<double>(gap.frames) / fps;
+  for (std::size_t k = 0; k < K; ++k) {
+    const double prior = members_[k].prior(seconds) / metres;
+    // Geometric shrinkage: a slow clip's interpolation error of 2 mm on its probes must not be
+    // pulled up to the centimetres its prior expects on average (the squared mean did that).
+    const double probe = std::max(g.probe_rmse[k], 1e-12);
+    g.expected_rmse.push_back(n > 0 ? std::exp((n * std::log(probe) + n0 * std::log(prior)) / (n + n0)) : prior);
+  }
+  g.weights = inverse_square_weights(g.expected_rmse, options_.floor_metres / metres, options_.keep_within);
+  return g;
+}
+
+Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds) const {
+  damaged.validate();
+  if (damaged.frames() == 0) throw DataError("the clip has no frames", damaged.source);
+  if (damaged.observed_count() == 0) throw DataError("nothing to recover from: every value is missing", damaged.source);
+  const std::size_t J = damaged.joints(), K = members_.size();
+  const std::vector<Interval> gaps = find_gaps(damaged);
+  const std::vector<std::vector<Interval>> probes = plan_probes(damaged, gaps);
+  const Motion probed = hidden(damaged, probes);
+  const bool any_probe = probed.observed != damaged.observed;
+
+  // ---- every member fills the probed copy (and the clip itself unless single_pass) ------------
   std::vector<Motion> fills, probe_fills;
   if (member_seconds) member_seconds->assign(K, 0.0);
   for (std::size_t k = 0; k < K; ++k) {
-    const EnsembleMember& m = members_[k];
     const auto started = std::chrono::steady_clock::now();
-    if (any_probe) {
-      probe_fills.push_back(m.filler->fill(probed));
-      check_filled(probe_fills.back(), damaged, m.name);
-    }
-    if (!any_probe || !options_.single_pass) {
-      fills.push_back(m.filler->fill(damaged));
-      check_filled(fills.back(), damaged, m.name);
-    }
+    if (any_probe) probe_fills.push_back(checked_fill(members_[k], probed, damaged));
+    if (!any_probe || !options_.single_pass) fills.push_back(checked_fill(members_[k], damaged, damaged));
     if (member_seconds) (*member_seconds)[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
-  if (any_probe && options_.single_pass) fills = probe_fills;
+  const std::vector<Motion>& used = any_probe && options_.single_pass ? probe_fills : fills;
 
   // ---- per-gap weights from the probes (pooled per joint, then per clip, when too few) --------
   std::vector<ProbeScore> gap_score(gaps.size()), joint_score(J);
@@ -230,52 +272,21 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
   }
   double metres = clip_metres(damaged);
   if (!(metres > 0.0)) metres = 1.0;  // unknown unit: read as metres
-  const double floor = options_.floor_metres / metres, n0 = options_.prior_seconds * damaged.fps;
   Motion out = damaged;
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     const Interval& gap = gaps[i];
-    EnsembleGap g;
-    g.joint = gap.joint;
-    g.first = gap.first;
-    g.frames = gap.frames;
-    const ProbeScore* score = nullptr;
-    if (gap_score[i].frames > 0 &&
-        static_cast<double>(gap_score[i].frames) >= options_.min_probe_share * static_cast<double>(gap.frames)) {
-      score = &gap_score[i], g.source = "probes";
-    } else if (joint_score[gap.joint].frames > 0) {
-      score = &joint_score[gap.joint], g.source = "joint";
-    } else if (clip_score.frames > 0) {
-      score = &clip_score, g.source = "clip";
-    } else {
-      g.source = "prior";
-    }
-    const double n = score ? static_cast<double>(score->frames) : 0.0;
-    g.probe_frames = score ? score->frames : 0;
-    g.probe_rmse = score ? score->rmse() : std::vector<double>(K, std::numeric_limits<double>::quiet_NaN());
-    const double seconds = static_cast<double>(gap.frames) / damaged.fps;
-    for (std::size_t k = 0; k < K; ++k) {
-      const double prior = members_[k].prior(seconds) / metres;
-      // Geometric shrinkage: a slow clip's interpolation error of 2 mm on its probes must not be
-      // pulled up to the centimetres its prior expects on average (the squared mean did that).
-      const double probe = std::max(g.probe_rmse[k], 1e-12);
-      g.expected_rmse.push_back(n > 0 ? std::exp((n * std::log(probe) + n0 * std::log(prior)) / (n + n0)) : prior);
-    }
-    g.weights = inverse_square_weights(g.expected_rmse, floor, options_.keep_within);
-    for (std::size_t f = gap.first; f < gap.first + gap.frames; ++f) {
-      for (int a = 0; a < 3; ++a) {
-        double v = 0.0;
-        for (std::size_t k = 0; k < K; ++k) {
-          if (g.weights[k] > 0.0) v += g.weights[k] * fills[k].at(f, gap.joint, a);
-        }
-        out.at(f, gap.joint, a) = v;
-      }
-      out.observed[f * J + gap.joint] = 1;
-    }
+    const bool own = gap_score[i].frames > 0 &&
+                     static_cast<double>(gap_score[i].frames) >= options_.min_probe_share * static_cast<double>(gap.frames);
+    EnsembleGap g = own                                    ? gap_weights(gap, &gap_score[i], "probes", damaged.fps, metres)
+                    : joint_score[gap.joint].frames > 0 ? gap_weights(gap, &joint_score[gap.joint], "joint", damaged.fps, metres)
+                    : clip_score.frames > 0             ? gap_weights(gap, &clip_score, "clip", damaged.fps, metres)
+                                                        : gap_weights(gap, nullptr, "prior", damaged.fps, metres);
+    blend_gap(gap, g.weights, used, out);
     if (report) report->push_back(std::move(g));
   }
   if (options_.constrain_bones) (void)constrain_bone_lengths(damaged, out, options_.bones);
-  for (std::size_t i = 0; i < out.positions.size(); ++i) {
-    if (!std::isfinite(out.positions[i])) throw InternalError("ensemble produced a non-finite value", damaged.source);
+  for (double v : out.positions) {
+    if (!std::isfinite(v)) throw InternalError("ensemble produced a non-finite value", damaged.source);
   }
   return out;
 }

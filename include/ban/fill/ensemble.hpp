@@ -19,6 +19,11 @@
 
 namespace ban {
 
+namespace ensemble_detail {
+struct Interval;
+struct ProbeScore;
+}  // namespace ensemble_detail
+
 struct EnsembleOptions {
   // Observed frames kept between a probe and any gap (real or probe) of its joint, as a share of
   // the gap's length, and at least min_guard_seconds: the probe must be a separate gap.
@@ -89,6 +94,13 @@ class EnsembleFiller : public GapFiller {
   const std::vector<EnsembleMember>& members() const noexcept { return members_; }
 
  private:
+  using Interval = ensemble_detail::Interval;
+  // Up to probes_per_gap probe stretches per gap, alternating before and after it.
+  std::vector<std::vector<Interval>> plan_probes(const Motion& damaged, const std::vector<Interval>& gaps) const;
+  // A gap's expected error per member (probes shrunk towards priors) and its weights.
+  EnsembleGap gap_weights(const Interval& gap, const ensemble_detail::ProbeScore* score, const std::string& source,
+                          double fps, double metres) const;
+
   std::vector<EnsembleMember> members_;
   EnsembleOptions options_;
   std::string name_;
