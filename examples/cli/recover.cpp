@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "ban/cmu_skeleton.hpp"
 #include "ban/error.hpp"
 #include "ban/fill/default_fill.hpp"
 #include "ban/fill/interpolate.hpp"
@@ -53,6 +54,76 @@ std::string weight_summary(const EnsembleFiller& filler, const std::vector<Ensem
   return fmt::format("{} gaps, {} weighted by their own probes; mean weights: {}", gaps.size(), probed, s);
 }
 
+struct Filled {
+  Motion motion;
+  std::string used;    // the method's name as reported
+  std::string detail;  // " (...)" for the report line, or empty
+};
+
+Filled fill_network(const std::string& method, const Motion& damaged, RecoverOptions options) {
+  if (method != "ban" && options.model_path.empty()) {
+    options.model_path = Recoverer::shipped_model_path("baselines/" + method + "-cmu31.pt");
+  }
+  const Recoverer recoverer(options);
+  Recovery r = recoverer.recover(damaged);
+  std::string detail = fmt::format(" ({} windows, {:.2f} s, {:.0f} frames/s)", r.stats.windows, r.stats.seconds,
+                                   static_cast<double>(r.stats.frames) / std::max(r.stats.seconds, 1e-9));
+  if (!r.stats.interpolated_joints.empty()) {
+    std::string names;
+    for (const auto& n : r.stats.interpolated_joints) names += (names.empty() ? "" : ", ") + n;
+    detail += "; interpolated (unknown to the model): " + names;
+  }
+  return {std::move(r.motion), recoverer.name(), detail};  // name: the model file's architecture
+}
+
+Filled fill_default(const Motion& damaged, const RecoverOptions& options) {
+  DefaultFillOptions o;
+  o.ban = options;
+  o.ban.joint_map.clear();  // the clip is renamed once, for every member
+  const DefaultFiller filler(o);
+  std::vector<EnsembleGap> gaps;
+  const Motion named = renamed(damaged, options.joint_map);
+  Filled out{filler.fill(named, &gaps), "ensemble", {}};
+  out.motion.skeleton = damaged.skeleton;
+  if (filler.fits_model(named)) {
+    out.detail = " (" + weight_summary(filler.ensemble(), gaps) + ")";
+  } else {
+    out.used = "the classical ensemble";
+    out.detail = " (the clip's joints are not the model's, so no network: " + weight_summary(filler.classical(), gaps) + ")";
+  }
+  return out;
+}
+
+// A clip without bones (CSV) under CMU names gets the CMU hierarchy, so SR-L1 can match its scale.
+Motion with_bones(Motion m) {
+  if (!m.skeleton.bones().empty()) return m;
+  try {
+    m.skeleton = cmu_skeleton_for(m.skeleton.names());
+  } catch (const SkeletonError&) {
+  }
+  return m;
+}
+
+Filled fill_classical(const std::string& method, const Motion& damaged, const RecoverOptions& options) {
+  Filled out{{}, method, {}};
+  if (method == "sr-l1") {
+    SrL1Options sr;
+    sr.match_scale = true;
+    out.motion = SrL1Filler::load_dictionary(Recoverer::shipped_model_path("sr-l1-cmu31.json"), sr)
+                     .fill(with_bones(renamed(damaged, options.joint_map)));
+    out.motion.skeleton = damaged.skeleton;
+  } else if (method == "lrmc") {
+    out.motion = LrmcFiller().fill(damaged);
+  } else if (method == "pca") {
+    out.motion = PcaFiller().fill(damaged);
+  } else if (method == "linear") {
+    out.motion = LinearFiller().fill(damaged);
+  } else {
+    out.motion = SplineFiller().fill(damaged);
+  }
+  return out;
+}
+
 }  // namespace
 
 void add_recover_command(CLI::App& app) {
@@ -95,56 +166,17 @@ void add_recover_command(CLI::App& app) {
     const std::size_t total = damaged.frames() * damaged.joints();
     const std::size_t missing = total - damaged.observed_count();
     if (damaged.observed_count() == 0) throw DataError("every cell is missing: nothing to recover from", in);
-    Motion filled;
-    std::string detail, used = method;
     RecoverOptions options;
     options.model_path = model;
     options.allow_unmatched_joints = allow_unmatched;
     options.boundary_blend_seconds = blend;
     if (!joint_map.empty()) options.joint_map = read_joint_map(joint_map);
-    if (method == "ban" || method == "lstm" || method == "fcnn") {
-      if (method != "ban" && model.empty()) options.model_path = Recoverer::shipped_model_path("baselines/" + method + "-cmu31.pt");
-      const Recoverer recoverer(options);
-      Recovery r = recoverer.recover(damaged);
-      filled = std::move(r.motion);
-      used = recoverer.name();  // the model file's architecture: ban, lstm or fcnn
-      detail = fmt::format(" ({} windows, {:.2f} s, {:.0f} frames/s)", r.stats.windows, r.stats.seconds,
-                           static_cast<double>(r.stats.frames) / std::max(r.stats.seconds, 1e-9));
-      if (!r.stats.interpolated_joints.empty()) {
-        std::string names;
-        for (const auto& n : r.stats.interpolated_joints) names += (names.empty() ? "" : ", ") + n;
-        detail += "; interpolated (unknown to the model): " + names;
-      }
-    } else if (method == "ensemble") {
-      DefaultFillOptions o;
-      o.ban = options;
-      o.ban.joint_map.clear();  // the clip is renamed once, for every member
-      const DefaultFiller filler(o);
-      std::vector<EnsembleGap> gaps;
-      Motion named = renamed(damaged, options.joint_map);
-      filled = filler.fill(named, &gaps);
-      filled.skeleton = damaged.skeleton;
-      if (filler.fits_model(named)) {
-        detail = " (" + weight_summary(filler.ensemble(), gaps) + ")";
-      } else {
-        used = "the classical ensemble";
-        detail = " (the clip's joints are not the model's, so no network: " + weight_summary(filler.classical(), gaps) + ")";
-      }
-    } else if (method == "sr-l1") {
-      SrL1Options sr;
-      sr.match_scale = true;
-      filled = SrL1Filler::load_dictionary(Recoverer::shipped_model_path("sr-l1-cmu31.json"), sr)
-                   .fill(renamed(damaged, options.joint_map));
-      filled.skeleton = damaged.skeleton;
-    } else if (method == "lrmc") {
-      filled = LrmcFiller().fill(damaged);
-    } else if (method == "pca") {
-      filled = PcaFiller().fill(damaged);
-    } else if (method == "linear") {
-      filled = LinearFiller().fill(damaged);
-    } else {
-      filled = SplineFiller().fill(damaged);
-    }
+    Filled r = method == "ban" || method == "lstm" || method == "fcnn" ? fill_network(method, damaged, options)
+               : method == "ensemble"                               ? fill_default(damaged, options)
+                                                                    : fill_classical(method, damaged, options);
+    Motion& filled = r.motion;
+    const std::string& used = r.used;
+    const std::string& detail = r.detail;
     filled.source = damaged.source;  // a C3D source is rewritten (header, analog data, observed samples kept)
     io::write_motion(filled, out);   // by the extension of `out`: .csv, .trc or .c3d
     fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, missing, total, used, detail, out);

@@ -227,13 +227,6 @@ Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const
   return motion;
 }
 
-void append_double(std::string& out, double v) {
-  char buf[64];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  if (ec != std::errc()) throw InternalError("to_chars failed");
-  out.append(buf, ptr);
-}
-
 }  // namespace
 
 Motion read_csv(const std::string& path, const Skeleton* skeleton) {
@@ -259,7 +252,7 @@ void write_csv(const Motion& motion, std::ostream& out) {
   std::string text;
   if (motion.fps > 0.0) {  // no frame rate known: leave it out (a reader then keeps fps = 0)
     text += "# fps=";
-    append_double(text, motion.fps);
+    detail::append_double(text, motion.fps);
     text += '\n';
   }
   text += "# units=";
@@ -267,7 +260,7 @@ void write_csv(const Motion& motion, std::ostream& out) {
   text += '\n';
   if (motion.unit == Unit::File && motion.file_unit_metres > 0.0) {
     text += "# file_unit_metres=";
-    append_double(text, motion.file_unit_metres);
+    detail::append_double(text, motion.file_unit_metres);
     text += '\n';
   }
   text += "frame";
@@ -299,7 +292,7 @@ void write_csv(const Motion& motion, std::ostream& out) {
                               std::to_string(f) + " is not finite",
                           motion.source);
         }
-        append_double(text, v);
+        detail::append_double(text, v);
       }
     }
     text += '\n';

@@ -210,4 +210,11 @@ void split_at(std::string_view line, char sep, std::vector<std::string_view>& ou
   }
 }
 
+void append_double(std::string& out, double v) {
+  char buf[64];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  if (ec != std::errc()) throw InternalError("to_chars failed");
+  out.append(buf, ptr);
+}
+
 }  // namespace ban::io::detail

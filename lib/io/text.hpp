@@ -46,6 +46,8 @@ inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c ==
 std::string_view trim(std::string_view s);
 // Splits a line at every `sep` (no quoting); cells are trimmed. `out` is cleared first.
 void split_at(std::string_view line, char sep, std::vector<std::string_view>& out);
+// Appends the shortest text that reads back to exactly v (std::to_chars).
+void append_double(std::string& out, double v);
 // Splits on runs of blanks (spaces/tabs).
 void split_blanks(std::string_view s, std::vector<std::string_view>& out);
 // Next blank-separated token from `s` (advanced past it); empty when none left.

@@ -209,17 +209,6 @@ Motion parse_trc(std::string_view bytes, const std::string& source) {
   return motion;
 }
 
-namespace {
-
-void append_double(std::string& out, double v) {
-  char buf[64];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  if (ec != std::errc()) throw InternalError("to_chars failed");
-  out.append(buf, ptr);
-}
-
-}  // namespace
-
 void write_trc(const Motion& input, std::ostream& out, const TrcWriteOptions& options, const std::string& name) {
   // File units of known size (CMU ASF/AMC) are written in millimetres.
   Motion converted;
@@ -268,7 +257,7 @@ void write_trc(const Motion& input, std::ostream& out, const TrcWriteOptions& op
   }
   std::string text;
   auto put = [&](std::string_view s) { text += s; };
-  auto num = [&](double v) { append_double(text, v); };
+  auto num = [&](double v) { detail::append_double(text, v); };
   put("PathFileType");
   text += sep;
   put("4");
