@@ -12,7 +12,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(BAN_BUILD_TESTS "Build the test suite" ON)
-option(BAN_BUILD_EXAMPLES "Build the CLI and examples" ON)
+option(BAN_BUILD_EXAMPLES "Build the examples (the ban command is always built)" ON)
 option(BAN_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(BAN_FUZZ "Build libFuzzer harnesses (needs clang)" OFF)
 
@@ -42,28 +42,63 @@ endif()
 # Installed binaries find libban next to them.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-# ---- the library ------------------------------------------------------------------------------
-# Sources are listed by folder (one .cpp per header); the folders show the data path.
-file(GLOB_RECURSE BAN_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp")
-add_library(ban SHARED ${BAN_SOURCES})
-add_library(ban::ban ALIAS ban)
-set_target_properties(ban PROPERTIES
-  VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR}
-  EXPORT_NAME ban)
-target_include_directories(ban PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_options(ban PRIVATE ${BAN_WARNINGS})
-target_compile_definitions(ban PRIVATE
-  BAN_VERSION_STRING="${PROJECT_VERSION}"
-  BAN_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/ban"
-  BAN_SOURCE_MODELS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
-target_link_libraries(ban
-  PUBLIC torch
-  PRIVATE fmt::fmt Eigen3::Eigen nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# ---- the libraries ----------------------------------------------------------------------------
+# Two libraries in one package (docs/architecture.md):
+#   ban_core  (ban::core)  error, skeleton, motion, io, masking, metrics, fill, the recovery
+#                          facade and the C API. Links no LibTorch; its headers include none.
+#   ban_torch (ban::torch) preprocess, dataset, nn, train, eval and the network backend that
+#                          ban_core loads on first use (ban/recover/backend.hpp).
+# Sources are listed by folder (one .cpp per header); the files below are the torch ones, every
+# other lib/*.cpp is core. tests/scripts/test_core_torch_free.sh checks the rule.
+set(BAN_TORCH_SOURCES
+  lib/dataset.cpp lib/eval.cpp lib/masking_tensor.cpp lib/metrics_tensor.cpp lib/motion_tensor.cpp
+  lib/preprocess.cpp lib/runtime.cpp lib/train/checkpoint.cpp lib/train/trainer.cpp)
+file(GLOB_RECURSE BAN_NN_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lib/nn/*.cpp")
+file(GLOB_RECURSE BAN_ALL_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp")
+list(TRANSFORM BAN_TORCH_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
+list(APPEND BAN_TORCH_SOURCES ${BAN_NN_SOURCES})
+set(BAN_CORE_SOURCES ${BAN_ALL_SOURCES})
+list(REMOVE_ITEM BAN_CORE_SOURCES ${BAN_TORCH_SOURCES})
 
-# ---- CLI and examples ------------------------------------------------------------------------
+# Build-tree layout mirrors the installed one: libraries in lib/, share/ban/models beside it.
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+file(MAKE_DIRECTORY "${CMAKE_BINARY_DIR}/share/ban")
+file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/models" "${CMAKE_BINARY_DIR}/share/ban/models" SYMBOLIC)
+# share/ban relative to the library folder, as installed (no absolute path is compiled in).
+file(RELATIVE_PATH BAN_DATA_RELATIVE "${CMAKE_INSTALL_FULL_LIBDIR}" "${CMAKE_INSTALL_FULL_DATADIR}/ban")
+set(BAN_TORCH_SONAME "libban_torch.so.${PROJECT_VERSION_MAJOR}")
+
+add_library(ban_core SHARED ${BAN_CORE_SOURCES})
+add_library(ban::core ALIAS ban_core)
+add_library(ban_torch SHARED ${BAN_TORCH_SOURCES})
+add_library(ban::torch ALIAS ban_torch)
+foreach(target IN ITEMS ban_core ban_torch)
+  set_target_properties(${target} PROPERTIES
+    VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_options(${target} PRIVATE ${BAN_WARNINGS})
+endforeach()
+set_target_properties(ban_core PROPERTIES EXPORT_NAME core)
+set_target_properties(ban_torch PROPERTIES EXPORT_NAME torch)
+target_compile_definitions(ban_core PRIVATE
+  BAN_VERSION_STRING="${PROJECT_VERSION}"
+  BAN_DATA_RELATIVE="${BAN_DATA_RELATIVE}"
+  BAN_TORCH_SONAME="${BAN_TORCH_SONAME}")
+target_link_libraries(ban_core PRIVATE fmt::fmt Eigen3::Eigen nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_link_libraries(ban_torch
+  PUBLIC ban_core torch
+  PRIVATE fmt::fmt Eigen3::Eigen nlohmann_json::nlohmann_json)
+# Both, for code written before the split (ban::ban); new code links ban::core or ban::torch.
+add_library(ban INTERFACE)
+add_library(ban::ban ALIAS ban)
+set_target_properties(ban PROPERTIES EXPORT_NAME ban)
+target_link_libraries(ban INTERFACE ban_core ban_torch)
+
+# ---- the ban command, and examples -------------------------------------------------------------
+add_subdirectory(tools)
 if(BAN_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
@@ -79,13 +114,18 @@ if(BAN_FUZZ)
 endif()
 
 # ---- install ---------------------------------------------------------------------------------
-install(TARGETS ban EXPORT banTargets
+install(TARGETS ban_core EXPORT banCoreTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ban_torch ban EXPORT banTorchTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/ban DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ban/models FILES_MATCHING PATTERN "*.pt" PATTERN "sr-l1-*.json")
-install(EXPORT banTargets NAMESPACE ban:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ban)
+install(EXPORT banCoreTargets NAMESPACE ban:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ban)
+install(EXPORT banTorchTargets NAMESPACE ban:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ban)
 configure_package_config_file(cmake/banConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/banConfig.cmake"
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ban)
 write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/banConfigVersion.cmake"

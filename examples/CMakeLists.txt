@@ -1,13 +1,3 @@
-# The `ban` command: one file per subcommand under cli/.
-file(GLOB BAN_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
-add_executable(ban_cli ${BAN_CLI_SOURCES})
-set_target_properties(ban_cli PROPERTIES
-  OUTPUT_NAME ban
-  RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
-target_compile_options(ban_cli PRIVATE ${BAN_WARNINGS})
-target_link_libraries(ban_cli PRIVATE ban::ban fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json)
-install(TARGETS ban_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-
 # Single-file examples (examples/<name>.cpp) build as bin/<name>.
 file(GLOB BAN_EXAMPLE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 foreach(src IN LISTS BAN_EXAMPLE_SOURCES)

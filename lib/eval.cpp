@@ -238,7 +238,7 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
               a.acc = MetricsAccumulator(truth.skeleton);
               a.used = true;
             }
-            a.acc.add(positions_tensor(truth), positions_tensor(filled), observed_tensor(damaged), {}, observed_tensor(truth));
+            a.acc.add(truth, filled, damaged);
             a.seconds += dt;
           }
           if (want_strip) {

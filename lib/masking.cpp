@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "ban/error.hpp"
-#include "ban/motion_tensor.hpp"
 
 namespace ban {
 
@@ -61,9 +60,30 @@ double parse_number(const std::string& text, const std::string& whole) {
   return v;
 }
 
+// An all-kept [frames, joints] mask.
+Mask full_mask(int64_t frames, int64_t joints) {
+  Mask m;
+  m.frames = static_cast<std::size_t>(frames);
+  m.joints = static_cast<std::size_t>(joints);
+  m.keep.assign(m.frames * m.joints, 1);
+  return m;
+}
+
+// a AND b, same shape.
+Mask both(Mask a, const Mask& b) {
+  for (std::size_t i = 0; i < a.keep.size(); ++i) a.keep[i] = (a.keep[i] && b.keep[i]) ? 1 : 0;
+  return a;
+}
+
 }  // namespace
 
-at::Tensor random_joint_mask(int64_t frames, int64_t joints, const RandomJointMaskOptions& options, uint64_t seed) {
+std::size_t Mask::removed() const {
+  std::size_t n = 0;
+  for (std::uint8_t k : keep) n += k ? 0 : 1;
+  return n;
+}
+
+Mask random_joint_mask(int64_t frames, int64_t joints, const RandomJointMaskOptions& options, uint64_t seed) {
   check_size(frames, joints);
   if (!(options.ratio() >= 0.0 && options.ratio() <= 1.0)) throw ArgumentError("random mask ratio must be in [0, 1]");
   if (!(options.max_fraction() > 0.0 && options.max_fraction() <= 1.0)) {
@@ -74,8 +94,8 @@ at::Tensor random_joint_mask(int64_t frames, int64_t joints, const RandomJointMa
   }
   const int64_t gap = frames_for(options.gap_seconds(), options.fps(), "gap length");
 
-  at::Tensor mask = at::ones({frames, joints}, at::kBool);
-  bool* m = mask.data_ptr<bool>();
+  Mask mask = full_mask(frames, joints);
+  std::uint8_t* m = mask.keep.data();
   Random rng(seed);
 
   int64_t chosen = static_cast<int64_t>(std::llround(options.ratio() * static_cast<double>(joints)));
@@ -91,7 +111,7 @@ at::Tensor random_joint_mask(int64_t frames, int64_t joints, const RandomJointMa
   for (int64_t i = 0; i < chosen; ++i) {
     const int64_t joint = order[static_cast<std::size_t>(i)];
     auto clear = [&](int64_t start, int64_t length) {
-      for (int64_t t = start; t < start + length; ++t) m[t * joints + joint] = false;
+      for (int64_t t = start; t < start + length; ++t) m[t * joints + joint] = 0;
     };
     if (max_total < gap) {  // clip too short for a full gap
       const int64_t length = std::max<int64_t>(1, max_total);
@@ -116,7 +136,7 @@ at::Tensor random_joint_mask(int64_t frames, int64_t joints, const RandomJointMa
   return mask;
 }
 
-at::Tensor long_gap_mask(int64_t frames, int64_t joints, const LongGapMaskOptions& options, uint64_t seed) {
+Mask long_gap_mask(int64_t frames, int64_t joints, const LongGapMaskOptions& options, uint64_t seed) {
   check_size(frames, joints);
   const int64_t length = frames_for(options.seconds(), options.fps(), "long gap length");
   if (options.joint() >= joints) {
@@ -130,12 +150,19 @@ at::Tensor long_gap_mask(int64_t frames, int64_t joints, const LongGapMaskOption
   Random rng(seed);
   const int64_t joint = options.joint() >= 0 ? options.joint() : rng.below(joints);
   const int64_t start = rng.below(frames - length + 1);
-  at::Tensor mask = at::ones({frames, joints}, at::kBool);
-  mask.narrow(0, start, length).select(1, joint).fill_(false);
+  Mask mask = full_mask(frames, joints);
+  for (int64_t t = start; t < start + length; ++t) mask.keep[static_cast<std::size_t>(t * joints + joint)] = 0;
   return mask;
 }
 
-at::Tensor mask_from_motion(const Motion& motion) { return observed_tensor(motion); }
+Mask mask_from_motion(const Motion& motion) {
+  Mask m;
+  m.frames = motion.frames();
+  m.joints = motion.joints();
+  m.keep.resize(motion.observed.size());
+  for (std::size_t i = 0; i < m.keep.size(); ++i) m.keep[i] = motion.observed[i] ? 1 : 0;
+  return m;
+}
 
 MaskProtocol parse_mask_protocol(std::string_view text) {
   const std::string whole(text);
@@ -195,18 +222,18 @@ std::string to_string(const MaskProtocol& protocol) {
   return "observed";
 }
 
-at::Tensor make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed) {
+Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed) {
   const auto frames = static_cast<int64_t>(motion.frames());
   const auto joints = static_cast<int64_t>(motion.joints());
-  at::Tensor own = mask_from_motion(motion);
+  Mask own = mask_from_motion(motion);
   switch (protocol.kind) {
     case MaskProtocol::Kind::RandomJoints:
-      return own.logical_and(
-          random_joint_mask(frames, joints, RandomJointMaskOptions().ratio(protocol.ratio).fps(motion.fps), seed));
+      return both(std::move(own),
+                  random_joint_mask(frames, joints, RandomJointMaskOptions().ratio(protocol.ratio).fps(motion.fps), seed));
     case MaskProtocol::Kind::LongGap: {
       LongGapMaskOptions options = LongGapMaskOptions().seconds(protocol.seconds).fps(motion.fps);
       if (!protocol.joint.empty()) options.joint(static_cast<int64_t>(motion.skeleton.index(protocol.joint)));
-      return own.logical_and(long_gap_mask(frames, joints, options, seed));
+      return both(std::move(own), long_gap_mask(frames, joints, options, seed));
     }
     case MaskProtocol::Kind::Extremity: {
       const std::vector<std::size_t> ends = extremity_joints(motion.skeleton);
@@ -214,10 +241,10 @@ at::Tensor make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_
       const std::size_t pick = std::mt19937_64(seed ^ 0xE5E5E5E5ULL)() % ends.size();
       LongGapMaskOptions options = LongGapMaskOptions().seconds(protocol.seconds).fps(motion.fps);
       options.joint(static_cast<int64_t>(ends[pick]));
-      return own.logical_and(long_gap_mask(frames, joints, options, seed));
+      return both(std::move(own), long_gap_mask(frames, joints, options, seed));
     }
     case MaskProtocol::Kind::LongRandom:
-      return own.logical_and(random_joint_mask(
+      return both(std::move(own), random_joint_mask(
           frames, joints,
           RandomJointMaskOptions().ratio(protocol.ratio).fps(motion.fps).gap_seconds(1.0).mode_fraction(0.7).max_fraction(0.95),
           seed));
@@ -241,14 +268,13 @@ std::vector<std::size_t> extremity_joints(const Skeleton& skeleton) {
   return out;
 }
 
-Motion apply_mask(const Motion& motion, const at::Tensor& mask) {
-  const auto frames = static_cast<int64_t>(motion.frames());
-  const auto joints = static_cast<int64_t>(motion.joints());
-  if (!mask.defined() || mask.dim() != 2 || mask.size(0) != frames || mask.size(1) != joints) {
-    throw ArgumentError("mask must be [" + std::to_string(frames) + ", " + std::to_string(joints) + "]", motion.source);
+Motion apply_mask(const Motion& motion, const Mask& mask) {
+  const std::size_t frames = motion.frames(), joints = motion.joints();
+  if (mask.frames != frames || mask.joints != joints || mask.keep.size() != frames * joints) {
+    throw ArgumentError("mask must be [" + std::to_string(frames) + ", " + std::to_string(joints) + "], got [" +
+                        std::to_string(mask.frames) + ", " + std::to_string(mask.joints) + "]", motion.source);
   }
-  const at::Tensor keep = mask.to(at::kCPU).ne(0).contiguous();
-  const bool* k = keep.data_ptr<bool>();
+  const std::uint8_t* k = mask.keep.data();
   Motion out = motion;
   for (std::size_t i = 0; i < out.observed.size(); ++i) {
     if (k[i]) continue;

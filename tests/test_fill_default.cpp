@@ -46,7 +46,10 @@ TEST_CASE("the default fill beats interpolation on a held-out clip and reports e
   REQUIRE(gaps.size() == 1);
   CHECK(gaps[0].frames == 120);
   double sum = 0;
-  for (double w : gaps[0].weights) CHECK(w >= 0), sum += w;
+  for (double w : gaps[0].weights) {
+    CHECK(w >= 0);
+    sum += w;
+  }
   CHECK(sum == Approx(1.0));
   CHECK(seconds.size() == filler.ensemble().members().size());
   const double ours = rmse(truth, damaged, out), spline = rmse(truth, damaged, ban::SplineFiller().fill(damaged));

@@ -9,6 +9,17 @@
 #include "ban/cmu_skeleton.hpp"
 #include "ban/error.hpp"
 #include "ban/masking.hpp"
+#include "ban/masking_tensor.hpp"
+
+// The masks as tensors, to check them with tensor algebra (the core returns ban::Mask).
+namespace tensor {
+template <typename... Args>
+at::Tensor random_joint_mask(Args&&... args) { return ban::to_tensor(ban::random_joint_mask(std::forward<Args>(args)...)); }
+template <typename... Args>
+at::Tensor long_gap_mask(Args&&... args) { return ban::to_tensor(ban::long_gap_mask(std::forward<Args>(args)...)); }
+template <typename... Args>
+at::Tensor make_mask(Args&&... args) { return ban::to_tensor(ban::make_mask(std::forward<Args>(args)...)); }
+}  // namespace tensor
 
 namespace {
 
@@ -37,7 +48,7 @@ TEST_CASE("random joint masks follow the protocol") {
   const int64_t frames = 1200, joints = 31;
   for (double ratio : {0.1, 0.2, 0.3, 0.4}) {
     for (uint64_t seed = 0; seed < 20; ++seed) {
-      const at::Tensor m = ban::random_joint_mask(frames, joints, ban::RandomJointMaskOptions().ratio(ratio), seed);
+      const at::Tensor m = tensor::random_joint_mask(frames, joints, ban::RandomJointMaskOptions().ratio(ratio), seed);
       REQUIRE(m.sizes() == at::IntArrayRef({frames, joints}));
       REQUIRE(m.scalar_type() == at::kBool);
       REQUIRE(affected_joints(m) == std::llround(ratio * joints));
@@ -58,7 +69,7 @@ TEST_CASE("random joint masks: the per-joint total is concentrated near 40 %") {
   double sum = 0.0;
   int64_t n = 0;
   for (uint64_t seed = 0; seed < 200; ++seed) {
-    const at::Tensor m = ban::random_joint_mask(1200, 31, ban::RandomJointMaskOptions().ratio(0.4), 1000 + seed);
+    const at::Tensor m = tensor::random_joint_mask(1200, 31, ban::RandomJointMaskOptions().ratio(0.4), 1000 + seed);
     const at::Tensor missing = 1200 - m.sum(0);
     for (int64_t j = 0; j < 31; ++j) {
       const int64_t k = missing[j].item<int64_t>();
@@ -79,33 +90,33 @@ TEST_CASE("random joint masks: the per-joint total is concentrated near 40 %") {
 }
 
 TEST_CASE("random joint masks: gap length follows fps; short clips; determinism") {
-  const at::Tensor m30 = ban::random_joint_mask(300, 31, ban::RandomJointMaskOptions().ratio(0.3).fps(30.0), 5);
+  const at::Tensor m30 = tensor::random_joint_mask(300, 31, ban::RandomJointMaskOptions().ratio(0.3).fps(30.0), 5);
   for (int64_t j = 0; j < 31; ++j)
     for (int64_t r : runs(m30, j)) REQUIRE(r % 15 == 0);
   // 50 frames at 120 fps cannot hold a 60-frame gap: one gap of 40 frames (80 %)
-  const at::Tensor shortm = ban::random_joint_mask(50, 10, ban::RandomJointMaskOptions().ratio(0.2), 3);
+  const at::Tensor shortm = tensor::random_joint_mask(50, 10, ban::RandomJointMaskOptions().ratio(0.2), 3);
   REQUIRE(affected_joints(shortm) == 2);
   for (int64_t j = 0; j < 10; ++j) {
     const auto r = runs(shortm, j);
     REQUIRE((r.empty() || (r.size() == 1 && r[0] == 40)));
   }
   const auto opts = ban::RandomJointMaskOptions().ratio(0.4);
-  REQUIRE(at::equal(ban::random_joint_mask(600, 31, opts, 42), ban::random_joint_mask(600, 31, opts, 42)));
-  REQUIRE(!at::equal(ban::random_joint_mask(600, 31, opts, 42), ban::random_joint_mask(600, 31, opts, 43)));
+  REQUIRE(at::equal(tensor::random_joint_mask(600, 31, opts, 42), tensor::random_joint_mask(600, 31, opts, 42)));
+  REQUIRE(!at::equal(tensor::random_joint_mask(600, 31, opts, 42), tensor::random_joint_mask(600, 31, opts, 43)));
   // independent of torch's global generator
   at::manual_seed(1);
-  const at::Tensor a = ban::random_joint_mask(600, 31, opts, 7);
+  const at::Tensor a = tensor::random_joint_mask(600, 31, opts, 7);
   at::manual_seed(2);
   (void)at::rand({10});
-  REQUIRE(at::equal(a, ban::random_joint_mask(600, 31, opts, 7)));
-  REQUIRE_THROWS_AS(ban::random_joint_mask(0, 31, opts, 1), ban::ArgumentError);
-  REQUIRE_THROWS_AS(ban::random_joint_mask(10, 31, ban::RandomJointMaskOptions().ratio(1.5), 1), ban::ArgumentError);
+  REQUIRE(at::equal(a, tensor::random_joint_mask(600, 31, opts, 7)));
+  REQUIRE_THROWS_AS(tensor::random_joint_mask(0, 31, opts, 1), ban::ArgumentError);
+  REQUIRE_THROWS_AS(tensor::random_joint_mask(10, 31, ban::RandomJointMaskOptions().ratio(1.5), 1), ban::ArgumentError);
 }
 
 TEST_CASE("long gap masks remove one joint for seconds x fps contiguous frames") {
   for (double seconds : {0.5, 1.0, 1.5, 2.0}) {
     for (uint64_t seed = 0; seed < 10; ++seed) {
-      const at::Tensor m = ban::long_gap_mask(600, 31, ban::LongGapMaskOptions().seconds(seconds), seed);
+      const at::Tensor m = tensor::long_gap_mask(600, 31, ban::LongGapMaskOptions().seconds(seconds), seed);
       REQUIRE(affected_joints(m) == 1);
       const int64_t joint = m.logical_not().any(0).nonzero()[0][0].item<int64_t>();
       const auto r = runs(m, joint);
@@ -113,18 +124,18 @@ TEST_CASE("long gap masks remove one joint for seconds x fps contiguous frames")
       REQUIRE(r[0] == std::llround(seconds * 120.0));
     }
   }
-  const at::Tensor fixed = ban::long_gap_mask(100, 31, ban::LongGapMaskOptions().seconds(0.5).fps(30).joint(4), 9);
+  const at::Tensor fixed = tensor::long_gap_mask(100, 31, ban::LongGapMaskOptions().seconds(0.5).fps(30).joint(4), 9);
   REQUIRE(fixed.select(1, 4).sum().item<int64_t>() == 100 - 15);
   REQUIRE(fixed.sum().item<int64_t>() == 100 * 31 - 15);
-  REQUIRE(at::equal(fixed, ban::long_gap_mask(100, 31, ban::LongGapMaskOptions().seconds(0.5).fps(30).joint(4), 9)));
+  REQUIRE(at::equal(fixed, tensor::long_gap_mask(100, 31, ban::LongGapMaskOptions().seconds(0.5).fps(30).joint(4), 9)));
   // the start varies with the seed
   bool differs = false;
   for (uint64_t seed = 10; seed < 20 && !differs; ++seed) {
-    differs = !at::equal(fixed, ban::long_gap_mask(100, 31, ban::LongGapMaskOptions().seconds(0.5).fps(30).joint(4), seed));
+    differs = !at::equal(fixed, tensor::long_gap_mask(100, 31, ban::LongGapMaskOptions().seconds(0.5).fps(30).joint(4), seed));
   }
   REQUIRE(differs);
-  REQUIRE_THROWS_AS(ban::long_gap_mask(200, 31, ban::LongGapMaskOptions().seconds(2.0), 1), ban::DataError);
-  REQUIRE_THROWS_AS(ban::long_gap_mask(600, 31, ban::LongGapMaskOptions().joint(31), 1), ban::ArgumentError);
+  REQUIRE_THROWS_AS(tensor::long_gap_mask(200, 31, ban::LongGapMaskOptions().seconds(2.0), 1), ban::DataError);
+  REQUIRE_THROWS_AS(tensor::long_gap_mask(600, 31, ban::LongGapMaskOptions().joint(31), 1), ban::ArgumentError);
 }
 
 TEST_CASE("mask protocols parse and print") {
@@ -154,13 +165,13 @@ TEST_CASE("make_mask keeps the motion's own gaps; apply_mask removes cells") {
   for (double& v : m.positions) v = 1.0;
   m.observed[5 * 31 + 3] = 0;
   m.positions[(5 * 31 + 3) * 3] = std::nan("");
-  const at::Tensor own = ban::make_mask(ban::parse_mask_protocol("observed"), m, 1);
+  const at::Tensor own = tensor::make_mask(ban::parse_mask_protocol("observed"), m, 1);
   REQUIRE(own.sum().item<int64_t>() == 240 * 31 - 1);
-  const at::Tensor g = ban::make_mask(ban::parse_mask_protocol("long-gap:0.5:lfemur"), m, 1);
+  const at::Tensor g = tensor::make_mask(ban::parse_mask_protocol("long-gap:0.5:lfemur"), m, 1);
   REQUIRE(!g[5][3].item<bool>());
   REQUIRE(g.select(1, 2).sum().item<int64_t>() == 240 - 60);
   REQUIRE(g.sum().item<int64_t>() == 240 * 31 - 61);
-  REQUIRE_THROWS_AS(ban::make_mask(ban::parse_mask_protocol("long-gap:0.5:nope"), m, 1), ban::SkeletonError);
+  REQUIRE_THROWS_AS(tensor::make_mask(ban::parse_mask_protocol("long-gap:0.5:nope"), m, 1), ban::SkeletonError);
   const ban::Motion damaged = ban::apply_mask(m, g);
   REQUIRE(damaged.observed_count() == static_cast<std::size_t>(240 * 31 - 61));
   for (std::size_t f = 0; f < 240; ++f) {
@@ -184,7 +195,7 @@ TEST_CASE("extremity and long-random protocols: the damage real occlusion looks 
   for (double& v : m.positions) v = 1.0;
   std::set<std::size_t> hit;
   for (std::uint64_t seed = 0; seed < 40; ++seed) {
-    const at::Tensor mask = ban::make_mask(ban::parse_mask_protocol("extremity:1"), m, seed);
+    const at::Tensor mask = tensor::make_mask(ban::parse_mask_protocol("extremity:1"), m, seed);
     const at::Tensor missing_per_joint = mask.logical_not().sum(0);
     std::size_t joints_hit = 0;
     for (std::size_t j = 0; j < s.size(); ++j) {
@@ -199,14 +210,14 @@ TEST_CASE("extremity and long-random protocols: the damage real occlusion looks 
   }
   CHECK(hit.size() == ends.size());  // every extremity gets picked by some seed
   const ban::Skeleton none({"a", "b"}, {-1, 0});
-  CHECK_THROWS_AS(ban::make_mask(ban::parse_mask_protocol("extremity:1"), ban::Motion::make(none, 600, 120.0), 1),
+  CHECK_THROWS_AS(tensor::make_mask(ban::parse_mask_protocol("extremity:1"), ban::Motion::make(none, 600, 120.0), 1),
                   ban::SkeletonError);
 
   // long-random: each chosen joint loses most of the clip (mode 70 %), random loses less (40 %).
   double long_share = 0, short_share = 0;
   for (std::uint64_t seed = 0; seed < 20; ++seed) {
-    const at::Tensor a = ban::make_mask(ban::parse_mask_protocol("long-random:0.4"), m, seed).logical_not().sum(0);
-    const at::Tensor b = ban::make_mask(ban::parse_mask_protocol("random:0.4"), m, seed).logical_not().sum(0);
+    const at::Tensor a = tensor::make_mask(ban::parse_mask_protocol("long-random:0.4"), m, seed).logical_not().sum(0);
+    const at::Tensor b = tensor::make_mask(ban::parse_mask_protocol("random:0.4"), m, seed).logical_not().sum(0);
     CHECK(a.gt(0).sum().item<int64_t>() == 12);
     long_share += a.sum().item<double>() / (12.0 * 600 * 20);
     short_share += b.sum().item<double>() / (12.0 * 600 * 20);
@@ -217,4 +228,17 @@ TEST_CASE("extremity and long-random protocols: the damage real occlusion looks 
   CHECK_THROWS_AS(ban::parse_mask_protocol("extremity:0"), ban::ArgumentError);
   CHECK_THROWS_AS(ban::parse_mask_protocol("long-random:1.5"), ban::ArgumentError);
   CHECK_THROWS_AS(ban::parse_mask_protocol("extremity:1:lfemur"), ban::ArgumentError);
+}
+
+TEST_CASE("Mask and its tensor view agree both ways", "[masking]") {
+  const ban::Mask m = ban::random_joint_mask(90, 7, ban::RandomJointMaskOptions().ratio(0.5).fps(30), 11);
+  REQUIRE(m.frames == 90);
+  REQUIRE(m.joints == 7);
+  const at::Tensor t = ban::to_tensor(m);
+  REQUIRE(t.sizes() == at::IntArrayRef({90, 7}));
+  REQUIRE(static_cast<std::size_t>(t.logical_not().sum().item<int64_t>()) == m.removed());
+  REQUIRE(m.removed() > 0);
+  const ban::Mask back = ban::mask_from_tensor(t);
+  REQUIRE(back.keep == m.keep);
+  REQUIRE_THROWS_AS(ban::mask_from_tensor(at::ones({3}, at::kBool)), ban::ArgumentError);
 }

@@ -5,6 +5,7 @@
 
 #include "ban/error.hpp"
 #include "ban/metrics.hpp"
+#include "ban/metrics_tensor.hpp"
 
 namespace {
 
@@ -59,7 +60,7 @@ TEST_CASE("several entries, labels, joints and unobserved truth") {
   truth_nan[1][0][0] = std::nan("");
 
   ban::MetricsAccumulator acc(chain());
-  acc.add(truth_nan, rec, mask, "run", seen);
+  ban::add(acc, truth_nan, rec, mask, "run", seen);
   ban::Scores s = acc.total();
   REQUIRE(s.entries == 2);
   REQUIRE(s.rmse == Approx(std::sqrt((25.0 + 1.0) / 6.0)));
@@ -78,7 +79,7 @@ TEST_CASE("several entries, labels, joints and unobserved truth") {
   rec2[0][2][2] = 2.0;
   at::Tensor mask2 = at::ones({2, 3}, at::kBool);
   mask2[0][2] = false;
-  acc.add(truth, rec2, mask2, "walk");
+  ban::add(acc, truth, rec2, mask2, "walk");
   const auto labels = acc.by_label();
   REQUIRE(labels.size() == 2);
   REQUIRE(labels.at("run").entries == 2);

@@ -1,12 +1,9 @@
-// Seeded, reproducible masks [F, J] kBool (true = observed) for the paper's damage protocols
+// Seeded, reproducible masks [F, J] (1 = observed) for the paper's damage protocols
 // (section 4.1) and the long-gap experiment (4.3). Randomness comes from std::mt19937_64 seeded
 // with the explicit seed and libban's own uniform mapping, never from torch's global RNG, so a
 // (protocol, clip size, seed) triple gives the same mask on every platform. See
-// docs/preprocessing.md.
+// docs/preprocessing.md. Torch-free (libban core); ban/masking_tensor.hpp has the tensor view.
 #pragma once
-
-#include <ATen/ATen.h>
-#include <torch/arg.h>
 
 #include <cstdint>
 #include <string>
@@ -14,8 +11,21 @@
 #include <vector>
 
 #include "ban/motion.hpp"
+#include "ban/util/arg.hpp"
 
 namespace ban {
+
+// A [frames, joints] mask, row-major: keep[f * joints + j] is 1 where the sample is kept
+// (observed) and 0 where it is removed.
+struct Mask {
+  std::size_t frames = 0;
+  std::size_t joints = 0;
+  std::vector<std::uint8_t> keep;
+
+  bool kept(std::size_t frame, std::size_t joint) const { return keep[frame * joints + joint] != 0; }
+  // Samples removed (0 entries).
+  std::size_t removed() const;
+};
 
 // (1) Random joints: round(ratio × J) distinct joints (at least one when ratio > 0) each lose
 // gaps of gap_seconds × fps frames (60 frames at 120 fps). A joint's total missing length is
@@ -25,26 +35,26 @@ namespace ban {
 // run). A clip shorter than one gap / max_fraction loses a single gap of floor(max_fraction × F)
 // frames (at least 1) per chosen joint.
 struct RandomJointMaskOptions {
-  TORCH_ARG(double, ratio) = 0.4;
-  TORCH_ARG(double, fps) = 120.0;
-  TORCH_ARG(double, gap_seconds) = 0.5;
-  TORCH_ARG(double, mode_fraction) = 0.4;
-  TORCH_ARG(double, max_fraction) = 0.8;
+  BAN_ARG(double, ratio) = 0.4;
+  BAN_ARG(double, fps) = 120.0;
+  BAN_ARG(double, gap_seconds) = 0.5;
+  BAN_ARG(double, mode_fraction) = 0.4;
+  BAN_ARG(double, max_fraction) = 0.8;
 };
-at::Tensor random_joint_mask(int64_t frames, int64_t joints, const RandomJointMaskOptions& options, uint64_t seed);
+Mask random_joint_mask(int64_t frames, int64_t joints, const RandomJointMaskOptions& options, uint64_t seed);
 
 // (2) Long gap: one joint (`joint`, or a uniformly random one when joint < 0) missing for
 // round(seconds × fps) contiguous frames starting at a uniformly random frame. Throws DataError
 // when the clip is not longer than the gap.
 struct LongGapMaskOptions {
-  TORCH_ARG(double, seconds) = 1.0;
-  TORCH_ARG(double, fps) = 120.0;
-  TORCH_ARG(int64_t, joint) = -1;
+  BAN_ARG(double, seconds) = 1.0;
+  BAN_ARG(double, fps) = 120.0;
+  BAN_ARG(int64_t, joint) = -1;
 };
-at::Tensor long_gap_mask(int64_t frames, int64_t joints, const LongGapMaskOptions& options, uint64_t seed);
+Mask long_gap_mask(int64_t frames, int64_t joints, const LongGapMaskOptions& options, uint64_t seed);
 
-// (3) The clip's own missing cells: observed_tensor(motion).
-at::Tensor mask_from_motion(const Motion& motion);
+// (3) The clip's own missing cells: motion.observed as a mask.
+Mask mask_from_motion(const Motion& motion);
 
 // A protocol by name, for the CLI and evaluation:
 //   "random"            random joints, ratio 0.4      "random:0.2"        ratio 0.2
@@ -78,10 +88,10 @@ std::vector<std::size_t> extremity_joints(const Skeleton& skeleton);
 
 // The protocol's mask for `motion` (its skeleton, frame count and fps) AND the motion's own
 // observed mask, so already-missing cells stay missing. SkeletonError for an unknown joint name.
-at::Tensor make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed);
+Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed);
 
 // A copy of `motion` in which cells where mask is false are missing (NaN, observed = 0).
-// mask must be [F, J].
-Motion apply_mask(const Motion& motion, const at::Tensor& mask);
+// mask must be [F, J] (ArgumentError otherwise).
+Motion apply_mask(const Motion& motion, const Mask& mask);
 
 }  // namespace ban

@@ -10,11 +10,11 @@
 //     observes (all bones on complete data).
 //   bone_error (per-bone variant): mean |l_b(truth) − l_b(recovered)| over (frame, bone) pairs
 //     with both joints observed in the truth and at least one of them scored.
-// Positions are [..., J, 3] (any leading dims; every leading index is one frame), masks [..., J].
+// Positions are frames × J × 3 values (row-major), masks frames × J flags (1 = true).
+// Torch-free (libban core); ban/metrics_tensor.hpp takes tensors of any leading shape.
 #pragma once
 
-#include <ATen/ATen.h>
-
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -45,12 +45,14 @@ class MetricsAccumulator {
   MetricsAccumulator() = default;
   explicit MetricsAccumulator(Skeleton skeleton);
 
-  // truth/recovered [..., J, 3]; mask [..., J] true = kept in the damaged input; truth_observed
-  // [..., J] (undefined = all observed). Throws ArgumentError on shape mismatch and DataError
-  // when `recovered` is not finite where the truth is observed, or `truth` not finite where it
-  // is observed.
-  void add(const at::Tensor& truth, const at::Tensor& recovered, const at::Tensor& mask, const std::string& label = {},
-           const at::Tensor& truth_observed = {});
+  // `frames` frames: truth/recovered frames × J × 3 values; kept frames × J flags, 1 = kept in
+  // the damaged input; truth_observed frames × J flags (nullptr = all observed). Throws
+  // ArgumentError when the accumulator has no skeleton and DataError when `recovered` is not
+  // finite where the truth is observed, or `truth` not finite where it is observed.
+  void add(std::size_t frames, const double* truth, const double* recovered, const std::uint8_t* kept,
+           const std::uint8_t* truth_observed, const std::string& label = {});
+  // Motions: see score(const Motion&, const Motion&, const Motion&) below.
+  void add(const Motion& truth, const Motion& recovered, const Motion& damaged, const std::string& label = {});
 
   Scores total() const;
   std::map<std::string, Scores> by_label() const;
@@ -73,11 +75,9 @@ class MetricsAccumulator {
   std::vector<Sums> joints_;  // per joint; bone fields for the bone ending at the joint
 };
 
-// One clip or batch, the same definitions.
-Scores score(const Skeleton& skeleton, const at::Tensor& truth, const at::Tensor& recovered, const at::Tensor& mask,
-             const at::Tensor& truth_observed = {});
 // Motions: truth and recovered must share skeleton (joint names, in order) and frame count;
-// truth_observed = truth.observed; `damaged` gives the mask (its observed cells).
+// truth_observed = truth.observed; `damaged` gives the mask (its observed cells). SkeletonError /
+// DataError when they disagree.
 Scores score(const Motion& truth, const Motion& recovered, const Motion& damaged);
 
 }  // namespace ban

@@ -15,7 +15,7 @@
 #include "ban/dataset.hpp"
 #include "ban/error.hpp"
 #include "ban/io/manifest.hpp"
-#include "ban/masking.hpp"
+#include "ban/masking_tensor.hpp"
 #include "ban/nn/input_fill.hpp"
 #include "ban/nn/loss.hpp"
 #include "ban/nn/model.hpp"
@@ -124,9 +124,9 @@ Tensor window_mask(const MaskProtocol& protocol, int64_t frames, int64_t T, int6
                    int64_t joint = -1) {
   Tensor m;
   if (protocol.kind == MaskProtocol::Kind::LongGap) {
-    m = long_gap_mask(frames, J, LongGapMaskOptions().seconds(protocol.seconds).fps(fps).joint(joint), seed);
+    m = to_tensor(long_gap_mask(frames, J, LongGapMaskOptions().seconds(protocol.seconds).fps(fps).joint(joint), seed));
   } else {
-    m = random_joint_mask(frames, J, RandomJointMaskOptions().ratio(protocol.ratio).fps(fps), seed);
+    m = to_tensor(random_joint_mask(frames, J, RandomJointMaskOptions().ratio(protocol.ratio).fps(fps), seed));
   }
   if (frames == T) return m;
   Tensor full = torch::ones({T, J}, torch::kBool);

@@ -17,7 +17,7 @@
 #include "ban/nn/loss.hpp"
 #include "ban/nn/model.hpp"
 #include "ban/runtime.hpp"
-#include "commands.hpp"
+#include "../commands.hpp"
 
 namespace ban::cli {
 

@@ -53,7 +53,7 @@ void add_corrupt_command(CLI::App& app) {
     std::string ext = std::filesystem::path(file).extension().string();
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     const Motion motion = ext == ".csv" ? io::read_csv(file) : io::read_motion(file, options);
-    const at::Tensor mask = make_mask(protocol, motion, static_cast<uint64_t>(seed));
+    const Mask mask = make_mask(protocol, motion, static_cast<uint64_t>(seed));
     const Motion damaged = apply_mask(motion, mask);
     io::write_csv(damaged, out);
     const std::size_t total = motion.frames() * motion.joints();

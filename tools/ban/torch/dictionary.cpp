@@ -5,7 +5,7 @@
 #include "ban/error.hpp"
 #include "ban/eval.hpp"
 #include "ban/fill/sr_l1.hpp"
-#include "commands.hpp"
+#include "../commands.hpp"
 
 namespace ban::cli {
 

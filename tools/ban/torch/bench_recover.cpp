@@ -25,7 +25,7 @@
 #include "ban/fill/default_fill.hpp"
 #include "ban/recover.hpp"
 #include "ban/runtime.hpp"
-#include "commands.hpp"
+#include "../commands.hpp"
 
 namespace ban::cli {
 

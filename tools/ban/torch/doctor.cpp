@@ -11,7 +11,7 @@
 #include "ban/io/manifest.hpp"
 #include "ban/runtime.hpp"
 #include "ban/version.hpp"
-#include "commands.hpp"
+#include "../commands.hpp"
 
 namespace ban::cli {
 

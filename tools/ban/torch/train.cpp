@@ -4,7 +4,7 @@
 
 #include "ban/train/progress.hpp"
 #include "ban/train/trainer.hpp"
-#include "commands.hpp"
+#include "../commands.hpp"
 
 namespace ban::cli {
 

@@ -6,7 +6,7 @@
 
 #include "ban/error.hpp"
 #include "ban/eval.hpp"
-#include "commands.hpp"
+#include "../commands.hpp"
 
 namespace ban::cli {
 
