@@ -73,9 +73,12 @@ add_library(ban::core ALIAS ban_core)
 add_library(ban_torch SHARED ${BAN_TORCH_SOURCES})
 add_library(ban::torch ALIAS ban_torch)
 foreach(target IN ITEMS ban_core ban_torch)
+  # Hidden by default: what a library exports is marked BAN_API (ban/export.hpp).
   set_target_properties(${target} PROPERTIES
     VERSION ${PROJECT_VERSION}
-    SOVERSION ${PROJECT_VERSION_MAJOR})
+    SOVERSION ${PROJECT_VERSION_MAJOR}
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON)
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

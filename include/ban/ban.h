@@ -7,6 +7,13 @@
 
 #include <stddef.h>
 
+/* Exported from libban_core (built with hidden visibility). */
+#if defined(__GNUC__) || defined(__clang__)
+#define BAN_C_API __attribute__((visibility("default")))
+#else
+#define BAN_C_API
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -26,18 +33,18 @@ typedef enum ban_status {
 
 typedef struct ban_recoverer ban_recoverer;
 
-const char* ban_version(void);
-const char* ban_last_error(void);
-const char* ban_status_name(ban_status status);
+BAN_C_API const char* ban_version(void);
+BAN_C_API const char* ban_last_error(void);
+BAN_C_API const char* ban_status_name(ban_status status);
 
 /* model_path NULL or "": the shipped default model. *out is NULL on failure. */
-ban_status ban_recoverer_open(const char* model_path, ban_recoverer** out);
-void ban_recoverer_close(ban_recoverer* recoverer);
+BAN_C_API ban_status ban_recoverer_open(const char* model_path, ban_recoverer** out);
+BAN_C_API void ban_recoverer_close(ban_recoverer* recoverer);
 
-size_t ban_recoverer_joint_count(const ban_recoverer* recoverer);
+BAN_C_API size_t ban_recoverer_joint_count(const ban_recoverer* recoverer);
 /* NULL when index is out of range. */
-const char* ban_recoverer_joint_name(const ban_recoverer* recoverer, size_t index);
-double ban_recoverer_fps(const ban_recoverer* recoverer);
+BAN_C_API const char* ban_recoverer_joint_name(const ban_recoverer* recoverer, size_t index);
+BAN_C_API double ban_recoverer_fps(const ban_recoverer* recoverer);
 
 /* Fills a clip given as plain arrays:
  *   joint_names[joints]             names, matched to the model's joints
@@ -45,16 +52,16 @@ double ban_recoverer_fps(const ban_recoverer* recoverer);
  *   observed[frames * joints]       1 = observed, 0 = missing (its positions are ignored)
  * Writes every entry to out_positions (same layout; observed entries are copied bit for bit)
  * and the number of filled (frame, joint) samples to *filled (may be NULL). */
-ban_status ban_recover(ban_recoverer* recoverer, size_t frames, size_t joints, const char* const* joint_names,
+BAN_C_API ban_status ban_recover(ban_recoverer* recoverer, size_t frames, size_t joints, const char* const* joint_names,
                        double fps, const double* positions, const unsigned char* observed, double* out_positions,
                        size_t* filled);
 
 /* Reads a damaged CSV, recovers it and writes out_csv atomically (nothing on failure). fps 0:
  * the file's "# fps=" comment. */
-ban_status ban_recover_csv(ban_recoverer* recoverer, const char* in_csv, const char* out_csv, double fps);
+BAN_C_API ban_status ban_recover_csv(ban_recoverer* recoverer, const char* in_csv, const char* out_csv, double fps);
 
 /* Linear or spline interpolation ("linear" | "spline") of the same arrays, without a model. */
-ban_status ban_interpolate(const char* method, size_t frames, size_t joints, const double* positions,
+BAN_C_API ban_status ban_interpolate(const char* method, size_t frames, size_t joints, const double* positions,
                            const unsigned char* observed, double* out_positions);
 
 #ifdef __cplusplus

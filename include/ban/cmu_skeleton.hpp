@@ -3,15 +3,17 @@
 // file carries no hierarchy (CSV) but uses the CMU joint names.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include "ban/skeleton.hpp"
 
 namespace ban {
 
-const Skeleton& cmu_skeleton();
+BAN_API const Skeleton& cmu_skeleton();
 
 // A skeleton with `names` in the given order and the CMU parents, when every name is a CMU
 // joint and every joint's CMU parent chain is present (a subset of CMU joints whose parents
 // come first). Throws SkeletonError naming the first joint that is not a CMU joint.
-Skeleton cmu_skeleton_for(const std::vector<std::string>& names);
+BAN_API Skeleton cmu_skeleton_for(const std::vector<std::string>& names);
 
 }  // namespace ban

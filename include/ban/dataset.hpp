@@ -8,6 +8,8 @@
 //       train.map(torch::data::transforms::Stack<>()), 128);              // needs <torch/torch.h>
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <torch/arg.h>
 #include <torch/data/datasets/base.h>
 #include <torch/data/example.h>
@@ -21,7 +23,7 @@
 
 namespace ban {
 
-struct DatasetOptions {
+struct BAN_API DatasetOptions {
   TORCH_ARG(std::string, root);                               // folder holding manifest.tsv
   // Manifest files (or folders: every manifest*.tsv in them) to read instead of
   // <root>/manifest.tsv, relative to root unless absolute; e.g. {"manifest.tsv",
@@ -38,7 +40,7 @@ struct DatasetOptions {
 };
 
 // One preprocessed clip.
-struct Clip {
+struct BAN_API Clip {
   std::string name, activity, split, path;
   Motion motion;         // resampled to options.fps, in options.unit: the ground truth
   at::Tensor local;      // [F, J, 3] kFloat64 after (a) uniform height and (b) local frame
@@ -47,22 +49,22 @@ struct Clip {
 };
 
 // Resamples, converts units and runs (a) + (b). Throws DataError for an empty clip.
-Clip prepare_clip(Motion motion, const DatasetOptions& options, std::string name = {}, std::string activity = {},
+BAN_API Clip prepare_clip(Motion motion, const DatasetOptions& options, std::string name = {}, std::string activity = {},
                   std::string split = "train");
 
 // The manifests' entries of options.split / activities / formats, loaded with
 // ban::io::read_motion (AMC with the entry's ASF) and prepared. Every clip must have the same
 // joint names in the same order (SkeletonError naming the clip otherwise). Throws DataError when
 // nothing matches the filters.
-std::vector<Clip> load_clips(const DatasetOptions& options);
+BAN_API std::vector<Clip> load_clips(const DatasetOptions& options);
 // The same for plain files (AMC needs an ASF near it, see ban::io::LoadOptions); split "train",
 // activity "".
-std::vector<Clip> load_clip_files(const std::vector<std::string>& paths, const DatasetOptions& options);
+BAN_API std::vector<Clip> load_clip_files(const std::vector<std::string>& paths, const DatasetOptions& options);
 
 // Normaliser statistics from the clips whose split is "train" (DataError if there are none).
-Normaliser fit_normaliser(const std::vector<Clip>& clips);
+BAN_API Normaliser fit_normaliser(const std::vector<Clip>& clips);
 
-struct WindowOptions {
+struct BAN_API WindowOptions {
   TORCH_ARG(int64_t, window) = 64;  // T frames
   TORCH_ARG(int64_t, stride) = 32;
   // A clip shorter than T gives one window whose frames past the clip's end are padding:
@@ -74,7 +76,7 @@ struct WindowOptions {
 // the clip's end when the stride does not reach it, so every frame is covered.
 // get(i): data = [T, J*3] kFloat32 normalised positions (joint-major: x, y, z of joint 0, then
 // joint 1, ...), 0 where not observed; target = [T, J] kBool observed mask.
-class MotionWindows : public torch::data::datasets::Dataset<MotionWindows> {
+class BAN_API MotionWindows : public torch::data::datasets::Dataset<MotionWindows> {
  public:
   struct Window {
     int64_t clip;    // index into the clips given to the constructor

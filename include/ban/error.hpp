@@ -2,6 +2,8 @@
 // line it concerns (when there is one), so a user can find the bad spot in a broken file.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <stdexcept>
 #include <string>
@@ -19,9 +21,9 @@ enum class ErrorKind {
   Internal,    // a broken invariant inside libban (a bug: please report it)
 };
 
-const char* to_string(ErrorKind kind) noexcept;
+BAN_API const char* to_string(ErrorKind kind) noexcept;
 
-class Error : public std::runtime_error {
+class BAN_API Error : public std::runtime_error {
  public:
   Error(ErrorKind kind, const std::string& message, std::string file = {}, std::size_t line = 0);
 

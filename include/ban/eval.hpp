@@ -4,6 +4,8 @@
 // Markdown, CSV and JSON, with SVG plots and skeleton strips.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -17,7 +19,7 @@
 
 namespace ban {
 
-struct EvalOptions {
+struct BAN_API EvalOptions {
   std::string data_dir;          // folder with manifest.tsv (or holding cmu/manifest.tsv)
   std::vector<std::string> manifests;  // instead of manifest.tsv: io::read_manifests(found data_dir, manifests)
   std::string split = "val";
@@ -33,13 +35,13 @@ struct EvalOptions {
   double turn_degrees = 0.0;
 };
 
-struct EvalCell {
+struct BAN_API EvalCell {
   std::string method, protocol, activity;  // activity "all" = every clip pooled
   Scores scores;
   double seconds = 0;  // fill time summed over the cell's clips
 };
 
-struct EvalResult {
+struct BAN_API EvalResult {
   std::vector<std::string> methods, protocols, activities;
   std::vector<EvalCell> cells;
   std::map<std::string, int> clips_per_protocol;  // clips long enough for the protocol
@@ -57,36 +59,36 @@ struct EvalResult {
 // baseline_model_path(name, baseline_dir), the network alone as published. SR-L1's dictionary is the
 // train split of `data_dir` (in cm) when given, else each clip's own complete frames.
 // ArgumentError for an unknown name or a model file of another architecture than the name says.
-std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path = {},
+BAN_API std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path = {},
                                        const std::string& data_dir = {}, const std::string& baseline_dir = {},
                                        double boundary_blend_seconds = -1.0);
 // SR-L1 over the fully observed frames of the AMC clips of data_dir's train split, in cm.
-SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& options = {});
+BAN_API SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& options = {});
 
 // The model file of a learned baseline ("lstm" | "fcnn"): baseline_dir/<name>-cmu31.pt when
 // baseline_dir is given, else the shipped models/baselines/<name>-cmu31.pt
 // (Recoverer::shipped_model_path). IoError when it does not exist.
-std::string baseline_model_path(const std::string& name, const std::string& baseline_dir = {});
+BAN_API std::string baseline_model_path(const std::string& name, const std::string& baseline_dir = {});
 // "all" = every method available (ban, lstm, fcnn only when their model files are found).
-std::vector<std::string> available_methods(const std::string& model_path = {}, const std::string& baseline_dir = {});
+BAN_API std::vector<std::string> available_methods(const std::string& model_path = {}, const std::string& baseline_dir = {});
 
 // The clip turned by `degrees` about the world x axis (y towards z), as EvalOptions::turn_degrees
 // does to every clip; NaN stays NaN.
-Motion turn_about_x(Motion motion, double degrees);
+BAN_API Motion turn_about_x(Motion motion, double degrees);
 
 // Runs the evaluation; `progress` (may be empty) is told each finished clip.
-EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_ptr<GapFiller>>& methods,
+BAN_API EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_ptr<GapFiller>>& methods,
                     const std::function<void(const std::string&)>& progress = {});
 
-std::string table1_markdown(const EvalResult& result);  // RMSE per activity x missing time
-std::string table2_markdown(const EvalResult& result);  // bone-length error at random 40 %
-std::string fig4_markdown(const EvalResult& result);    // RMSE against missing ratio
-std::string extremity_markdown(const EvalResult& result);    // RMSE per activity x missing time, extremity joint
-std::string long_random_markdown(const EvalResult& result);  // RMSE against ratio, long random gaps
-std::string to_csv(const EvalResult& result);
-std::string to_json(const EvalResult& result);
+BAN_API std::string table1_markdown(const EvalResult& result);  // RMSE per activity x missing time
+BAN_API std::string table2_markdown(const EvalResult& result);  // bone-length error at random 40 %
+BAN_API std::string fig4_markdown(const EvalResult& result);    // RMSE against missing ratio
+BAN_API std::string extremity_markdown(const EvalResult& result);    // RMSE per activity x missing time, extremity joint
+BAN_API std::string long_random_markdown(const EvalResult& result);  // RMSE against ratio, long random gaps
+BAN_API std::string to_csv(const EvalResult& result);
+BAN_API std::string to_json(const EvalResult& result);
 
 // Writes results.md/.csv/.json, rmse_vs_time.svg, rmse_vs_ratio.svg (+ PNG copies) to dir.
-void write_eval_outputs(const EvalResult& result, const std::string& dir);
+BAN_API void write_eval_outputs(const EvalResult& result, const std::string& dir);
 
 }  // namespace ban

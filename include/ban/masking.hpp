@@ -5,6 +5,8 @@
 // docs/preprocessing.md. Torch-free (libban core); ban/masking_tensor.hpp has the tensor view.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -17,7 +19,7 @@ namespace ban {
 
 // A [frames, joints] mask, row-major: keep[f * joints + j] is 1 where the sample is kept
 // (observed) and 0 where it is removed.
-struct Mask {
+struct BAN_API Mask {
   std::size_t frames = 0;
   std::size_t joints = 0;
   std::vector<std::uint8_t> keep;
@@ -34,27 +36,27 @@ struct Mask {
 // gaps are placed uniformly at random without overlapping (they may touch, forming a longer
 // run). A clip shorter than one gap / max_fraction loses a single gap of floor(max_fraction × F)
 // frames (at least 1) per chosen joint.
-struct RandomJointMaskOptions {
+struct BAN_API RandomJointMaskOptions {
   BAN_ARG(double, ratio) = 0.4;
   BAN_ARG(double, fps) = 120.0;
   BAN_ARG(double, gap_seconds) = 0.5;
   BAN_ARG(double, mode_fraction) = 0.4;
   BAN_ARG(double, max_fraction) = 0.8;
 };
-Mask random_joint_mask(int64_t frames, int64_t joints, const RandomJointMaskOptions& options, uint64_t seed);
+BAN_API Mask random_joint_mask(int64_t frames, int64_t joints, const RandomJointMaskOptions& options, uint64_t seed);
 
 // (2) Long gap: one joint (`joint`, or a uniformly random one when joint < 0) missing for
 // round(seconds × fps) contiguous frames starting at a uniformly random frame. Throws DataError
 // when the clip is not longer than the gap.
-struct LongGapMaskOptions {
+struct BAN_API LongGapMaskOptions {
   BAN_ARG(double, seconds) = 1.0;
   BAN_ARG(double, fps) = 120.0;
   BAN_ARG(int64_t, joint) = -1;
 };
-Mask long_gap_mask(int64_t frames, int64_t joints, const LongGapMaskOptions& options, uint64_t seed);
+BAN_API Mask long_gap_mask(int64_t frames, int64_t joints, const LongGapMaskOptions& options, uint64_t seed);
 
 // (3) The clip's own missing cells: motion.observed as a mask.
-Mask mask_from_motion(const Motion& motion);
+BAN_API Mask mask_from_motion(const Motion& motion);
 
 // A protocol by name, for the CLI and evaluation:
 //   "random"            random joints, ratio 0.4      "random:0.2"        ratio 0.2
@@ -66,7 +68,7 @@ Mask mask_from_motion(const Motion& motion);
 //   "long-random:0.4"   random joints as above, but each chosen joint loses 1 s stretches adding
 //                       up to a large share of the clip (mode 70 %, at most 95 %)
 // Gap lengths follow the clip's fps.
-struct MaskProtocol {
+struct BAN_API MaskProtocol {
   enum class Kind { RandomJoints, LongGap, Observed, Extremity, LongRandom };
   Kind kind = Kind::RandomJoints;
   double ratio = 0.4;    // RandomJoints, LongRandom
@@ -76,22 +78,22 @@ struct MaskProtocol {
 
 // Throws ArgumentError naming the text when it is not one of the forms above (ratio in (0, 1],
 // seconds > 0).
-MaskProtocol parse_mask_protocol(std::string_view text);
+BAN_API MaskProtocol parse_mask_protocol(std::string_view text);
 // The canonical text form, which parse_mask_protocol reads back.
-std::string to_string(const MaskProtocol& protocol);
+BAN_API std::string to_string(const MaskProtocol& protocol);
 
 // The extremity joints of a skeleton (knees, ankles, elbows, wrists), in skeleton order, under
 // the CMU ASF names (the joint at a bone's end: lfemur = knee, ltibia = ankle, lhumerus = elbow,
 // lradius = wrist) or the BVH names (a joint at its bone's start: LeftLeg = knee, LeftFoot =
 // ankle, LeftForeArm = elbow, LeftHand = wrist; any "prefix:" such as mixamorig: ignored).
-std::vector<std::size_t> extremity_joints(const Skeleton& skeleton);
+BAN_API std::vector<std::size_t> extremity_joints(const Skeleton& skeleton);
 
 // The protocol's mask for `motion` (its skeleton, frame count and fps) AND the motion's own
 // observed mask, so already-missing cells stay missing. SkeletonError for an unknown joint name.
-Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed);
+BAN_API Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed);
 
 // A copy of `motion` in which cells where mask is false are missing (NaN, observed = 0).
 // mask must be [F, J] (ArgumentError otherwise).
-Motion apply_mask(const Motion& motion, const Mask& mask);
+BAN_API Motion apply_mask(const Motion& motion, const Mask& mask);
 
 }  // namespace ban

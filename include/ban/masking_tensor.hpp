@@ -2,6 +2,8 @@
 // libban's torch library.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <ATen/ATen.h>
 
 #include "ban/masking.hpp"
@@ -9,11 +11,11 @@
 namespace ban {
 
 // [frames, joints] kBool copy of `mask`.
-at::Tensor to_tensor(const Mask& mask);
+BAN_API at::Tensor to_tensor(const Mask& mask);
 // A Mask from a [F, J] tensor (bool or 0/1 of any type, any device). ArgumentError for any
 // other shape.
-Mask mask_from_tensor(const at::Tensor& mask);
+BAN_API Mask mask_from_tensor(const at::Tensor& mask);
 // apply_mask with a tensor mask: mask_from_tensor, then apply_mask.
-Motion apply_mask(const Motion& motion, const at::Tensor& mask);
+BAN_API Motion apply_mask(const Motion& motion, const at::Tensor& mask);
 
 }  // namespace ban

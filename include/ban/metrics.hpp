@@ -14,6 +14,8 @@
 // Torch-free (libban core); ban/metrics_tensor.hpp takes tensors of any leading shape.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -26,7 +28,7 @@
 
 namespace ban {
 
-struct Scores {
+struct BAN_API Scores {
   static constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
   double rmse = kNone;
   double mean_position_error = kNone;
@@ -40,7 +42,7 @@ struct Scores {
 
 // Adds up clips and reports totals, per label (e.g. activity) and per joint. Sums are kept, so
 // totals weight every scored entry equally (not every clip).
-class MetricsAccumulator {
+class BAN_API MetricsAccumulator {
  public:
   MetricsAccumulator() = default;
   explicit MetricsAccumulator(Skeleton skeleton);
@@ -78,6 +80,6 @@ class MetricsAccumulator {
 // Motions: truth and recovered must share skeleton (joint names, in order) and frame count;
 // truth_observed = truth.observed; `damaged` gives the mask (its observed cells). SkeletonError /
 // DataError when they disagree.
-Scores score(const Motion& truth, const Motion& recovered, const Motion& damaged);
+BAN_API Scores score(const Motion& truth, const Motion& recovered, const Motion& damaged);
 
 }  // namespace ban

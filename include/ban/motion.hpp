@@ -3,6 +3,8 @@
 // torch-level view is in ban/motion_tensor.hpp.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -17,13 +19,13 @@ namespace ban {
 // ASF/AMC that is 1/0.45 inch); converting from File needs a known scale.
 enum class Unit { File, Millimetre, Centimetre, Metre, Inch };
 
-const char* to_string(Unit unit) noexcept;
+BAN_API const char* to_string(Unit unit) noexcept;
 // Parses "mm", "cm", "m", "in"/"inch", "file" (case-insensitive); throws ArgumentError.
-Unit parse_unit(std::string_view text);
+BAN_API Unit parse_unit(std::string_view text);
 // Metres per one `unit` (File is not a physical unit: throws ArgumentError).
-double metres_per(Unit unit);
+BAN_API double metres_per(Unit unit);
 
-struct Motion {
+struct BAN_API Motion {
   Skeleton skeleton;
   double fps = 0.0;
   Unit unit = Unit::File;
@@ -68,11 +70,11 @@ struct Motion {
 };
 
 // Converts the positions of `motion` to `unit` (scale only; the mask is unchanged).
-Motion convert_units(const Motion& motion, Unit unit);
+BAN_API Motion convert_units(const Motion& motion, Unit unit);
 
 // Resamples to `fps` by linear interpolation in time. A resampled sample is observed only if
 // both neighbouring source frames are observed (a sample that falls exactly on a source frame
 // takes that frame). Duration is kept: frame k is at time k / fps.
-Motion resample(const Motion& motion, double fps);
+BAN_API Motion resample(const Motion& motion, double fps);
 
 }  // namespace ban

@@ -2,6 +2,8 @@
 // observed mask as a [F, J] kBool tensor (true = observed), and back.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <ATen/ATen.h>
 
 #include "ban/motion.hpp"
@@ -9,17 +11,17 @@
 namespace ban {
 
 // [F, J, 3] kFloat64 copy of motion.positions (unobserved entries stay NaN).
-at::Tensor positions_tensor(const Motion& motion);
+BAN_API at::Tensor positions_tensor(const Motion& motion);
 // [F, J] kBool copy of motion.observed.
-at::Tensor observed_tensor(const Motion& motion);
+BAN_API at::Tensor observed_tensor(const Motion& motion);
 
 // A Motion from tensors: `positions` [F, J, 3] (any floating type, any device) and `observed`
 // [F, J] (bool or 0/1 integer). Entries that are not observed are stored as NaN, as the Motion
 // contract says. fps, unit, file_unit_metres and source are taken from `like` (its positions
 // are ignored); the skeleton too, and it must have J joints. Throws ArgumentError on shape
 // mismatch and DataError (via Motion::validate) when an observed value is not finite.
-Motion motion_from_tensors(const Motion& like, const at::Tensor& positions, const at::Tensor& observed);
-Motion motion_from_tensors(Skeleton skeleton, double fps, const at::Tensor& positions,
+BAN_API Motion motion_from_tensors(const Motion& like, const at::Tensor& positions, const at::Tensor& observed);
+BAN_API Motion motion_from_tensors(Skeleton skeleton, double fps, const at::Tensor& positions,
                            const at::Tensor& observed);
 
 }  // namespace ban

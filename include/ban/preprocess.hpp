@@ -10,6 +10,8 @@
 // recovered values at missing entries map back too. See docs/preprocessing.md.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <ATen/ATen.h>
 #include <torch/arg.h>
 
@@ -26,7 +28,7 @@ namespace ban {
 // Mean bone length per clip over the (frame, bone) pairs whose two joints are both observed;
 // bones are skeleton.bones(). Returns [...] kFloat64. Throws DataError when a clip has no such
 // pair (or the skeleton has no bones).
-at::Tensor average_bone_length(const at::Tensor& positions, const at::Tensor& observed, const Skeleton& skeleton);
+BAN_API at::Tensor average_bone_length(const at::Tensor& positions, const at::Tensor& observed, const Skeleton& skeleton);
 
 // ---- (b) local reference frame -----------------------------------------------------------
 
@@ -35,7 +37,7 @@ at::Tensor average_bone_length(const at::Tensor& positions, const at::Tensor& ob
 // "lhumerus" joint is the elbow) and the hip joints are the ends of "lhipjoint"/"rhipjoint".
 // The hips are the fallback when the shoulders are never observed in a clip; an empty name
 // disables that fallback.
-struct LocalFrameOptions {
+struct BAN_API LocalFrameOptions {
   TORCH_ARG(std::string, root) = "root";
   TORCH_ARG(std::string, left_shoulder) = "lclavicle";
   TORCH_ARG(std::string, right_shoulder) = "rclavicle";
@@ -45,7 +47,7 @@ struct LocalFrameOptions {
 
 // Per-frame rigid transform (world → local): local = R(heading)ᵀ (p − origin), where the local
 // axes in world coordinates are x = (cos h, 0, sin h), y = (0, 1, 0), z = x × y = (−sin h, 0, cos h).
-struct LocalFrame {
+struct BAN_API LocalFrame {
   at::Tensor origin;   // [..., F, 3] kFloat64
   at::Tensor heading;  // [..., F] kFloat64, radians (unwrapped over time, not limited to ±π)
 };
@@ -61,18 +63,18 @@ struct LocalFrame {
 //     angle linearly in time (held at the ends). If no frame of a clip has a usable shoulder
 //     pair, the hips (right − left hip) are used the same way; failing those, heading 0.
 // Throws SkeletonError when a configured joint name is not in the skeleton.
-LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& observed, const Skeleton& skeleton,
+BAN_API LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& observed, const Skeleton& skeleton,
                                 const LocalFrameOptions& options = {});
 
 // World → local and back for every entry (exact inverses up to rounding).
-at::Tensor to_local(const at::Tensor& positions, const LocalFrame& frame);
-at::Tensor from_local(const at::Tensor& local, const LocalFrame& frame);
+BAN_API at::Tensor to_local(const at::Tensor& positions, const LocalFrame& frame);
+BAN_API at::Tensor from_local(const at::Tensor& local, const LocalFrame& frame);
 
 // ---- (c) normalisation -------------------------------------------------------------------
 
 // y = (x − mean) / scale, with mean the per-joint, per-axis mean pose [J, 3] and scale the largest
 // |x − mean| over all observed training entries (one scalar, as in the paper).
-class Normaliser {
+class BAN_API Normaliser {
  public:
   Normaliser() = default;  // not fitted: defined() is false and forward/inverse throw
   // Throws ArgumentError unless mean is [J, 3] finite and scale is finite and > 0.
@@ -106,7 +108,7 @@ class Normaliser {
 
 // ---- the three together ------------------------------------------------------------------
 
-struct PreprocessOptions {
+struct BAN_API PreprocessOptions {
   // (a): every clip is scaled so its average bone length becomes this (in output units).
   TORCH_ARG(double, reference_bone_length) = 1.0;
   TORCH_ARG(LocalFrameOptions, frame) = {};
@@ -116,21 +118,21 @@ struct PreprocessOptions {
 };
 
 // What forward() did to each clip, so inverse() is exact.
-struct ClipTransform {
+struct BAN_API ClipTransform {
   at::Tensor scale;  // [...] factor applied in (a)
   LocalFrame frame;  // (b), in scaled units
 };
 
 // Frames [start, start + length) of a single clip's transform (origin [F, 3], heading [F]),
 // e.g. for one window of the clip. Throws ArgumentError when out of range.
-ClipTransform slice_frames(const ClipTransform& transform, int64_t start, int64_t length);
+BAN_API ClipTransform slice_frames(const ClipTransform& transform, int64_t start, int64_t length);
 
-struct Preprocessed {
+struct BAN_API Preprocessed {
   at::Tensor data;  // [..., F, J, 3] kFloat64
   ClipTransform transform;
 };
 
-class Preprocessor {
+class BAN_API Preprocessor {
  public:
   Preprocessor() = default;
   // Throws SkeletonError when a joint named in options.frame() is not in the skeleton.

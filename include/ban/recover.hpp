@@ -7,6 +7,8 @@
 //   ban::Motion filled = recoverer.fill(damaged);   // observed values pass through bit for bit
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <map>
 #include <memory>
@@ -18,7 +20,7 @@
 
 namespace ban {
 
-struct RecoverOptions {
+struct BAN_API RecoverOptions {
   // Model file; empty = the shipped default (see Recoverer::default_model_path()).
   std::string model_path;
   // Renames clip joints before matching them to the model's joints by name (clip name -> model
@@ -40,7 +42,7 @@ struct RecoverOptions {
   double boundary_blend_seconds = 0.05;
 };
 
-struct RecoveryStats {
+struct BAN_API RecoveryStats {
   std::size_t frames = 0;
   std::size_t joints = 0;
   std::size_t filled = 0;       // (frame, joint) samples that were missing and are now filled
@@ -50,12 +52,12 @@ struct RecoveryStats {
   std::vector<std::string> interpolated_joints;  // unknown to the model, filled by spline
 };
 
-struct Recovery {
+struct BAN_API Recovery {
   Motion motion;  // every entry finite and observed
   RecoveryStats stats;
 };
 
-class Recoverer : public GapFiller {
+class BAN_API Recoverer : public GapFiller {
  public:
   // Loads the model now; throws IoError / CheckpointError when it cannot.
   explicit Recoverer(const RecoverOptions& options = {});
@@ -94,6 +96,6 @@ class Recoverer : public GapFiller {
 
 // Reads a joint map: one "clip_name model_name" pair per line (tab, space or comma separated;
 // '#' comments). ParseError with file and line on a malformed line or a repeated name.
-std::map<std::string, std::string> read_joint_map(const std::string& path);
+BAN_API std::map<std::string, std::string> read_joint_map(const std::string& path);
 
 }  // namespace ban

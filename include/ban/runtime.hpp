@@ -12,11 +12,13 @@
 // Set BAN_THREAD_POLICY=off to leave both untouched (the process's own settings win).
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <string>
 
 namespace ban {
 
-struct RuntimeInfo {
+struct BAN_API RuntimeInfo {
   std::string blas_library;   // file that serves sgemm_ in this process (resolved path)
   std::string blas_config;    // openblas_get_config() when available
   int blas_threads = -1;      // -1 when the BLAS does not report it
@@ -28,7 +30,7 @@ struct RuntimeInfo {
 };
 
 // Applies the policy above once per process (later calls do nothing). Thread-safe.
-void apply_thread_policy();
-RuntimeInfo runtime_info();
+BAN_API void apply_thread_policy();
+BAN_API RuntimeInfo runtime_info();
 
 }  // namespace ban

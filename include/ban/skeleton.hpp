@@ -2,6 +2,8 @@
 // the bones between them. Torch-free: readers, the recovery facade and the C API use it.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <optional>
 #include <string>
@@ -11,7 +13,7 @@
 
 namespace ban {
 
-class Skeleton {
+class BAN_API Skeleton {
  public:
   Skeleton() = default;
   // parents[i] is the index of joint i's parent, or -1 for a root. Throws ArgumentError when

@@ -1,6 +1,8 @@
 #pragma once
 
+#include "ban/export.hpp"
+
 namespace ban {
 // The library version, "MAJOR.MINOR.PATCH".
-const char* version() noexcept;
+BAN_API const char* version() noexcept;
 }  // namespace ban

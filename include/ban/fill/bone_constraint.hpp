@@ -4,6 +4,8 @@
 // Torch-free.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -12,7 +14,7 @@
 
 namespace ban {
 
-struct BoneConstraintOptions {
+struct BAN_API BoneConstraintOptions {
   // Gauss-Seidel sweeps over the bones of each frame that has a filled sample.
   std::size_t iterations = 10;
   // A bone's target length is the median over the frames where both ends are observed; a bone
@@ -22,7 +24,7 @@ struct BoneConstraintOptions {
   double stiffness = 1.0;
 };
 
-class BoneConstraintFiller : public GapFiller {
+class BAN_API BoneConstraintFiller : public GapFiller {
  public:
   // ArgumentError for a null filler or a stiffness outside (0, 1].
   explicit BoneConstraintFiller(std::shared_ptr<const GapFiller> inner, BoneConstraintOptions options = {});
@@ -36,6 +38,6 @@ class BoneConstraintFiller : public GapFiller {
 
 // The constraint alone: `filled` is `damaged` after some fill (same shape); moves the samples
 // missing in `damaged`. Returns the number of (frame, bone) corrections made.
-std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled, const BoneConstraintOptions& options = {});
+BAN_API std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled, const BoneConstraintOptions& options = {});
 
 }  // namespace ban

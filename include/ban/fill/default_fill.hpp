@@ -4,6 +4,8 @@
 // errors on probe gaps of the same clip. Torch-free header; the networks load when it is made.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,7 +15,7 @@
 
 namespace ban {
 
-struct DefaultFillOptions {
+struct BAN_API DefaultFillOptions {
   // The BAN member (model_path empty = the shipped models/ban-cmu31.pt, with its boundary blend).
   RecoverOptions ban;
   // The masked-BiLSTM member's model file; empty = the shipped models/baselines/lstm-cmu31.pt.
@@ -29,7 +31,7 @@ struct DefaultFillOptions {
   }();
 };
 
-class DefaultFiller : public GapFiller {
+class BAN_API DefaultFiller : public GapFiller {
  public:
   // Loads every member now. Member priors (EnsembleMember): expected RMSE against gap length,
   // fitted on the val split. Throws IoError / CheckpointError / ParseError when a file cannot be

@@ -9,6 +9,8 @@
 // score is the measured error on probes. Torch-free; see docs/recovery.md.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -24,7 +26,7 @@ struct Interval;
 struct ProbeScore;
 }  // namespace ensemble_detail
 
-struct EnsembleOptions {
+struct BAN_API EnsembleOptions {
   // Observed frames kept between a probe and any gap (real or probe) of its joint, as a share of
   // the gap's length, and at least min_guard_seconds: the probe must be a separate gap.
   double guard_fraction = 0.5;
@@ -59,7 +61,7 @@ struct EnsembleOptions {
 // where nothing could be probed, and shrinks probe errors measured on few samples:
 //   log expected = (n * log probe_rmse + n0 * log prior(L)) / (n + n0),
 // n the probe samples, n0 = EnsembleOptions::prior_seconds * fps.
-struct EnsembleMember {
+struct BAN_API EnsembleMember {
   EnsembleMember(std::shared_ptr<const GapFiller> f, double metres = 0.03, double metres_per_second = 0.0, std::string n = {})
       : filler(std::move(f)), prior_metres(metres), prior_metres_per_second(metres_per_second), name(std::move(n)) {}
   std::shared_ptr<const GapFiller> filler;
@@ -70,7 +72,7 @@ struct EnsembleMember {
 };
 
 // One filled gap and how it was filled (the fill report).
-struct EnsembleGap {
+struct BAN_API EnsembleGap {
   std::size_t joint = 0, first = 0, frames = 0;  // frames [first, first + frames) of joint
   std::size_t probe_frames = 0;                  // probe samples this gap's weights come from
   std::string source;                            // "probes", "joint", "clip" or "prior"
@@ -79,7 +81,7 @@ struct EnsembleGap {
   std::vector<double> weights;                   // per member, summing to 1
 };
 
-class EnsembleFiller : public GapFiller {
+class BAN_API EnsembleFiller : public GapFiller {
  public:
   // ArgumentError for no members, a null filler, a bad prior or bad options. A clip whose unit's
   // size is unknown (Unit::File without a scale) is filled as if it were in metres.

@@ -2,6 +2,8 @@
 // or plugin can depend on it and inject a fake in its own tests. Torch-free.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <memory>
 #include <string>
 
@@ -9,7 +11,7 @@
 
 namespace ban {
 
-class GapFiller {
+class BAN_API GapFiller {
  public:
   virtual ~GapFiller() = default;
   // A short name ("linear", "spline", "ban", ...).

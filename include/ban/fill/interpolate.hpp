@@ -8,6 +8,8 @@
 // take the nearest frame's filled pose. See docs/formats.md ("Gap filling").
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <vector>
 
@@ -15,13 +17,13 @@
 
 namespace ban {
 
-class LinearFiller : public GapFiller {
+class BAN_API LinearFiller : public GapFiller {
  public:
   std::string name() const override { return "linear"; }
   Motion fill(const Motion& damaged) const override;
 };
 
-struct SplineOptions {
+struct BAN_API SplineOptions {
   // Knots used on each side of a gap. Each gap gets its own not-a-knot cubic spline through
   // the observed samples bounding it and `context - 1` more on each side, spaced about half the
   // gap length apart (the nearest observed sample to each such point). The default, 2, is the
@@ -34,7 +36,7 @@ struct SplineOptions {
 
 // Cubic spline fill, per joint and axis; fewer than 4 knots fall back to the polynomial
 // through them.
-class SplineFiller : public GapFiller {
+class BAN_API SplineFiller : public GapFiller {
  public:
   explicit SplineFiller(const SplineOptions& options = {}) : options_(options) {}
   std::string name() const override { return "spline"; }
@@ -46,13 +48,13 @@ class SplineFiller : public GapFiller {
 };
 
 // 1-D helpers on one series: knots x (strictly increasing) with values y, evaluated at xs.
-std::vector<double> interpolate_linear(const std::vector<double>& x, const std::vector<double>& y,
+BAN_API std::vector<double> interpolate_linear(const std::vector<double>& x, const std::vector<double>& y,
                                        const std::vector<double>& xs);
-std::vector<double> interpolate_spline(const std::vector<double>& x, const std::vector<double>& y,
+BAN_API std::vector<double> interpolate_spline(const std::vector<double>& x, const std::vector<double>& y,
                                        const std::vector<double>& xs);
 // The local spline fill of one series (see SplineOptions::context); xs outside the knots hold
 // the end value.
-std::vector<double> interpolate_spline_local(const std::vector<double>& x, const std::vector<double>& y,
+BAN_API std::vector<double> interpolate_spline_local(const std::vector<double>& x, const std::vector<double>& y,
                                              const std::vector<double>& xs, std::size_t context);
 
 }  // namespace ban

@@ -5,6 +5,8 @@
 // docs/baselines.md for the choices made.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <string>
 
@@ -12,7 +14,7 @@
 
 namespace ban {
 
-struct LrmcOptions {
+struct BAN_API LrmcOptions {
   enum class Representation {
     // Frame matrix: one row per frame, one column per joint coordinate (F x 3J), as Lai et al.
     Frame,
@@ -51,7 +53,7 @@ struct LrmcOptions {
   double tolerance = 1e-4;
 };
 
-class LrmcFiller : public GapFiller {
+class BAN_API LrmcFiller : public GapFiller {
  public:
   // Throws ArgumentError for segment_frames == 0, a non-positive tau_factor, step_factor,
   // max_iterations or tolerance, mu_min_ratio outside (0, 1] or mu_decay outside (0, 1).

@@ -4,6 +4,8 @@
 // are read from the model fitted to the joints it does have. Torch-free; see docs/baselines.md.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <string>
 
@@ -11,7 +13,7 @@
 
 namespace ban {
 
-struct PcaFillerOptions {
+struct BAN_API PcaFillerOptions {
   // Components kept: the fewest whose eigenvalues reach this fraction of the total variance
   // (the paper keeps 99 %), unless `components` > 0 fixes the count.
   double variance_kept = 0.99;
@@ -30,7 +32,7 @@ struct PcaFillerOptions {
   double tolerance = 1e-4;
 };
 
-class PcaFiller : public GapFiller {
+class BAN_API PcaFiller : public GapFiller {
  public:
   // Throws ArgumentError for variance_kept outside (0, 1], a non-positive weight_scale or
   // tolerance, or max_iterations == 0.

@@ -6,6 +6,8 @@
 // see docs/baselines.md.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <string>
 #include <utility>
@@ -15,7 +17,7 @@
 
 namespace ban {
 
-struct SrL1Options {
+struct BAN_API SrL1Options {
   // The l1 weight, relative to the smallest weight that gives the all-zero code
   // (||D_o^T y_o||_inf of the frame): the code minimises 1/2 ||D_o a - y_o||^2 + lambda ||a||_1.
   double lambda = 0.001;
@@ -41,7 +43,7 @@ struct SrL1Options {
       {"lclavicle", "rclavicle"}, {"lhipjoint", "rhipjoint"}, {"LeftShoulder", "RightShoulder"}, {"LeftUpLeg", "RightUpLeg"}};
 };
 
-class SrL1Filler : public GapFiller {
+class BAN_API SrL1Filler : public GapFiller {
  public:
   // No training dictionary: each clip's own complete frames (every joint observed that the
   // clip observes at all) are the dictionary.

@@ -1,6 +1,8 @@
 // Acclaim ASF (skeleton) and AMC (motion) files, with forward kinematics as CMU defines it.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <array>
 #include <istream>
 #include <string>
@@ -13,7 +15,7 @@ namespace ban::io {
 
 // One ASF bone segment. Angles are in degrees as written; `axis` is the bone's local frame
 // (the ASF "C" matrix) as Euler angles applied in `axis_order`.
-struct AsfBone {
+struct BAN_API AsfBone {
   std::string name;
   std::array<double, 3> direction{0, 0, 0};  // unit vector in the global frame
   double length = 0.0;                       // in file units
@@ -24,7 +26,7 @@ struct AsfBone {
   std::string parent;                        // from :hierarchy
 };
 
-struct Asf {
+struct BAN_API Asf {
   std::string name;
   std::string source;
   double length_unit = 1.0;  // ":units length" (CMU 0.45: one file unit = 1/0.45 inch)
@@ -44,13 +46,13 @@ struct Asf {
 
 // Throws ParseError (file and line) on malformed input, LimitError beyond the documented limits,
 // IoError if the file cannot be read. Contract: docs/formats.md.
-Asf read_asf(const std::string& path);
-Asf parse_asf(std::istream& in, const std::string& source_name);
+BAN_API Asf read_asf(const std::string& path);
+BAN_API Asf parse_asf(std::istream& in, const std::string& source_name);
 
 // Reads an AMC clip for `asf` and runs forward kinematics; returns joint positions in `unit`
 // (Unit::File keeps the file's units). AMC carries no frame rate: `fps` is set as given.
-Motion read_amc(const std::string& path, const Asf& asf, Unit unit = Unit::File, double fps = 120.0);
-Motion parse_amc(std::istream& in, const std::string& source_name, const Asf& asf, Unit unit = Unit::File,
+BAN_API Motion read_amc(const std::string& path, const Asf& asf, Unit unit = Unit::File, double fps = 120.0);
+BAN_API Motion parse_amc(std::istream& in, const std::string& source_name, const Asf& asf, Unit unit = Unit::File,
                  double fps = 120.0);
 
 }  // namespace ban::io

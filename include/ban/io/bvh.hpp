@@ -2,6 +2,8 @@
 // 3- or 6-channel joints.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <functional>
 #include <istream>
 #include <string>
@@ -11,7 +13,7 @@
 
 namespace ban::io {
 
-struct BvhOptions {
+struct BAN_API BvhOptions {
   bool include_end_sites = false;  // End Sites become joints named "<parent>_end"
   // BVH files do not state their unit; when set, positions are labelled with it.
   Unit unit = Unit::File;
@@ -27,7 +29,7 @@ struct BvhOptions {
 
 // Throws ParseError (file and line) on malformed input, IoError if the file cannot be read.
 // Lines may end in LF, CRLF or CR (mixed); see docs/formats.md.
-Motion read_bvh(const std::string& path, const BvhOptions& options = {});
-Motion parse_bvh(std::istream& in, const std::string& source_name, const BvhOptions& options = {});
+BAN_API Motion read_bvh(const std::string& path, const BvhOptions& options = {});
+BAN_API Motion parse_bvh(std::istream& in, const std::string& source_name, const BvhOptions& options = {});
 
 }  // namespace ban::io

@@ -5,6 +5,8 @@
 // docs/formats.md ("C3D"). Torch-free.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <string>
 #include <string_view>
 #include <vector>
@@ -18,7 +20,7 @@ namespace ban::io {
 
 namespace c3d {
 
-struct File {
+struct BAN_API File {
   Header header;
   Parameters parameters;
   Data data;
@@ -44,13 +46,13 @@ struct File {
 // (Unit::File with file_unit_metres when POINT:UNITS is not mm/cm/m), fps = rate,
 // first_frame kept. A sample is observed when its residual word is not negative, its
 // coordinates are finite, and (zero_is_missing) not all zero.
-Motion to_motion(const File& file);
+BAN_API Motion to_motion(const File& file);
 
 // A new C3D file (Intel, float storage, no analog data) holding `motion`'s joints as points:
 // POINT:USED/SCALE/RATE/DATA_START/FRAMES/UNITS/LABELS(2..)/DESCRIPTIONS, TRIAL:ACTUAL_START_FIELD/
 // ACTUAL_END_FIELD (frame numbers past 65,535), ANALOG:USED/RATE, MANUFACTURER. Missing samples
 // have residual -1 and zero coordinates; observed ones residual 0 (computed, not measured).
-std::string encode(const Motion& motion);
+BAN_API std::string encode(const Motion& motion);
 
 // `file` with its point samples replaced by `motion`'s (same points in the same order, same
 // frame count; converted to the file's units): a sample whose encoded coordinates equal the
@@ -58,22 +60,22 @@ std::string encode(const Motion& motion);
 // sample gets residual 0 and an empty camera mask; a sample now missing gets the missing
 // pattern. Header, parameters, analog data and everything else are kept byte for byte.
 // DataError when the points or frames do not match.
-std::string rewrite(const File& file, const Motion& motion);
+BAN_API std::string rewrite(const File& file, const Motion& motion);
 
 // True when `motion` has the points (names, order) and frame count of `file`.
-bool matches(const File& file, const Motion& motion);
+BAN_API bool matches(const File& file, const Motion& motion);
 
 }  // namespace c3d
 
-Motion read_c3d(const std::string& path);
-Motion parse_c3d(std::string_view bytes, const std::string& source);
+BAN_API Motion read_c3d(const std::string& path);
+BAN_API Motion parse_c3d(std::string_view bytes, const std::string& source);
 
-struct C3dWriteOptions {
+struct BAN_API C3dWriteOptions {
   // When motion.source is a readable .c3d file with the same points and frames, write a rewrite
   // of it (c3d::rewrite) instead of a new file.
   bool rewrite_source = true;
 };
 // Writes atomically (temp file + rename). Nothing is written on error.
-void write_c3d(const Motion& motion, const std::string& path, const C3dWriteOptions& options = {});
+BAN_API void write_c3d(const Motion& motion, const std::string& path, const C3dWriteOptions& options = {});
 
 }  // namespace ban::io

@@ -1,6 +1,8 @@
 // The data manifest (manifest.tsv) and the reader that loads any supported clip file.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <string>
 #include <vector>
 
@@ -9,7 +11,7 @@
 
 namespace ban::io {
 
-struct ManifestEntry {
+struct BAN_API ManifestEntry {
   std::string path;      // relative to the manifest's folder
   std::string clip;
   std::string activity;
@@ -24,34 +26,34 @@ struct ManifestEntry {
   std::size_t line = 0;
 };
 
-struct Manifest {
+struct BAN_API Manifest {
   std::string root;  // folder holding manifest.tsv
   std::vector<ManifestEntry> entries;
 };
 
 // `dir` when it holds manifest.tsv, else `dir`/cmu when that does (so BAN_DATA_DIR itself can
 // be passed); ArgumentError otherwise.
-std::string find_manifest_dir(const std::string& dir);
+BAN_API std::string find_manifest_dir(const std::string& dir);
 
 // Reads `<dir>/manifest.tsv` (tab-separated, header row names the columns).
-Manifest read_manifest(const std::string& dir);
+BAN_API Manifest read_manifest(const std::string& dir);
 // Reads one manifest file of any name (e.g. manifest-extra.tsv); Manifest::root is its folder.
-Manifest read_manifest_file(const std::string& path);
+BAN_API Manifest read_manifest_file(const std::string& path);
 
 // The manifest files that `specs` name; a relative spec is relative to `dir`. A file is itself
 // (IoError later if it cannot be read); a folder gives its manifest.tsv (when present) and then
 // its other manifest*.tsv in name order, ArgumentError when it holds none. No specs:
 // `<dir>/manifest.tsv` alone.
-std::vector<std::string> manifest_files(const std::string& dir, const std::vector<std::string>& specs);
+BAN_API std::vector<std::string> manifest_files(const std::string& dir, const std::vector<std::string>& specs);
 
 // The manifests of manifest_files(dir, specs) as one, entries in file order, with root = `dir`:
 // the path and skeleton of an entry from a manifest in another folder are made absolute. A clip
 // file listed twice (across files too, e.g. one manifest given twice: it would be trained or
 // scored twice, or in both splits) is a ParseError at its second listing. No specs: the same as
 // read_manifest(dir).
-Manifest read_manifests(const std::string& dir, const std::vector<std::string>& specs);
+BAN_API Manifest read_manifests(const std::string& dir, const std::vector<std::string>& specs);
 
-struct LoadOptions {
+struct BAN_API LoadOptions {
   std::string asf;         // skeleton for .amc; empty = look for <subject>.asf near the file
   Unit unit = Unit::File;  // output unit; File keeps the file's own unit (converting needs its size)
   double fps = 0.0;        // AMC (no frame rate): 0 = 120; CSV: fills in a missing '# fps='
@@ -61,9 +63,9 @@ struct LoadOptions {
 // Dispatches on the extension: .amc, .bvh, .csv, .c3d, .trc (ArgumentError otherwise). .amc without
 // options.asf uses <subject>.asf from the file's folder or <folder>/../asf/ (subject = file
 // name up to the first '_'); IoError when none exists.
-Motion read_motion(const std::string& path, const LoadOptions& options = {});
+BAN_API Motion read_motion(const std::string& path, const LoadOptions& options = {});
 
-struct WriteOptions {
+struct BAN_API WriteOptions {
   // .c3d: rewrite motion.source when it is a C3D file with the same points and frames (keeping
   // its header, parameters, analog data and observed samples byte for byte); else a new file.
   bool rewrite_source = true;
@@ -73,9 +75,9 @@ struct WriteOptions {
 
 // Dispatches on the extension of `path`: .csv (write_csv), .trc (write_trc), .c3d (write_c3d);
 // ArgumentError otherwise. Writes atomically; nothing is written on error.
-void write_motion(const Motion& motion, const std::string& path, const WriteOptions& options = {});
+BAN_API void write_motion(const Motion& motion, const std::string& path, const WriteOptions& options = {});
 
 // BAN_DATA_DIR if set, else "../shared/data".
-std::string default_data_dir();
+BAN_API std::string default_data_dir();
 
 }  // namespace ban::io

@@ -7,6 +7,8 @@
 // docs/formats.md ("TRC"). Torch-free.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -18,8 +20,8 @@ namespace ban::io {
 // ParseError naming the file and the 1-based line: a missing or malformed header, NumMarkers
 // disagreeing with the names, NumFrames disagreeing with the rows, ragged rows, a marker with
 // only some of its three values, a value that is not a number or infinite.
-Motion read_trc(const std::string& path);
-Motion parse_trc(std::string_view bytes, const std::string& source);
+BAN_API Motion read_trc(const std::string& path);
+BAN_API Motion parse_trc(std::string_view bytes, const std::string& source);
 
 enum class TrcMissing {
   Blank,   // three empty cells (OpenSim 4 reads them as NaN; the default)
@@ -28,14 +30,14 @@ enum class TrcMissing {
            // missing sample; fill the gaps first
 };
 
-struct TrcWriteOptions {
+struct BAN_API TrcWriteOptions {
   TrcMissing missing = TrcMissing::Blank;
   char separator = '\t';
 };
 
 // Values with enough digits to read back bit for bit; Time = frame index / fps; Frame# numbers
 // from motion.first_frame (1 when it is below 1). Writes atomically.
-void write_trc(const Motion& motion, const std::string& path, const TrcWriteOptions& options = {});
-void write_trc(const Motion& motion, std::ostream& out, const TrcWriteOptions& options = {}, const std::string& name = "");
+BAN_API void write_trc(const Motion& motion, const std::string& path, const TrcWriteOptions& options = {});
+BAN_API void write_trc(const Motion& motion, std::ostream& out, const TrcWriteOptions& options = {}, const std::string& name = "");
 
 }  // namespace ban::io

@@ -15,6 +15,8 @@
 //    one autograd node replaces ~20 per step. Tests check the two agree, values and gradients.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <torch/arg.h>
 #include <torch/nn/cloneable.h>
 #include <torch/nn/module.h>
@@ -38,14 +40,14 @@ enum class AttentionMode { learned, uniform, current_frame };
 // is [m~_t; m_t] (input feeding).
 enum class InputFeeding { attended, attended_and_current };
 
-const char* to_string(AttentionMode mode) noexcept;
-const char* to_string(InputFeeding feeding) noexcept;
+BAN_API const char* to_string(AttentionMode mode) noexcept;
+BAN_API const char* to_string(InputFeeding feeding) noexcept;
 // Parse the names above ("learned", "uniform", "current_frame"; "attended",
 // "attended_and_current"); throw ArgumentError otherwise.
-AttentionMode parse_attention_mode(const std::string& text);
-InputFeeding parse_input_feeding(const std::string& text);
+BAN_API AttentionMode parse_attention_mode(const std::string& text);
+BAN_API InputFeeding parse_input_feeding(const std::string& text);
 
-struct AttentionLSTMOptions {
+struct BAN_API AttentionLSTMOptions {
   AttentionLSTMOptions(int64_t input_size, int64_t hidden_size, int64_t attention_size)
       : input_size_(input_size), hidden_size_(hidden_size), attention_size_(attention_size) {}
   // Size of one memory entry m_i (and of m_t when it is fed as well).
@@ -59,14 +61,14 @@ struct AttentionLSTMOptions {
 };
 
 // The memory projections a cell needs, computed once per sequence (not per step).
-struct AttentionProjections {
+struct BAN_API AttentionProjections {
   torch::Tensor keys;     // U m_i             [B, T, A]
   torch::Tensor values;   // W_ih m_i          [B, T, 4H]  (alpha @ values = W_ih m~_t)
   torch::Tensor current;  // W_cur m_t + bias  [B, T, 4H]  (bias only without input feeding)
 };
 
 // One direction's parameters and one time step. Gate order i, f, g, o as in torch::nn::LSTM.
-class AttentionLSTMCellImpl : public torch::nn::Cloneable<AttentionLSTMCellImpl> {
+class BAN_API AttentionLSTMCellImpl : public torch::nn::Cloneable<AttentionLSTMCellImpl> {
  public:
   explicit AttentionLSTMCellImpl(const AttentionLSTMOptions& options);
   void reset() override;
@@ -91,13 +93,13 @@ TORCH_MODULE(AttentionLSTMCell);
 
 // Output of a layer: hidden states aligned with the input frames, and the attention weights
 // (alpha[b][t][i]: weight of memory entry i when computing the state at frame t).
-struct AttentionLSTMOutput {
+struct BAN_API AttentionLSTMOutput {
   torch::Tensor output;     // [B, T, H] (bidirectional: [B, T, 2H], forward half first)
   torch::Tensor attention;  // [B, T, T] (bidirectional: [B, 2, T, T]); undefined unless asked
 };
 
 // Runs a cell forward in time over the memory (reference path, autograd per step).
-class AttentionLSTMLayerImpl : public torch::nn::Cloneable<AttentionLSTMLayerImpl> {
+class BAN_API AttentionLSTMLayerImpl : public torch::nn::Cloneable<AttentionLSTMLayerImpl> {
  public:
   explicit AttentionLSTMLayerImpl(const AttentionLSTMOptions& options, bool reverse = false);
   void reset() override;
@@ -111,7 +113,7 @@ class AttentionLSTMLayerImpl : public torch::nn::Cloneable<AttentionLSTMLayerImp
 TORCH_MODULE(AttentionLSTMLayer);
 
 // The same, backward in time (frame T-1 first).
-class ReverseAttentionLSTMLayerImpl : public AttentionLSTMLayerImpl {
+class BAN_API ReverseAttentionLSTMLayerImpl : public AttentionLSTMLayerImpl {
  public:
   explicit ReverseAttentionLSTMLayerImpl(const AttentionLSTMOptions& options)
       : AttentionLSTMLayerImpl(options, /*reverse=*/true) {}
@@ -119,7 +121,7 @@ class ReverseAttentionLSTMLayerImpl : public AttentionLSTMLayerImpl {
 TORCH_MODULE(ReverseAttentionLSTMLayer);
 
 // Both directions; outputs concatenated [forward; backward] per frame (eq. 3 / eq. 5).
-class BidirectionalAttentionLSTMImpl : public torch::nn::Cloneable<BidirectionalAttentionLSTMImpl> {
+class BAN_API BidirectionalAttentionLSTMImpl : public torch::nn::Cloneable<BidirectionalAttentionLSTMImpl> {
  public:
   explicit BidirectionalAttentionLSTMImpl(const AttentionLSTMOptions& options);
   void reset() override;

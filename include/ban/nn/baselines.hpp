@@ -18,6 +18,8 @@
 //     -> composed = where(mask, x_cor, x_rec)
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <torch/arg.h>
 #include <torch/nn/cloneable.h>
 #include <torch/nn/module.h>
@@ -37,7 +39,7 @@
 
 namespace ban {
 
-struct MaskedLSTMOptions {
+struct BAN_API MaskedLSTMOptions {
   explicit MaskedLSTMOptions(int64_t input_size) : input_size_(input_size) {}
 
   // Kucherenko & Kjellström's long-gap setting: 2 layers of 1024 units, keep probability 0.9.
@@ -60,7 +62,7 @@ struct MaskedLSTMOptions {
   TORCH_ARG(bool, residual) = true;
 };
 
-class MaskedLSTMImpl : public torch::nn::Cloneable<MaskedLSTMImpl> {
+class BAN_API MaskedLSTMImpl : public torch::nn::Cloneable<MaskedLSTMImpl> {
  public:
   explicit MaskedLSTMImpl(const MaskedLSTMOptions& options);
   void reset() override;
@@ -79,7 +81,7 @@ class MaskedLSTMImpl : public torch::nn::Cloneable<MaskedLSTMImpl> {
 };
 TORCH_MODULE(MaskedLSTM);
 
-struct WindowFCNNOptions {
+struct BAN_API WindowFCNNOptions {
   explicit WindowFCNNOptions(int64_t input_size) : input_size_(input_size) {}
 
   // 64-frame windows, 2 hidden layers of 512 units (the authors' long-gap widths), dropout 0.1.
@@ -102,7 +104,7 @@ struct WindowFCNNOptions {
   TORCH_ARG(bool, residual) = true;
 };
 
-class WindowFCNNImpl : public torch::nn::Cloneable<WindowFCNNImpl> {
+class BAN_API WindowFCNNImpl : public torch::nn::Cloneable<WindowFCNNImpl> {
  public:
   explicit WindowFCNNImpl(const WindowFCNNOptions& options);
   void reset() override;

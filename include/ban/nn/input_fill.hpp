@@ -4,6 +4,8 @@
 // then only has to learn the correction. Both are options of ban::Model (input_fill).
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <torch/types.h>
 
 #include <string>
@@ -12,16 +14,16 @@ namespace ban::nn {
 
 enum class InputFill { zeros, linear };
 
-const char* to_string(InputFill fill) noexcept;
-InputFill parse_input_fill(const std::string& text);  // "zeros" | "linear"; ArgumentError otherwise
+BAN_API const char* to_string(InputFill fill) noexcept;
+BAN_API InputFill parse_input_fill(const std::string& text);  // "zeros" | "linear"; ArgumentError otherwise
 
 // x, mask: [B, T, D] (mask non-zero = observed). Returns x where observed; at missing entries,
 // per (b, d) the linear interpolation in t between the nearest observed frames, the nearest
 // observed value before the first / after the last, and 0 in a channel with nothing observed.
 // Not differentiable with respect to mask; computed without recording autograd history.
-torch::Tensor linear_fill(const torch::Tensor& x, const torch::Tensor& mask);
+BAN_API torch::Tensor linear_fill(const torch::Tensor& x, const torch::Tensor& mask);
 
 // Applies `fill` (zeros: x with missing entries set to 0).
-torch::Tensor fill_input(const torch::Tensor& x, const torch::Tensor& mask, InputFill fill);
+BAN_API torch::Tensor fill_input(const torch::Tensor& x, const torch::Tensor& mask, InputFill fill);
 
 }  // namespace ban::nn

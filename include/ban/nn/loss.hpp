@@ -11,6 +11,8 @@
 // bones. Normalised network outputs are mapped back with a caller-provided function.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <torch/arg.h>
 #include <torch/types.h>
 
@@ -23,7 +25,7 @@ namespace ban::nn {
 
 enum class Normalization { missing_entries, all_entries };
 
-struct LossOptions {
+struct BAN_API LossOptions {
   // lambda_rec and lambda_bone of eq. 9 (10-fold cross-validated in the paper).
   TORCH_ARG(double, reconstruction_weight) = 0.95;
   TORCH_ARG(double, bone_weight) = 0.05;
@@ -38,7 +40,7 @@ using BoneList = std::vector<std::pair<int64_t, int64_t>>;
 // Maps normalised model-space frames [B, T, D] to positions [B, T, J, 3] (differentiable).
 using Unnormalize = std::function<torch::Tensor(const torch::Tensor&)>;
 
-struct LossTerms {
+struct BAN_API LossTerms {
   torch::Tensor total;           // weighted sum (eq. 9)
   torch::Tensor reconstruction;  // eq. 7
   torch::Tensor bone;            // eq. 8 (0 when bone_weight is 0 or there are no bones)
@@ -46,19 +48,19 @@ struct LossTerms {
 
 // Eq. 7. composed, target, mask: same shape; mask non-zero = observed. With missing_entries and
 // no missing entry at all the loss is 0 (there is nothing to recover).
-torch::Tensor reconstruction_loss(const torch::Tensor& composed, const torch::Tensor& target,
+BAN_API torch::Tensor reconstruction_loss(const torch::Tensor& composed, const torch::Tensor& target,
                                   const torch::Tensor& mask, Normalization normalization = Normalization::missing_entries);
 
 // Per-frame bone lengths: positions [..., J, 3] -> [..., bones].
-torch::Tensor bone_lengths(const torch::Tensor& positions, const BoneList& bones, double epsilon = 1e-12);
+BAN_API torch::Tensor bone_lengths(const torch::Tensor& positions, const BoneList& bones, double epsilon = 1e-12);
 
 // Eq. 8 on positions [B, T, J, 3] (both un-normalised, same units).
-torch::Tensor bone_length_loss(const torch::Tensor& recovered, const torch::Tensor& truth, const BoneList& bones,
+BAN_API torch::Tensor bone_length_loss(const torch::Tensor& recovered, const torch::Tensor& truth, const BoneList& bones,
                                double epsilon = 1e-12);
 
 // Eq. 9. composed/target/mask are model-space [B, T, D]; `unnormalize` maps them to positions
 // for the bone term (may be empty when bone_weight is 0). Throws ArgumentError on mismatch.
-LossTerms joint_loss(const torch::Tensor& composed, const torch::Tensor& target, const torch::Tensor& mask,
+BAN_API LossTerms joint_loss(const torch::Tensor& composed, const torch::Tensor& target, const torch::Tensor& mask,
                      const BoneList& bones, const Unnormalize& unnormalize, const LossOptions& options = {});
 
 }  // namespace ban::nn

@@ -12,6 +12,8 @@
 // The model sees tensors only; normalisation, windows and files are elsewhere. See docs/model.md.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <torch/arg.h>
 #include <torch/nn/cloneable.h>
 #include <torch/nn/module.h>
@@ -28,7 +30,7 @@
 
 namespace ban {
 
-struct ModelOptions {
+struct BAN_API ModelOptions {
   ModelOptions(int64_t input_size, int64_t window)
       : input_size_(input_size), window_(window), attention_size_(window) {}
 
@@ -64,7 +66,7 @@ struct ModelOptions {
   TORCH_ARG(nn::AttentionMode, attention) = nn::AttentionMode::learned;
 };
 
-struct ModelOutput {
+struct BAN_API ModelOutput {
   torch::Tensor composed;        // [B, T, D] M * x_cor + (1 - M) * x_rec, observed bits untouched
   torch::Tensor reconstruction;  // [B, T, D] x_rec (the raw decoder output)
   // Only when asked: [B, 2 directions, T frames, T attended], rows sum to 1.
@@ -72,7 +74,7 @@ struct ModelOutput {
   torch::Tensor decoder_attention;  // over encoder states
 };
 
-class ModelImpl : public torch::nn::Cloneable<ModelImpl> {
+class BAN_API ModelImpl : public torch::nn::Cloneable<ModelImpl> {
  public:
   explicit ModelImpl(const ModelOptions& options);
   void reset() override;

@@ -7,6 +7,8 @@
 //   ban::ModelOutput out = net.forward_all(x_cor, mask);   // composed, reconstruction
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <torch/nn/module.h>
 #include <torch/types.h>
 
@@ -21,10 +23,10 @@ namespace ban {
 
 enum class Architecture { ban, lstm, fcnn };
 
-const char* to_string(Architecture architecture) noexcept;  // "ban" | "lstm" | "fcnn"
-Architecture parse_architecture(const std::string& text);   // ArgumentError for anything else
+BAN_API const char* to_string(Architecture architecture) noexcept;  // "ban" | "lstm" | "fcnn"
+BAN_API Architecture parse_architecture(const std::string& text);   // ArgumentError for anything else
 
-class Network {
+class BAN_API Network {
  public:
   Network() = default;  // undefined (defined() is false)
   Network(Model model);        // NOLINT(google-explicit-constructor): a Network is any of these

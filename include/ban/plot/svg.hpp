@@ -3,6 +3,8 @@
 // Hand-written because Debian has no small C++ SVG writer; PNG copies come from rsvg-convert.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <string>
 #include <vector>
 
@@ -10,7 +12,7 @@
 
 namespace ban::plot {
 
-struct StripRow {
+struct BAN_API StripRow {
   std::string label;  // e.g. "ground truth", "damaged", "BAN"
   Motion motion;      // entries not observed are not drawn
   // Per (frame, joint) flag: 1 = draw in the "recovered" colour (same layout as Motion::observed;
@@ -18,7 +20,7 @@ struct StripRow {
   std::vector<std::uint8_t> highlight;
 };
 
-struct StripOptions {
+struct BAN_API StripOptions {
   std::vector<std::size_t> frames;  // frames to draw; empty = `count` evenly spaced frames
   std::size_t count = 8;
   double cell = 120.0;               // pixels per pose
@@ -28,22 +30,22 @@ struct StripOptions {
 // One row per StripRow, one pose per chosen frame, front view (x right, y up), each pose
 // centred on its root's horizontal position. Bones touching a highlighted joint and the joint
 // itself are drawn in green, the rest in blue.
-std::string skeleton_strip(const std::vector<StripRow>& rows, const StripOptions& options = {});
+BAN_API std::string skeleton_strip(const std::vector<StripRow>& rows, const StripOptions& options = {});
 
-struct Series {
+struct BAN_API Series {
   std::string label;
   std::vector<double> x, y;  // NaN y values are skipped
 };
 
-struct PlotOptions {
+struct BAN_API PlotOptions {
   std::string title, x_label, y_label;
   double width = 640, height = 400;
 };
 
-std::string line_plot(const std::vector<Series>& series, const PlotOptions& options = {});
+BAN_API std::string line_plot(const std::vector<Series>& series, const PlotOptions& options = {});
 
 // Writes `svg` atomically; when rsvg-convert is on PATH also writes the PNG next to it and
 // returns its path (else empty).
-std::string write_svg(const std::string& path, const std::string& svg, bool png = true);
+BAN_API std::string write_svg(const std::string& path, const std::string& svg, bool png = true);
 
 }  // namespace ban::plot

@@ -7,6 +7,8 @@
 // holds libban_core itself. Nothing else in the core knows about tensors.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -17,7 +19,7 @@
 namespace ban {
 
 // What a model file declares.
-struct NetworkInfo {
+struct BAN_API NetworkInfo {
   std::string architecture;  // "ban", or a learned baseline ("lstm", "fcnn")
   Skeleton skeleton;         // the model's joints, in its order, with its bones
   double fps = 30.0;         // the model's frame rate (clips are resampled to it)
@@ -25,7 +27,7 @@ struct NetworkInfo {
 };
 
 // One loaded model. Thread-compatible: predict() is const and may run concurrently.
-class NetworkModel {
+class BAN_API NetworkModel {
  public:
   virtual ~NetworkModel() = default;
   virtual const NetworkInfo& info() const = 0;
@@ -36,7 +38,7 @@ class NetworkModel {
   virtual std::vector<double> predict(const Motion& clip, const std::vector<std::size_t>& starts, int batch) const = 0;
 };
 
-class NetworkBackend {
+class BAN_API NetworkBackend {
  public:
   virtual ~NetworkBackend() = default;
   // Loads a libban model file (IoError / CheckpointError when it cannot).
@@ -48,10 +50,10 @@ inline constexpr int kNetworkBackendVersion = 1;
 
 // The backend, loaded on the first call (thread-safe; never unloaded). Throws IoError naming
 // the path tried and the loader's message when libban_torch cannot be loaded.
-const NetworkBackend& network_backend();
+BAN_API const NetworkBackend& network_backend();
 // Where network_backend() loads libban_torch from ($BAN_BACKEND, else next to libban_core).
-std::string network_backend_path();
+BAN_API std::string network_backend_path();
 // True once the backend is loaded in this process (for tests and `ban doctor`).
-bool network_backend_loaded() noexcept;
+BAN_API bool network_backend_loaded() noexcept;
 
 }  // namespace ban

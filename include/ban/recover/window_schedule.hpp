@@ -1,6 +1,8 @@
 // Where the recoverer's network windows start. Torch-free.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <vector>
 
@@ -11,6 +13,6 @@ namespace ban {
 // 2·hop, … while a window ends before the clip does, then one window ending at the last frame.
 // A clip no longer than one window gets the single start 0. ArgumentError for overlap outside
 // [0, 1) or a zero window.
-std::vector<std::size_t> window_starts(std::size_t frames, std::size_t window, double overlap);
+BAN_API std::vector<std::size_t> window_starts(std::size_t frames, std::size_t window, double overlap);
 
 }  // namespace ban

@@ -7,6 +7,8 @@
 // CheckpointError (or SkeletonError when the file is for another skeleton).
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -21,7 +23,7 @@
 namespace ban {
 
 // Everything about a trained model except its weights.
-struct ModelInfo {
+struct BAN_API ModelInfo {
   // Which network the weights are for. Files written before the field existed hold BAN.
   Architecture architecture = Architecture::ban;
   // BAN's options. For every architecture, options.input_size() is the features per frame and
@@ -38,7 +40,7 @@ struct ModelInfo {
 };
 
 // Progress of a training run, for --resume.
-struct TrainingState {
+struct BAN_API TrainingState {
   int64_t step = 0;
   double seconds = 0.0;  // training wall time so far
   double best_score = std::numeric_limits<double>::infinity();
@@ -49,15 +51,15 @@ struct TrainingState {
 
 // Writes atomically (temp file + rename). `state` adds the optimizer and trainer sections.
 // The network's architecture must be info.architecture (ArgumentError otherwise).
-void save_checkpoint(const std::string& path, const ModelInfo& info, const Network& network,
+BAN_API void save_checkpoint(const std::string& path, const ModelInfo& info, const Network& network,
                      const TrainingState* state = nullptr);
-void save_checkpoint(const std::string& path, const ModelInfo& info, Model& model,
+BAN_API void save_checkpoint(const std::string& path, const ModelInfo& info, Model& model,
                      const TrainingState* state = nullptr);
 
 // A freshly initialised network of info.architecture with info's options.
-Network make_network(const ModelInfo& info);
+BAN_API Network make_network(const ModelInfo& info);
 
-struct LoadedModel {
+struct BAN_API LoadedModel {
   ModelInfo info;
   Network network;       // any architecture, in eval() mode
   Model model{nullptr};  // the same module when the architecture is BAN, else null
@@ -66,13 +68,13 @@ struct LoadedModel {
 
 // When `expected` is given, the file's skeleton must have the same joint names in the same
 // order (SkeletonError listing the differences otherwise).
-LoadedModel load_checkpoint(const std::string& path, const Skeleton* expected = nullptr);
+BAN_API LoadedModel load_checkpoint(const std::string& path, const Skeleton* expected = nullptr);
 // The same from bytes already in memory (`source` names them in errors).
-LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& source,
+BAN_API LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& source,
                                   const Skeleton* expected = nullptr);
 
 // Model options <-> JSON text (used by the checkpoint; exposed for tools).
-std::string model_options_to_json(const ModelOptions& options);
-ModelOptions model_options_from_json(const std::string& text, const std::string& source = {});
+BAN_API std::string model_options_to_json(const ModelOptions& options);
+BAN_API ModelOptions model_options_from_json(const std::string& text, const std::string& source = {});
 
 }  // namespace ban

@@ -7,6 +7,8 @@
 // before it. FNV-1a's per-byte step is a bijection, so any single changed byte changes the sum.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -20,7 +22,7 @@ constexpr std::uint32_t kCheckpointFormatVersion = 1;
 constexpr std::size_t kCheckpointMaxSections = 64;
 constexpr std::size_t kCheckpointMaxBytes = std::size_t{1} << 31;
 
-class CheckpointSections {
+class BAN_API CheckpointSections {
  public:
   void set(const std::string& name, std::string payload);
   // nullptr when absent.
@@ -33,16 +35,16 @@ class CheckpointSections {
   std::vector<std::pair<std::string, std::string>> sections_;
 };
 
-std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t state = 14695981039346656037ULL) noexcept;
+BAN_API std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t state = 14695981039346656037ULL) noexcept;
 
-std::string serialize_checkpoint(const CheckpointSections& sections);
+BAN_API std::string serialize_checkpoint(const CheckpointSections& sections);
 // Throws CheckpointError (naming `source`) on a bad magic, unknown version, truncation,
 // trailing bytes, oversize fields or a checksum mismatch.
-CheckpointSections parse_checkpoint(std::string_view bytes, const std::string& source);
+BAN_API CheckpointSections parse_checkpoint(std::string_view bytes, const std::string& source);
 
 // Writes to "<path>.tmp-<pid>", flushes it to disk, then renames over `path`: a reader (or a
 // crash at any moment) sees either the old file or the new one, never a partial file.
-void write_checkpoint_file(const std::string& path, const CheckpointSections& sections);
-CheckpointSections read_checkpoint_file(const std::string& path);
+BAN_API void write_checkpoint_file(const std::string& path, const CheckpointSections& sections);
+BAN_API CheckpointSections read_checkpoint_file(const std::string& path);
 
 }  // namespace ban

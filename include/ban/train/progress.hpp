@@ -2,6 +2,8 @@
 // line with ETA, and SIGINT/SIGTERM turned into a polite stop request.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -10,7 +12,7 @@
 namespace ban {
 
 // Appends one JSON object per line and flushes each line, so a killed run loses nothing logged.
-class JsonlLog {
+class BAN_API JsonlLog {
  public:
   JsonlLog() = default;
   // Empty path: a disabled log. Opens for append (resume continues the same file).
@@ -31,7 +33,7 @@ class JsonlLog {
 };
 
 // "step 1200/5000  loss 0.0123  val 4.21 cm  12.3 step/s  ETA 05:12" on one terminal line.
-class ProgressLine {
+class BAN_API ProgressLine {
  public:
   // total_steps 0 = unknown; max_seconds 0 = none (the ETA uses whichever ends first).
   ProgressLine(std::int64_t first_step, std::int64_t total_steps, double max_seconds, bool enabled);
@@ -45,13 +47,13 @@ class ProgressLine {
   std::chrono::steady_clock::time_point start_, last_print_;
 };
 
-std::string format_duration(double seconds);
+BAN_API std::string format_duration(double seconds);
 
 // Installs SIGINT and SIGTERM handlers that set a flag (a second signal restores the default
 // action, so a stuck run can still be killed). stop_requested() reads the flag.
-void install_stop_handlers();
-bool stop_requested() noexcept;
-int stop_signal() noexcept;
-void reset_stop_request() noexcept;
+BAN_API void install_stop_handlers();
+BAN_API bool stop_requested() noexcept;
+BAN_API int stop_signal() noexcept;
+BAN_API void reset_stop_request() noexcept;
 
 }  // namespace ban

@@ -10,6 +10,8 @@
 // resumed at step s computes what the uninterrupted run would have computed from step s.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <torch/arg.h>
 
 #include <cstdint>
@@ -20,7 +22,7 @@
 
 namespace ban {
 
-struct TrainerOptions {
+struct BAN_API TrainerOptions {
   TORCH_ARG(std::string, data_dir);       // folder with manifest.tsv (or holding cmu/manifest.tsv)
   TORCH_ARG(std::vector<std::string>, manifests) = {};  // instead of manifest.tsv: DatasetOptions::manifests
   TORCH_ARG(std::string, out);            // model file (best by validation)
@@ -65,7 +67,7 @@ struct TrainerOptions {
   TORCH_ARG(bool, progress) = true;       // progress line on a terminal
 };
 
-struct TrainResult {
+struct BAN_API TrainResult {
   int64_t step = 0;            // steps done in total (including resumed ones)
   double seconds = 0;          // training wall time in total
   double best_score = 0;       // best mean validation RMSE (cm)
@@ -77,6 +79,6 @@ struct TrainResult {
 };
 
 // Throws ban::Error on bad options or data; returns after max_steps / max_minutes / a signal.
-TrainResult train(const TrainerOptions& options);
+BAN_API TrainResult train(const TrainerOptions& options);
 
 }  // namespace ban

@@ -2,6 +2,8 @@
 // the analog samples, as scaled 16-bit integers (POINT:SCALE > 0) or floats (< 0). Torch-free.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -11,7 +13,7 @@
 
 namespace ban::io::c3d {
 
-struct DataLayout {
+struct BAN_API DataLayout {
   std::size_t start = 0;       // byte offset of the first frame
   std::size_t frames = 0;
   std::size_t points = 0;
@@ -28,7 +30,7 @@ struct DataLayout {
   }
 };
 
-struct Data {
+struct BAN_API Data {
   DataLayout layout;
   // frames * points * 3 coordinates in POINT:UNITS (float storage as stored; integers times
   // |scale|). Missing samples hold 0 as written in the file.

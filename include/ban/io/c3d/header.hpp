@@ -3,6 +3,8 @@
 // not have to. Torch-free.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <array>
 #include <cstdint>
 #include <string>
@@ -12,7 +14,7 @@
 
 namespace ban::io::c3d {
 
-struct Header {
+struct BAN_API Header {
   static constexpr std::size_t kBytes = 512;
 
   std::uint8_t parameter_block = 2;   // word 1, byte 1: first block of the parameter section (1-based)

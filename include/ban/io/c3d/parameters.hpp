@@ -4,6 +4,8 @@
 // back unchanged. Torch-free.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -16,7 +18,7 @@ namespace ban::io::c3d {
 
 enum class DataType : std::int8_t { Char = -1, Byte = 1, Int16 = 2, Float = 4 };
 
-struct Parameter {
+struct BAN_API Parameter {
   std::string name;
   int group_id = 0;  // the (positive) id of the group it belongs to
   bool locked = false;
@@ -47,7 +49,7 @@ struct Parameter {
                                 std::string description = {});
 };
 
-struct Group {
+struct BAN_API Group {
   std::string name;
   int id = 0;  // positive; the file stores it negated
   bool locked = false;
@@ -56,7 +58,7 @@ struct Group {
   std::size_t offset = 0;
 };
 
-struct Parameters {
+struct BAN_API Parameters {
   std::uint8_t first_byte = 1;  // byte 1 of the section (the block number of the first parameter block)
   std::uint8_t key = 0x50;      // byte 2
   std::uint8_t blocks = 1;      // byte 3: number of 512-byte parameter blocks
