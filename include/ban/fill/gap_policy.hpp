@@ -1,0 +1,52 @@
+// Gaps and the maximum-gap policy: which runs of missing samples a clip has, and which of them
+// a fill should leave open because they are too long to trust a filler with (an animator would
+// rather re-shoot or hand-key a 3 s hole than accept an invented trajectory). Fillers fill
+// every gap; the policy is applied afterwards by restoring the long gaps of the damaged clip as
+// missing in the filled one. Torch-free.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "ban/motion.hpp"
+
+namespace ban {
+
+// One gap: frames [first, first + length) of `joint` are missing, and the frames just outside
+// that range (when they exist) are observed.
+struct Gap {
+  std::size_t joint = 0;
+  std::size_t first = 0;
+  std::size_t length = 0;  // frames, >= 1
+
+  bool operator==(const Gap& o) const { return joint == o.joint && first == o.first && length == o.length; }
+  bool operator!=(const Gap& o) const { return !(*this == o); }
+};
+
+// The maximal runs of missing samples of `motion`, per joint in joint order, then by first
+// frame. A gap may touch the clip's start or end. Throws DataError when the observed mask's size
+// is not frames * joints.
+std::vector<Gap> find_gaps(const Motion& motion);
+
+// The gap's duration in seconds: length / fps. ArgumentError when fps is not positive and finite.
+double gap_seconds(const Gap& gap, double fps);
+
+// Whether a gap is too long to fill: its duration exceeds `max_gap_seconds`. A non-finite (+inf)
+// limit keeps every gap fillable. ArgumentError when max_gap_seconds is negative or NaN, or fps is
+// not positive and finite.
+bool is_long_gap(const Gap& gap, double fps, double max_gap_seconds);
+
+struct GapOutcome {
+  Gap gap;
+  bool filled = false;  // false: longer than the limit, left missing
+};
+
+// The policy applied after a fill: `filled` is `damaged` after some GapFiller (same skeleton
+// names, frame count and fps; every sample observed). Every gap of `damaged` longer than
+// `max_gap_seconds` is made missing again in `filled` (NaN positions, observed = 0); every other
+// sample of `filled` is left bit for bit. Returns every gap of `damaged` (find_gaps order) with
+// whether it stays filled. DataError when the two clips' shapes differ; ArgumentError as
+// is_long_gap.
+std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Motion& filled, double max_gap_seconds);
+
+}  // namespace ban

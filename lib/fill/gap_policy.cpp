@@ -1,0 +1,86 @@
+#include "ban/fill/gap_policy.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "ban/error.hpp"
+
+namespace ban {
+
+namespace {
+
+void check_mask(const Motion& m, const char* what) {
+  if (m.observed.size() != m.frames() * m.joints() || m.positions.size() != m.observed.size() * 3) {
+    throw DataError(std::string(what) + ": " + std::to_string(m.observed.size()) + " observed flags and " +
+                        std::to_string(m.positions.size()) + " values for " + std::to_string(m.joints()) + " joints",
+                    m.source);
+  }
+}
+
+void check_fps(double fps) {
+  if (!(fps > 0.0) || !std::isfinite(fps)) {
+    throw ArgumentError("a gap's duration needs a positive frame rate, got " + std::to_string(fps));
+  }
+}
+
+// Makes the samples of `gap` missing in `m`.
+void clear_gap(Motion& m, const Gap& gap) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t f = gap.first; f < gap.first + gap.length; ++f) {
+    m.observed[f * m.joints() + gap.joint] = 0;
+    for (int a = 0; a < 3; ++a) m.at(f, gap.joint, a) = nan;
+  }
+}
+
+}  // namespace
+
+std::vector<Gap> find_gaps(const Motion& motion) {
+  check_mask(motion, "find_gaps");
+  std::vector<Gap> gaps;
+  const std::size_t frames = motion.frames();
+  for (std::size_t j = 0; j < motion.joints(); ++j) {
+    for (std::size_t f = 0; f < frames;) {
+      if (motion.is_observed(f, j)) {
+        ++f;
+        continue;
+      }
+      std::size_t end = f;
+      while (end < frames && !motion.is_observed(end, j)) ++end;
+      gaps.push_back({j, f, end - f});
+      f = end;
+    }
+  }
+  return gaps;
+}
+
+double gap_seconds(const Gap& gap, double fps) {
+  check_fps(fps);
+  return static_cast<double>(gap.length) / fps;
+}
+
+bool is_long_gap(const Gap& gap, double fps, double max_gap_seconds) {
+  if (std::isnan(max_gap_seconds) || max_gap_seconds < 0.0) {
+    throw ArgumentError("the maximum gap must be a non-negative number of seconds, got " + std::to_string(max_gap_seconds));
+  }
+  return gap_seconds(gap, fps) > max_gap_seconds;
+}
+
+std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Motion& filled, double max_gap_seconds) {
+  check_mask(filled, "leave_long_gaps_open (filled clip)");
+  if (filled.frames() != damaged.frames() || filled.skeleton.names() != damaged.skeleton.names()) {
+    throw DataError("leave_long_gaps_open: the filled clip (" + std::to_string(filled.frames()) + " frames, " +
+                        std::to_string(filled.joints()) + " joints) is not the damaged one's shape (" +
+                        std::to_string(damaged.frames()) + " frames, " + std::to_string(damaged.joints()) + " joints)",
+                    damaged.source);
+  }
+  std::vector<GapOutcome> out;
+  for (const Gap& gap : find_gaps(damaged)) {
+    const bool open = is_long_gap(gap, damaged.fps, max_gap_seconds);
+    if (open) clear_gap(filled, gap);
+    out.push_back({gap, !open});
+  }
+  return out;
+}
+
+}  // namespace ban
