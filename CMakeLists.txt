@@ -15,6 +15,7 @@ option(BAN_BUILD_TESTS "Build the test suite" ON)
 option(BAN_BUILD_EXAMPLES "Build the examples (the ban command is always built)" ON)
 option(BAN_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(BAN_FUZZ "Build libFuzzer harnesses (needs clang)" OFF)
+option(BAN_PYTHON "Build the Python module ban (pybind11; python/)" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -101,6 +102,9 @@ target_link_libraries(ban INTERFACE ban_core ban_torch)
 add_subdirectory(tools)
 if(BAN_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(BAN_PYTHON)
+  add_subdirectory(python)
 endif()
 
 # ---- tests -----------------------------------------------------------------------------------

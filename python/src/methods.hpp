@@ -1,0 +1,45 @@
+// The gap-filling methods `ban recover --method` offers, built from the library's fillers the
+// way examples/cli/recover.cpp builds them. Pure C++ (no Python calls): it runs with the GIL
+// released. This composition belongs in the library (a "filler by method name" factory shared
+// with the CLI); until it is there, this file is the only place the binding holds it.
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ban/motion.hpp"
+
+namespace banpy {
+
+struct MethodOptions {
+  std::string method = "ensemble";  // ensemble, ban, lstm, fcnn, sr-l1, lrmc, pca, spline, linear
+  std::string model;                // ban / lstm / fcnn: model file; empty = the shipped one
+  std::map<std::string, std::string> joint_map;  // ban / lstm / fcnn only (RecoverOptions)
+  bool allow_unmatched_joints = false;           // ban / lstm / fcnn only
+  double blend_seconds = -1.0;                   // < 0: RecoverOptions' default
+};
+
+// How the ensemble weighted one gap: its members' names and weights.
+struct GapWeights {
+  std::size_t joint = 0, first = 0, frames = 0;
+  std::vector<std::pair<std::string, double>> weights;
+};
+
+struct MethodFill {
+  ban::Motion motion;               // every sample filled
+  std::string used;                 // the method as `ban recover` reports it
+  std::vector<GapWeights> weights;  // ensemble only
+};
+
+// The method names, in the CLI's order.
+const std::vector<std::string>& method_names();
+
+// Fills every gap of `damaged` (a valid Motion with at least one observed sample) with
+// options.method. ArgumentError for an unknown method or an option the method does not take;
+// whatever the fillers throw (IoError / CheckpointError for model files, SkeletonError, ...).
+MethodFill fill_with(const ban::Motion& damaged, const MethodOptions& options);
+
+}  // namespace banpy

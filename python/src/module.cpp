@@ -1,0 +1,161 @@
+// ban._core: the torch-free part of libban for Python (ban/__init__.py re-exports it).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ban/error.hpp"
+#include "ban/fill/gap_policy.hpp"
+#include "ban/io/manifest.hpp"
+#include "ban/version.hpp"
+#include "errors.hpp"
+#include "methods.hpp"
+#include "motion.hpp"
+
+namespace py = pybind11;
+
+namespace banpy {
+
+namespace {
+
+// The result of ban.recover.
+struct Recovery {
+  py::object motion;  // ban.Motion
+  py::array filled;   // bool [frames, joints]
+  py::list gaps;      // one dict per gap of the damaged clip
+  std::string method;
+};
+
+ban::Motion read_clip(const std::string& path, const std::optional<std::string>& asf, const std::optional<double>& fps) {
+  ban::io::LoadOptions options;
+  if (asf) options.asf = *asf;
+  if (fps) {
+    if (!(*fps > 0.0) || !std::isfinite(*fps)) throw ban::ArgumentError("fps must be positive and finite", path);
+    options.fps = *fps;
+  }
+  py::gil_scoped_release release;
+  return ban::io::read_motion(path, options);
+}
+
+void write_clip(const ban::Motion& motion, const std::string& path) {
+  py::gil_scoped_release release;
+  ban::io::write_motion(motion, path);
+}
+
+double max_gap_of(const py::object& max_gap) {
+  if (max_gap.is_none()) return std::numeric_limits<double>::infinity();
+  double v = 0.0;
+  try {
+    v = py::float_(max_gap).cast<double>();
+  } catch (const py::error_already_set&) {
+    throw ban::ArgumentError("max_gap must be None or a number of seconds");
+  }
+  if (!(v > 0.0)) throw ban::ArgumentError("max_gap must be None (no limit) or positive seconds, got " + std::to_string(v));
+  return v;
+}
+
+// The gap report: one dict per gap of `damaged`, in ban::find_gaps order.
+py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcome>& outcome, const MethodFill& fill) {
+  std::map<std::pair<std::size_t, std::size_t>, const GapWeights*> weights;
+  for (const GapWeights& w : fill.weights) weights[{w.joint, w.first}] = &w;
+  py::list out;
+  for (const ban::GapOutcome& o : outcome) {
+    py::dict d;
+    d["joint"] = damaged.skeleton.name(o.gap.joint);
+    d["joint_index"] = o.gap.joint;
+    d["first"] = o.gap.first;
+    d["length"] = o.gap.length;
+    d["seconds"] = ban::gap_seconds(o.gap, damaged.fps);
+    d["filled"] = o.filled;
+    d["method"] = o.filled ? py::object(py::str(fill.used)) : py::none();
+    const auto it = weights.find({o.gap.joint, o.gap.first});
+    if (o.filled && it != weights.end() && it->second->frames == o.gap.length) {
+      py::dict w;
+      for (const auto& [name, value] : it->second->weights) w[py::str(name)] = value;
+      d["weights"] = w;
+    }
+    out.append(d);
+  }
+  return out;
+}
+
+Recovery recover(const py::object& motion_object, const std::string& method, const std::optional<std::string>& model,
+                 const py::object& max_gap, const std::map<std::string, std::string>& joint_map,
+                 bool allow_unmatched_joints, const std::optional<double>& blend_seconds) {
+  const auto& damaged = motion_object.cast<const ban::Motion&>();
+  MethodOptions options;
+  options.method = method;
+  if (model) options.model = *model;
+  options.joint_map = joint_map;
+  options.allow_unmatched_joints = allow_unmatched_joints;
+  if (blend_seconds) {
+    if (!(*blend_seconds >= 0.0) || !std::isfinite(*blend_seconds)) {
+      throw ban::ArgumentError("blend_seconds must be a non-negative number of seconds");
+    }
+    options.blend_seconds = *blend_seconds;
+  }
+  const double limit = max_gap_of(max_gap);
+  if (damaged.frames() == 0) throw ban::DataError("the clip has no frames", damaged.source);
+  if (damaged.observed_count() == 0) throw ban::DataError("every sample is missing: nothing to recover from", damaged.source);
+  MethodFill fill;
+  std::vector<ban::GapOutcome> outcome;
+  {
+    py::gil_scoped_release release;
+    fill = fill_with(damaged, options);
+    fill.motion.source = damaged.source;
+    outcome = ban::leave_long_gaps_open(damaged, fill.motion, limit);
+  }
+  std::vector<std::uint8_t> filled(damaged.observed.size());
+  for (std::size_t i = 0; i < filled.size(); ++i) filled[i] = !damaged.observed[i] && fill.motion.observed[i];
+  Recovery r;
+  r.gaps = gap_report(damaged, outcome, fill);
+  r.filled = bool_array(filled, damaged.frames(), damaged.joints());
+  r.method = fill.used;
+  r.motion = py::cast(std::move(fill.motion));
+  return r;
+}
+
+}  // namespace
+
+}  // namespace banpy
+
+PYBIND11_MODULE(_core, m) {
+  using namespace banpy;
+  m.doc() = "libban's torch-free API: reading, writing and filling the gaps of motion-capture clips";
+  define_errors(m);
+  define_motion(m);
+  m.attr("__version__") = ban::version();
+  m.attr("methods") = py::cast(method_names());
+
+  py::class_<Recovery>(m, "Recovery", "What ban.recover returns.")
+      .def_readonly("motion", &Recovery::motion, "the filled ban.Motion (long gaps left open stay NaN)")
+      .def_readonly("filled", &Recovery::filled, "bool [frames, joints]: True where a missing sample was filled")
+      .def_readonly("gaps", &Recovery::gaps,
+                    "one dict per gap of the input: joint, joint_index, first (frame index), length (frames), "
+                    "seconds, filled, method (None when left open) and, for the ensemble, weights")
+      .def_readonly("method", &Recovery::method, "the method as `ban recover` reports it")
+      .def("__repr__", [](const Recovery& r) {
+        std::size_t filled = 0;
+        for (const auto& g : r.gaps) filled += g["filled"].cast<bool>();
+        return "<ban.Recovery " + r.method + ": " + std::to_string(filled) + " of " + std::to_string(r.gaps.size()) +
+               " gaps filled>";
+      });
+
+  m.def("read", &banpy::read_clip, py::arg("path"), py::arg("asf") = py::none(), py::arg("fps") = py::none(),
+        "Reads any clip libban reads, by extension: .amc (with asf, else <subject>.asf nearby), .bvh, .csv, "
+        ".c3d, .trc. fps: AMC's frame rate (default 120), or a CSV's when it has no '# fps=' line.");
+  m.def("write", &banpy::write_clip, py::arg("motion"), py::arg("path"),
+        "Writes by extension: .csv, .trc, .c3d (atomically: nothing is written on error).");
+  m.def("recover", &banpy::recover, py::arg("motion"), py::arg("method") = "ensemble", py::arg("model") = py::none(),
+        py::arg("max_gap") = py::none(), py::kw_only(), py::arg("joint_map") = std::map<std::string, std::string>{},
+        py::arg("allow_unmatched_joints") = false, py::arg("blend_seconds") = py::none(),
+        "Fills the gaps of `motion` with `method` (one of ban.methods; the default is the ensemble, as "
+        "`ban recover`). max_gap: seconds; longer gaps stay missing and are reported as left open. The GIL is "
+        "released while filling.");
+}
