@@ -57,3 +57,21 @@ add_test(NAME test_c_api COMMAND test_c_api "${BAN_TEST_MODEL}")
 set_tests_properties(test_c_api PROPERTIES FIXTURES_REQUIRED test_model)
 set_tests_properties(test_recover PROPERTIES FIXTURES_REQUIRED test_model
   ENVIRONMENT "OMP_NUM_THREADS=1;BAN_TEST_MODEL=${BAN_TEST_MODEL}")
+
+# The Python module (python/): one pytest run per tests/python/test_*.py, and the Blender add-on
+# (blender/) headless. The Blender test exits 77 (skipped) only when no `blender` is installed.
+if(BAN_PYTHON)
+  set(BAN_PY_TEST_ENV
+    "PYTHONPATH=${BAN_PYTHON_BUILD_DIR}" "PYTHONDONTWRITEBYTECODE=1" "OMP_NUM_THREADS=1"
+    "BAN_CLI=$<TARGET_FILE:ban_cli>" "BAN_DATA_DIR=${BAN_TEST_DATA_DIR}" "BAN_EXPECTED_VERSION=${PROJECT_VERSION}"
+    "BAN_BINARY_DIR=${CMAKE_BINARY_DIR}" "BAN_PYTHON_INSTALL_DIR=${BAN_PYTHON_INSTALL_DIR}")
+  file(GLOB BAN_PY_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py")
+  foreach(test IN LISTS BAN_PY_TESTS)
+    get_filename_component(name "${test}" NAME_WE)
+    add_test(NAME python_${name} COMMAND "${BAN_PYTHON_EXECUTABLE}" -m pytest -q -s -p no:cacheprovider "${test}")
+    set_tests_properties(python_${name} PROPERTIES ENVIRONMENT "${BAN_PY_TEST_ENV}")
+  endforeach()
+  add_test(NAME blender_ban_blender COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/blender/run.sh")
+  set_tests_properties(blender_ban_blender PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 ENVIRONMENT
+    "${BAN_PY_TEST_ENV};BAN_SOURCE_DIR=${CMAKE_SOURCE_DIR};BAN_TEST_OUTPUT_DIR=${CMAKE_BINARY_DIR}/test-scratch/blender")
+endif()

@@ -85,10 +85,9 @@ py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcom
   return out;
 }
 
-Recovery recover(const py::object& motion_object, const std::string& method, const std::optional<std::string>& model,
+Recovery recover(const ban::Motion& damaged, const std::string& method, const std::optional<std::string>& model,
                  const py::object& max_gap, const std::map<std::string, std::string>& joint_map,
                  bool allow_unmatched_joints, const std::optional<double>& blend_seconds) {
-  const auto& damaged = motion_object.cast<const ban::Motion&>();
   MethodOptions options;
   options.method = method;
   if (model) options.model = *model;

@@ -1,5 +1,7 @@
 #include "motion.hpp"
 
+#include <pybind11/stl.h>
+
 #include <cmath>
 #include <string>
 

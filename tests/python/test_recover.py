@@ -1,0 +1,189 @@
+"""ban.recover: the same values as `ban recover`, the gap report, max_gap, the GIL, bad input;
+ban.corrupt and ban.score as the command computes them."""
+
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import ban
+
+
+@pytest.fixture(scope="module")
+def clip(cmu_clip):
+    amc, asf = cmu_clip
+    return ban.read(str(amc), asf=str(asf))
+
+
+@pytest.fixture(scope="module")
+def damaged(clip):
+    d = ban.corrupt(clip, "random:0.4", seed=11)
+    assert d.missing > 0
+    return d
+
+
+@pytest.mark.parametrize("method", ["ensemble", "ban", "sr-l1", "spline"])
+def test_recover_matches_the_command(cli, damaged, tmp_path, method):
+    src = tmp_path / "damaged.csv"
+    out = tmp_path / "recovered.csv"
+    ban.write(damaged, str(src))
+    run = subprocess.run([cli, "recover", str(src), "-o", str(out), "--method", method],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    from_cli = ban.read(str(out))
+    # The same input the command read (the CSV), through the binding.
+    r = ban.recover(ban.read(str(src)), method=method)
+    assert r.motion.observed.all()
+    diff = np.abs(r.motion.positions - from_cli.positions).max()
+    print(f"{method}: max |ban.recover - ban recover| = {diff:.3g} over {damaged.missing} filled samples")
+    assert diff <= 1e-9
+
+
+def test_recovery_report(damaged):
+    r = ban.recover(damaged, method="linear")
+    assert r.method == "linear"
+    np.testing.assert_array_equal(r.filled, ~damaged.observed)
+    observed = damaged.observed
+    np.testing.assert_array_equal(r.motion.positions[observed], damaged.positions[observed])  # bit for bit
+    assert np.isfinite(r.motion.positions).all()
+    assert sum(g["length"] for g in r.gaps) == damaged.missing
+    for g in r.gaps:
+        j = g["joint_index"]
+        assert g["joint"] == damaged.joints[j] and g["filled"] and g["method"] == "linear"
+        assert not damaged.observed[g["first"]:g["first"] + g["length"], j].any()
+        assert g["seconds"] == pytest.approx(g["length"] / damaged.fps)
+        before, after = g["first"] - 1, g["first"] + g["length"]
+        assert before < 0 or damaged.observed[before, j]
+        assert after >= damaged.frames or damaged.observed[after, j]
+    assert "gaps filled" in repr(r)
+
+
+def test_ensemble_reports_its_weights(damaged):
+    r = ban.recover(damaged)
+    assert r.method == "ensemble"
+    weighted = [g for g in r.gaps if "weights" in g]
+    assert weighted, "every ensemble gap has weights"
+    assert len(weighted) == len(r.gaps)
+    for g in weighted:
+        assert sum(g["weights"].values()) == pytest.approx(1.0)
+
+
+def test_max_gap_leaves_long_gaps_open(clip):
+    damaged = ban.corrupt(clip, "long-gap:0.5:lhumerus", seed=3)  # one 60-frame gap
+    short = ban.corrupt(damaged, "random:0.1", seed=5)  # and 0.5 s gaps elsewhere
+    positions = np.array(short.positions)
+    positions[40:44, 0] = np.nan  # a 4-frame (1/30 s) gap on the root
+    both = ban.Motion(positions, short.joints, short.fps, short.units, parents=short.parents,
+                      file_unit_metres=short.file_unit_metres)
+    r = ban.recover(both, method="spline", max_gap=0.1)
+    long_gaps = [g for g in r.gaps if g["seconds"] > 0.1]
+    short_gaps = [g for g in r.gaps if g["seconds"] <= 0.1]
+    assert long_gaps and short_gaps
+    for g in long_gaps:
+        assert not g["filled"] and g["method"] is None
+        sl = slice(g["first"], g["first"] + g["length"])
+        assert np.isnan(r.motion.positions[sl, g["joint_index"]]).all()
+        assert not r.filled[sl, g["joint_index"]].any()
+    for g in short_gaps:
+        assert g["filled"] and g["method"] == "spline"
+    assert r.filled[40:44, 0].all() and np.isfinite(r.motion.positions[40:44, 0]).all()
+    assert r.motion.missing == sum(g["length"] for g in long_gaps)
+    # No limit fills everything; a limit above every gap too.
+    assert ban.recover(both, method="spline", max_gap=None).motion.missing == 0
+    assert ban.recover(both, method="spline", max_gap=10.0).motion.missing == 0
+
+
+def test_recover_bad_input(clip, damaged):
+    with pytest.raises(ban.ArgumentError, match="unknown method"):
+        ban.recover(damaged, method="magic")
+    for bad in [0.0, -1.0, float("nan"), "long"]:
+        with pytest.raises(ban.ArgumentError, match="max_gap"):
+            ban.recover(damaged, method="linear", max_gap=bad)
+    with pytest.raises(ban.ArgumentError):
+        ban.recover(damaged, method="linear", model="x.pt")
+    with pytest.raises(ban.ArgumentError):
+        ban.recover(damaged, method="ensemble", allow_unmatched_joints=True)
+    with pytest.raises(ban.ArgumentError):
+        ban.recover(damaged, method="spline", joint_map={"root": "hips"})
+    with pytest.raises(ban.IoError):
+        ban.recover(damaged, method="ban", model="/nonexistent/model.pt")
+    nothing = ban.Motion(np.full((10, 2, 3), np.nan), ["a", "b"], 30.0)
+    with pytest.raises(ban.DataError, match="nothing to recover"):
+        ban.recover(nothing, method="linear")
+    # A marker set the model does not know: a SkeletonError from the network, not a crash.
+    markers = ban.Motion(np.array(damaged.positions[:, :3]), ["m1", "m2", "m3"], 120.0, units="cm")
+    with pytest.raises(ban.SkeletonError):
+        ban.recover(markers, method="ban")
+    with pytest.raises(TypeError):
+        ban.recover(np.zeros((3, 1, 3)))
+
+
+def test_the_gil_is_released_while_recovering(damaged):
+    done = threading.Event()
+    result = {}
+
+    def work():
+        started = time.perf_counter()
+        result["r"] = ban.recover(damaged, method="ban")
+        result["seconds"] = time.perf_counter() - started
+        done.set()
+
+    t = threading.Thread(target=work)
+    longest = 0.0
+    t.start()
+    last = time.perf_counter()
+    while not done.is_set():  # busy: the longest pause is how long this thread waited for the GIL
+        now = time.perf_counter()
+        longest = max(longest, now - last)
+        last = now
+    t.join()
+    assert result["r"].motion.missing == 0
+    seconds = result["seconds"]
+    print(f"recover took {seconds:.3f} s; the other thread's longest pause {longest * 1000:.1f} ms")
+    assert seconds > 0.02
+    # Holding the GIL for the whole recovery would pause this thread for all of it.
+    assert longest < seconds / 2
+
+
+def test_corrupt_and_score_match_the_command(cli, clip, tmp_path):
+    truth = tmp_path / "truth.csv"
+    ban.write(clip, str(truth))
+    cut = tmp_path / "cut.csv"
+    run = subprocess.run([cli, "corrupt", str(truth), "--protocol", "long-gap:0.5", "--seed", "9", "-o", str(cut)],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    t = ban.read(str(truth))
+    d = ban.corrupt(t, "long-gap:0.5", seed=9)
+    np.testing.assert_array_equal(d.observed, ban.read(str(cut)).observed)
+    assert ban.corrupt(t, "long-gap:0.5", seed=9).observed.tolist() == d.observed.tolist()  # seeded
+    r = ban.recover(d, method="linear")
+    rec = tmp_path / "rec.csv"
+    ban.write(r.motion, str(rec))
+    run = subprocess.run([cli, "score", str(truth), str(rec), "--mask", str(cut), "--json"],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    import json
+    want = json.loads(run.stdout)
+    got = ban.score(t, r.motion, d)
+    assert got["entries"] == want["entries"] == 60 and got["units"] == want["units"]
+    assert got["rmse"] == pytest.approx(want["rmse"], rel=1e-12)
+    assert got["mean_position_error"] == pytest.approx(want["mean_position_error"], rel=1e-12)
+    # The clip read from AMC has its bones, so the bone errors are there too.
+    assert ban.score(clip, ban.recover(ban.corrupt(clip, "long-gap:0.5", seed=9), method="linear").motion,
+                     ban.corrupt(clip, "long-gap:0.5", seed=9))["bone_error"] is not None
+
+
+def test_corrupt_and_score_bad_input(clip):
+    with pytest.raises(ban.ArgumentError):
+        ban.corrupt(clip, "sometimes", seed=1)
+    with pytest.raises(ban.ArgumentError):
+        ban.corrupt(clip, "random", seed=-1)
+    with pytest.raises(ban.SkeletonError):
+        ban.corrupt(clip, "long-gap:0.5:nosuchjoint", seed=1)
+    other = ban.Motion(np.array(clip.positions[:, :2]), ["a", "b"], clip.fps, "file")
+    with pytest.raises(ban.SkeletonError):
+        ban.score(clip, other, other)
+    with pytest.raises(ban.DataError, match="nothing to score"):
+        ban.score(clip, clip, clip)
