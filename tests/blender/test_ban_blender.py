@@ -83,12 +83,14 @@ def draw_dope_sheet(children, joints, frames, truth_missing, open_mask, svg_path
     """An SVG of every empty's keys over time, in the Dope Sheet's colours: observed keys (type
     KEYFRAME) as white diamonds, filled keys (BREAKDOWN) as small cyan ones, gaps left open as a
     red band. Drawn from the keys in this scene, not a screenshot."""
-    cell, row, left, top = 6, 14, 90, 40
+    cell, row, left, top = 6, 14, 90, 56
     width, height = left + frames * cell + 20, top + len(joints) * row + 50
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" font-family="sans-serif">',
            f'<rect width="{width}" height="{height}" fill="#2b2b2b"/>',
-           f'<text x="10" y="22" fill="#e6e6e6" font-size="13">Dope Sheet keys after bpy.ops.ban.fill_gaps '
-           f'(method ensemble, max gap {MAX_GAP:g} s): CMU 09_01, {len(joints)} empties x {frames} frames</text>']
+           f'<text x="10" y="22" fill="#e6e6e6" font-size="13">Keyframes after bpy.ops.ban.fill_gaps '
+           f'(method ensemble, max gap {MAX_GAP:g} s), CMU 09_01: {len(joints)} empties x {frames} frames</text>',
+           '<text x="10" y="38" fill="#9a9a9a" font-size="11">drawn from the scene\'s keyframes by the headless '
+           'test, not a screenshot</text>']
     for j, name in enumerate(joints):
         y = top + j * row
         out.append(f'<rect x="{left}" y="{y}" width="{frames * cell}" height="{row - 2}" fill="{"#353535" if j % 2 else "#303030"}"/>')
@@ -223,8 +225,8 @@ def main():
     np.testing.assert_array_equal(np.asarray(back.observed), ~open_mask)
     check(np.allclose(np.asarray(back.positions)[~open_mask], got[~open_mask], atol=1e-2), "exported values")
 
-    draw_dope_sheet(children, joints, frames, ~observed, open_mask, os.path.join(opts.out, "blender-dope-sheet.svg"),
-                    os.path.join(opts.out, "blender-dope-sheet.png"))
+    draw_dope_sheet(children, joints, frames, ~observed, open_mask, os.path.join(opts.out, "blender-keys.svg"),
+                    os.path.join(opts.out, "blender-keys.png"))
     bpy.ops.preferences.addon_disable(module="ban_blender")
     print("ban_blender test: OK")
 
