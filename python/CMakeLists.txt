@@ -12,6 +12,9 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
 endif()
 find_package(Python3 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 CONFIG REQUIRED)
+# pybind11 adds -flto unless this is defined: the library is not built with LTO either, and the
+# LTO link of the modules only adds time.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 
 # What the module links: one variable, so the library split (ban::core without LibTorch,
 # ban::torch) changes one line here.
