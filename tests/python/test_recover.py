@@ -24,7 +24,7 @@ def damaged(clip):
     return d
 
 
-@pytest.mark.parametrize("method", ["ensemble", "ban", "sr-l1", "spline"])
+@pytest.mark.parametrize("method", ban.methods)
 def test_recover_matches_the_command(cli, damaged, tmp_path, method):
     src = tmp_path / "damaged.csv"
     out = tmp_path / "recovered.csv"
@@ -38,6 +38,20 @@ def test_recover_matches_the_command(cli, damaged, tmp_path, method):
     assert r.motion.observed.all()
     diff = np.abs(r.motion.positions - from_cli.positions).max()
     print(f"{method}: max |ban.recover - ban recover| = {diff:.3g} over {damaged.missing} filled samples")
+    assert diff <= 1e-9
+
+
+def test_recover_matches_the_command_on_markers_with_real_gaps(cli, data_dir, tmp_path):
+    """A C3D marker clip with its own gaps: not the model's joints, so the classical ensemble."""
+    c3d = data_dir / "markers" / "samples" / "c3d" / "c3dorg_sample01__Eb015pr.c3d"
+    out = tmp_path / "recovered.csv"
+    run = subprocess.run([cli, "recover", str(c3d), "-o", str(out)], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    clip = ban.read(str(c3d))
+    r = ban.recover(clip)
+    assert r.method == "the classical ensemble" and clip.missing > 0
+    diff = np.abs(r.motion.positions - ban.read(str(out)).positions).max()
+    print(f"markers: max |ban.recover - ban recover| = {diff:.3g} over {clip.missing} filled samples")
     assert diff <= 1e-9
 
 
