@@ -1,6 +1,6 @@
 # The Python module `ban` (pybind11): a package folder <build>/python/ban holding __init__.py and
-# two extension modules. ban._core wraps the torch-free API; ban._eval (corrupt, score) is the
-# only part that includes LibTorch headers and is imported on first use.
+# the extension module ban._core, linked to the torch-free core: `import ban` loads no LibTorch;
+# a network method loads libban's network backend on first use, as the C++ facade does.
 #
 # Import it from the build tree with PYTHONPATH=<build>/python; `cmake --install` puts the
 # package into the Python's dist-packages (Debian) or site-packages folder under the prefix.
@@ -16,20 +16,14 @@ find_package(pybind11 2.6 CONFIG REQUIRED)
 # LTO link of the modules only adds time.
 set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 
-# What the module links: one variable, so the library split (ban::core without LibTorch,
-# ban::torch) changes one line here.
-set(BAN_PY_LINK ban::ban)
-# ban._eval needs the torch-level helpers (masking, metrics).
-set(BAN_PY_EVAL_LINK ${BAN_PY_LINK})
+# What the module links: one variable (the torch-free core only).
+set(BAN_PY_LINK ban::core)
 
 set(BAN_PY_PACKAGE_DIR "${CMAKE_CURRENT_BINARY_DIR}/ban")
 
-pybind11_add_module(ban_py_core MODULE src/module.cpp src/motion.cpp src/errors.cpp src/methods.cpp)
-pybind11_add_module(ban_py_eval MODULE src/eval.cpp src/errors.cpp)
+pybind11_add_module(ban_py_core MODULE src/module.cpp src/motion.cpp src/errors.cpp src/methods.cpp src/damage.cpp)
 set_target_properties(ban_py_core PROPERTIES OUTPUT_NAME _core)
-set_target_properties(ban_py_eval PROPERTIES OUTPUT_NAME _eval)
 target_link_libraries(ban_py_core PRIVATE ${BAN_PY_LINK})
-target_link_libraries(ban_py_eval PRIVATE ${BAN_PY_EVAL_LINK})
 
 # Installed: <prefix>/lib/pythonX.Y/{dist,site}-packages/ban/_core.so finds libban in <prefix>/lib.
 execute_process(
@@ -40,12 +34,10 @@ set(BAN_PYTHON_INSTALL_DIR "${BAN_PY_DEFAULT_INSTALL_DIR}" CACHE STRING
     "Where `cmake --install` puts the ban package, relative to the prefix")
 file(RELATIVE_PATH BAN_PY_RPATH "/prefix/${BAN_PYTHON_INSTALL_DIR}/ban" "/prefix/${CMAKE_INSTALL_LIBDIR}")
 
-foreach(target ban_py_core ban_py_eval)
-  target_compile_options(${target} PRIVATE ${BAN_WARNINGS})
-  set_target_properties(${target} PROPERTIES
-    LIBRARY_OUTPUT_DIRECTORY "${BAN_PY_PACKAGE_DIR}"
-    INSTALL_RPATH "$ORIGIN/${BAN_PY_RPATH}")
-endforeach()
+target_compile_options(ban_py_core PRIVATE ${BAN_WARNINGS})
+set_target_properties(ban_py_core PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY "${BAN_PY_PACKAGE_DIR}"
+  INSTALL_RPATH "$ORIGIN/${BAN_PY_RPATH}")
 
 # The pure-Python part, copied next to the extensions at build time.
 set(BAN_PY_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/ban/__init__.py")
@@ -55,9 +47,9 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E copy ${BAN_PY_SOURCES} "${BAN_PY_PACKAGE_DIR}/"
   DEPENDS ${BAN_PY_SOURCES}
   COMMENT "Copying the ban Python package")
-add_custom_target(ban_py ALL DEPENDS "${BAN_PY_PACKAGE_DIR}/__init__.py" ban_py_core ban_py_eval)
+add_custom_target(ban_py ALL DEPENDS "${BAN_PY_PACKAGE_DIR}/__init__.py" ban_py_core)
 
-install(TARGETS ban_py_core ban_py_eval LIBRARY DESTINATION "${BAN_PYTHON_INSTALL_DIR}/ban")
+install(TARGETS ban_py_core LIBRARY DESTINATION "${BAN_PYTHON_INSTALL_DIR}/ban")
 install(FILES ${BAN_PY_SOURCES} DESTINATION "${BAN_PYTHON_INSTALL_DIR}/ban")
 
 # For tests/CMakeLists.txt.

@@ -22,6 +22,8 @@ from ._core import (  # noqa: F401
     LimitError,
     Motion,
     ParseError,
+    corrupt,
+    score,
     Recovery,
     SkeletonError,
     methods,
@@ -35,19 +37,3 @@ __all__ = [
     "LimitError", "DataError", "InternalError", "Motion", "Recovery", "methods", "read", "write", "recover",
     "corrupt", "score",
 ]
-
-
-def corrupt(motion, protocol="random", *, seed):
-    """A copy of `motion` damaged by a seeded protocol, as `ban corrupt` does: "random", "random:0.2",
-    "long-gap", "long-gap:1.5", "long-gap:1.5:lhumerus", "extremity:1.5", "long-random:0.4" or
-    "observed" (see ban/masking.hpp). Already-missing samples stay missing."""
-    from . import _eval
-    return _eval.corrupt(motion, protocol, seed=seed)
-
-
-def score(truth, recovered, damaged):
-    """Recovery errors over the samples `damaged` lacks and `truth` has, in the truth's units, as
-    `ban score` reports them: a dict with rmse, mean_position_error, bone_length_error and bone_error
-    (None without bones), entries, frames and units."""
-    from . import _eval
-    return _eval.score(truth, recovered, damaged)

@@ -75,6 +75,4 @@ void define_errors(py::module_& module) {
   py::register_exception_translator(&translate);
 }
 
-void use_errors_of_core() { py::register_exception_translator(&translate); }
-
 }  // namespace banpy

@@ -12,8 +12,4 @@ namespace banpy {
 // translator that raises them for any ban::Error thrown through a binding.
 void define_errors(pybind11::module_& module);
 
-// Registers the same translator in another extension module (ban._eval): it raises the classes
-// ban._core defined, so `except ban.Error` catches errors from both.
-void use_errors_of_core();
-
 }  // namespace banpy

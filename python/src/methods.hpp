@@ -1,5 +1,5 @@
 // The gap-filling methods `ban recover --method` offers, built from the library's fillers the
-// way examples/cli/recover.cpp builds them. Pure C++ (no Python calls): it runs with the GIL
+// way tools/ban/recover.cpp builds them. Pure C++ (no Python calls): it runs with the GIL
 // released. This composition belongs in the library (a "filler by method name" factory shared
 // with the CLI); until it is there, this file is the only place the binding holds it.
 #pragma once

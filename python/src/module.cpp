@@ -1,4 +1,5 @@
-// ban._core: the torch-free part of libban for Python (ban/__init__.py re-exports it).
+// ban._core: libban for Python, linked to the torch-free core (ban/__init__.py re-exports it). The
+// network methods load libban's network backend (and LibTorch) on first use, as the C++ facade does.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -14,6 +15,7 @@
 #include "ban/fill/gap_policy.hpp"
 #include "ban/io/manifest.hpp"
 #include "ban/version.hpp"
+#include "damage.hpp"
 #include "errors.hpp"
 #include "methods.hpp"
 #include "motion.hpp"
@@ -129,6 +131,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "libban's torch-free API: reading, writing and filling the gaps of motion-capture clips";
   define_errors(m);
   define_motion(m);
+  define_damage(m);
   m.attr("__version__") = ban::version();
   m.attr("methods") = py::cast(method_names());
 

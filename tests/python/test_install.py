@@ -16,7 +16,7 @@ def test_installed_package_imports_and_recovers(tmp_path, cmu_clip):
     subprocess.run(["cmake", "--install", build, "--prefix", str(prefix)], check=True, capture_output=True)
     package = prefix / rel / "ban"
     assert (package / "__init__.py").is_file()
-    assert list(package.glob("_core*.so")) and list(package.glob("_eval*.so"))
+    assert list(package.glob("_core*.so"))
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "BAN_MODEL", "LD_LIBRARY_PATH")}
     env["PYTHONPATH"] = str(prefix / rel)
     code = ("import ban, numpy as np\n"

@@ -2,6 +2,7 @@
 
 import copy
 import math
+import subprocess
 import sys
 
 import numpy as np
@@ -21,11 +22,50 @@ def test_version_is_the_library_version():
     assert ban.__version__ == expected
 
 
-def test_import_does_not_load_the_torch_level_helpers():
-    import subprocess
-    out = subprocess.run([sys.executable, "-c", "import ban, sys; print('ban._eval' in sys.modules)"],
-                         capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
+LIBTORCH_PROBE = """
+import sys
+import numpy as np
+import ban
+
+def torch_loaded():
+    with open("/proc/self/maps") as f:
+        return any("libtorch" in line or "libc10" in line for line in f)
+
+print(torch_loaded())
+p = np.random.default_rng(1).normal(size=(60, 31, 3))
+p[10:20, 3] = np.nan
+names = ban.read(sys.argv[1], asf=sys.argv[2]).joints
+m = ban.Motion(p, names, 120.0)
+for method in ["linear", "spline", "sr-l1", "pca", "lrmc"]:
+    ban.recover(m, method=method)
+ban.score(m, ban.recover(m, method="linear").motion, ban.corrupt(m, "long-gap:0.1", seed=1))
+print(torch_loaded())
+try:
+    r = ban.recover(m, method="ban")
+    print(torch_loaded(), r.motion.missing)
+except ban.IoError as e:
+    print("IoError", e)
+"""
+
+
+def _probe(cmu_clip, **env):
+    import os
+    out = subprocess.run([sys.executable, "-c", LIBTORCH_PROBE, str(cmu_clip[0]), str(cmu_clip[1])],
+                         capture_output=True, text=True, env={**os.environ, **env})
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip().splitlines()
+
+
+def test_import_and_classical_fills_do_not_load_libtorch(cmu_clip):
+    # Only a network method loads libban's network backend, and with it LibTorch.
+    assert _probe(cmu_clip) == ["False", "False", "True 0"]
+
+
+def test_without_the_network_backend_classical_fills_work_and_networks_say_why(cmu_clip, tmp_path):
+    missing = str(tmp_path / "no-backend.so")
+    lines = _probe(cmu_clip, BAN_BACKEND=missing)
+    assert lines[:2] == ["False", "False"]
+    assert lines[2].startswith("IoError") and missing in lines[2], lines[2]
 
 
 def test_nan_marks_a_missing_sample():

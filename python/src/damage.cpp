@@ -1,7 +1,7 @@
-// ban._eval: ban.corrupt and ban.score, as `ban corrupt` / `ban score` compute them. The only
-// binding source that includes LibTorch headers: the damage protocols (ban/masking.hpp) and the
-// scores (ban/metrics.hpp) take at::Tensor masks today. ban/__init__.py imports this module on
-// the first call of ban.corrupt or ban.score, so `import ban` alone does not need it.
+// ban.corrupt and ban.score, as `ban corrupt` / `ban score` compute them, from the torch-free
+// masking (ban/masking.hpp) and metrics (ban/metrics.hpp).
+#include "damage.hpp"
+
 #include <pybind11/pybind11.h>
 
 #include <cmath>
@@ -11,9 +11,10 @@
 #include "ban/error.hpp"
 #include "ban/masking.hpp"
 #include "ban/metrics.hpp"
-#include "errors.hpp"
 
 namespace py = pybind11;
+
+namespace banpy {
 
 namespace {
 
@@ -51,9 +52,15 @@ py::dict score(const ban::Motion& truth, const ban::Motion& recovered, const ban
 
 }  // namespace
 
-PYBIND11_MODULE(_eval, m) {
-  py::module_::import("ban._core");  // ban.Motion and the exception classes
-  banpy::use_errors_of_core();
-  m.def("corrupt", &corrupt, py::arg("motion"), py::arg("protocol") = "random", py::kw_only(), py::arg("seed"));
-  m.def("score", &score, py::arg("truth"), py::arg("recovered"), py::arg("damaged"));
+void define_damage(py::module_& m) {
+  m.def("corrupt", &corrupt, py::arg("motion"), py::arg("protocol") = "random", py::kw_only(), py::arg("seed"),
+        "A copy of `motion` damaged by a seeded protocol, as `ban corrupt` does: random, random:0.2, long-gap, "
+        "long-gap:1.5, long-gap:1.5:lhumerus, extremity:1.5, long-random:0.4 or observed (ban/masking.hpp). "
+        "Already-missing samples stay missing.");
+  m.def("score", &score, py::arg("truth"), py::arg("recovered"), py::arg("damaged"),
+        "Recovery errors over the samples `damaged` lacks and `truth` has, in the truth's units, as `ban score` "
+        "reports them: rmse, mean_position_error, bone_length_error and bone_error (None when not defined), "
+        "entries, frames, units.");
 }
+
+}  // namespace banpy
