@@ -5,6 +5,8 @@
 // missing in the filled one. Torch-free.
 #pragma once
 
+#include "ban/export.hpp"
+
 #include <cstddef>
 #include <vector>
 
@@ -14,7 +16,7 @@ namespace ban {
 
 // One gap: frames [first, first + length) of `joint` are missing, and the frames just outside
 // that range (when they exist) are observed.
-struct Gap {
+struct BAN_API Gap {
   std::size_t joint = 0;
   std::size_t first = 0;
   std::size_t length = 0;  // frames, >= 1
@@ -26,17 +28,17 @@ struct Gap {
 // The maximal runs of missing samples of `motion`, per joint in joint order, then by first
 // frame. A gap may touch the clip's start or end. Throws DataError when the observed mask's size
 // is not frames * joints.
-std::vector<Gap> find_gaps(const Motion& motion);
+BAN_API std::vector<Gap> find_gaps(const Motion& motion);
 
 // The gap's duration in seconds: length / fps. ArgumentError when fps is not positive and finite.
-double gap_seconds(const Gap& gap, double fps);
+BAN_API double gap_seconds(const Gap& gap, double fps);
 
 // Whether a gap is too long to fill: its duration exceeds `max_gap_seconds`. A non-finite (+inf)
 // limit keeps every gap fillable. ArgumentError when max_gap_seconds is negative or NaN, or fps is
 // not positive and finite.
-bool is_long_gap(const Gap& gap, double fps, double max_gap_seconds);
+BAN_API bool is_long_gap(const Gap& gap, double fps, double max_gap_seconds);
 
-struct GapOutcome {
+struct BAN_API GapOutcome {
   Gap gap;
   bool filled = false;  // false: longer than the limit, left missing
 };
@@ -47,6 +49,6 @@ struct GapOutcome {
 // sample of `filled` is left bit for bit. Returns every gap of `damaged` (find_gaps order) with
 // whether it stays filled. DataError when the two clips' shapes differ; ArgumentError as
 // is_long_gap.
-std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Motion& filled, double max_gap_seconds);
+BAN_API std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Motion& filled, double max_gap_seconds);
 
 }  // namespace ban
