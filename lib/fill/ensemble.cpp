@@ -6,33 +6,11 @@
 #include <limits>
 
 #include "ban/error.hpp"
+#include "ban/fill/gap_policy.hpp"
 
 namespace ban {
 
 namespace ensemble_detail {
-
-struct Interval {
-  std::size_t joint = 0, first = 0, frames = 0;
-};
-
-// Maximal runs of missing frames, per joint, in joint-major order.
-std::vector<Interval> find_gaps(const Motion& m) {
-  std::vector<Interval> gaps;
-  const std::size_t F = m.frames();
-  for (std::size_t j = 0; j < m.joints(); ++j) {
-    for (std::size_t f = 0; f < F;) {
-      if (m.is_observed(f, j)) {
-        ++f;
-        continue;
-      }
-      std::size_t e = f;
-      while (e < F && !m.is_observed(e, j)) ++e;
-      gaps.push_back({j, f, e - f});
-      f = e;
-    }
-  }
-  return gaps;
-}
 
 // Per joint, which frames a probe may not touch (missing, or already a probe), with prefix sums
 // so a candidate place is checked in O(1).
@@ -51,7 +29,7 @@ class ProbePlanner {
     return prefix_[j][static_cast<std::size_t>(b)] == prefix_[j][static_cast<std::size_t>(a)];
   }
   void block(const Interval& p) {
-    for (std::size_t f = p.first; f < p.first + p.frames; ++f) blocked_[p.joint][f] = 1;
+    for (std::size_t f = p.first; f < p.first + p.length; ++f) blocked_[p.joint][f] = 1;
     rebuild(p.joint);
   }
   // The nearest place for a probe of `length` frames with `guard` free frames on both sides,
@@ -94,14 +72,14 @@ struct ProbeScore {
   void add(const std::vector<Motion>& probe_fills, const Motion& truth, const Interval& p) {
     if (sse.empty()) sse.assign(probe_fills.size(), 0.0);
     for (std::size_t k = 0; k < probe_fills.size(); ++k) {
-      for (std::size_t f = p.first; f < p.first + p.frames; ++f) {
+      for (std::size_t f = p.first; f < p.first + p.length; ++f) {
         for (int a = 0; a < 3; ++a) {
           const double d = probe_fills[k].at(f, p.joint, a) - truth.at(f, p.joint, a);
           sse[k] += d * d;
         }
       }
     }
-    frames += p.frames;
+    frames += p.length;
   }
   void add(const ProbeScore& other) {
     if (other.frames == 0) return;
@@ -136,7 +114,7 @@ Motion hidden(const Motion& damaged, const std::vector<std::vector<Interval>>& p
   Motion probed = damaged;
   for (const auto& list : probes) {
     for (const Interval& p : list) {
-      for (std::size_t f = p.first; f < p.first + p.frames; ++f) {
+      for (std::size_t f = p.first; f < p.first + p.length; ++f) {
         probed.observed[f * damaged.joints() + p.joint] = 0;
         for (int a = 0; a < 3; ++a) probed.at(f, p.joint, a) = std::numeric_limits<double>::quiet_NaN();
       }
@@ -155,7 +133,7 @@ Motion checked_fill(const EnsembleMember& member, const Motion& clip, const Moti
 
 // The gap's samples in `out`: the members' fills weighted, marked observed.
 void blend_gap(const Interval& gap, const std::vector<double>& weights, const std::vector<Motion>& fills, Motion& out) {
-  for (std::size_t f = gap.first; f < gap.first + gap.frames; ++f) {
+  for (std::size_t f = gap.first; f < gap.first + gap.length; ++f) {
     for (int a = 0; a < 3; ++a) {
       double v = 0.0;
       for (std::size_t k = 0; k < fills.size(); ++k) {
@@ -200,15 +178,15 @@ std::vector<std::vector<Interval>> EnsembleFiller::plan_probes(const Motion& dam
     const int dir = round % 2 == 0 ? -1 : 1;
     for (std::size_t i = 0; i < gaps.size(); ++i) {
       const Interval& gap = gaps[i];
-      if (gap.frames >= damaged.frames()) continue;
-      const auto guard = static_cast<std::size_t>(std::ceil(std::max(min_guard, options_.guard_fraction * static_cast<double>(gap.frames))));
+      if (gap.length >= damaged.frames()) continue;
+      const auto guard = static_cast<std::size_t>(std::ceil(std::max(min_guard, options_.guard_fraction * static_cast<double>(gap.length))));
       // The gap's own length first, then halves down to min_probe_share of it.
-      const double shortest = std::max(1.0, options_.min_probe_share * static_cast<double>(gap.frames));
+      const double shortest = std::max(1.0, options_.min_probe_share * static_cast<double>(gap.length));
       Interval p;
       bool ok = false;
-      for (std::size_t length = gap.frames; static_cast<double>(length) >= shortest && !ok; length /= 2) {
-        ok = planner.place(gap.joint, gap.first, gap.frames, length, guard, dir, p) ||
-             planner.place(gap.joint, gap.first, gap.frames, length, guard, -dir, p);
+      for (std::size_t length = gap.length; static_cast<double>(length) >= shortest && !ok; length /= 2) {
+        ok = planner.place(gap.joint, gap.first, gap.length, length, guard, dir, p) ||
+             planner.place(gap.joint, gap.first, gap.length, length, guard, -dir, p);
       }
       if (!ok) continue;
       planner.block(p);
@@ -224,12 +202,12 @@ EnsembleGap EnsembleFiller::gap_weights(const Interval& gap, const ProbeScore* s
   EnsembleGap g;
   g.joint = gap.joint;
   g.first = gap.first;
-  g.frames = gap.frames;
+  g.frames = gap.length;
   g.source = source;
   const double n = score ? static_cast<double>(score->frames) : 0.0, n0 = options_.prior_seconds * fps;
   g.probe_frames = score ? score->frames : 0;
   g.probe_rmse = score ? score->rmse() : std::vector<double>(K, std::numeric_limits<double>::quiet_NaN());
-  const double seconds = static_cast<double>(gap.frames) / fps;
+  const double seconds = static_cast<double>(gap.length) / fps;
   for (std::size_t k = 0; k < K; ++k) {
     const double prior = members_[k].prior(seconds) / metres;
     // Geometric shrinkage: a slow clip's interpolation error of 2 mm on its probes must not be
@@ -276,7 +254,7 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     const Interval& gap = gaps[i];
     const bool own = gap_score[i].frames > 0 &&
-                     static_cast<double>(gap_score[i].frames) >= options_.min_probe_share * static_cast<double>(gap.frames);
+                     static_cast<double>(gap_score[i].frames) >= options_.min_probe_share * static_cast<double>(gap.length);
     EnsembleGap g = own                                    ? gap_weights(gap, &gap_score[i], "probes", damaged.fps, metres)
                     : joint_score[gap.joint].frames > 0 ? gap_weights(gap, &joint_score[gap.joint], "joint", damaged.fps, metres)
                     : clip_score.frames > 0             ? gap_weights(gap, &clip_score, "clip", damaged.fps, metres)

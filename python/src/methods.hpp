@@ -1,7 +1,6 @@
-// The gap-filling methods `ban recover --method` offers, built from the library's fillers the
-// way tools/ban/recover.cpp builds them. Pure C++ (no Python calls): it runs with the GIL
-// released. This composition belongs in the library (a "filler by method name" factory shared
-// with the CLI); until it is there, this file is the only place the binding holds it.
+// The gap-filling methods `ban recover --method` offers, through the library's ban::fill_with
+// (ban/fill/method.hpp), with the ensemble's report as (member, weight) pairs. Pure C++ (no
+// Python calls): it runs with the GIL released.
 #pragma once
 
 #include <cstddef>
@@ -17,7 +16,7 @@ namespace banpy {
 struct MethodOptions {
   std::string method = "ensemble";  // ensemble, ban, lstm, fcnn, sr-l1, lrmc, pca, spline, linear
   std::string model;                // ban / lstm / fcnn: model file; empty = the shipped one
-  std::map<std::string, std::string> joint_map;  // ban / lstm / fcnn only (RecoverOptions)
+  std::map<std::string, std::string> joint_map;  // renames the clip's joints (every method)
   bool allow_unmatched_joints = false;           // ban / lstm / fcnn only
   double blend_seconds = -1.0;                   // < 0: RecoverOptions' default
 };

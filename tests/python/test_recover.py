@@ -119,8 +119,9 @@ def test_recover_bad_input(clip, damaged):
         ban.recover(damaged, method="linear", model="x.pt")
     with pytest.raises(ban.ArgumentError):
         ban.recover(damaged, method="ensemble", allow_unmatched_joints=True)
-    with pytest.raises(ban.ArgumentError):
-        ban.recover(damaged, method="spline", joint_map={"root": "hips"})
+    # joint_map renames the clip's joints for every method; the result keeps the clip's names.
+    renamed = ban.recover(damaged, method="spline", joint_map={"root": "hips"})
+    assert list(renamed.motion.joints) == list(damaged.joints)
     with pytest.raises(ban.IoError):
         ban.recover(damaged, method="ban", model="/nonexistent/model.pt")
     nothing = ban.Motion(np.full((10, 2, 3), np.nan), ["a", "b"], 30.0)

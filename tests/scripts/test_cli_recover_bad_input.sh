@@ -108,8 +108,8 @@ expect_fail "$bad/no_known_joint.csv: nothing to recover from: no joint the mode
 expect_fail "$work/bad_map.txt:1: expected 'clip_name model_name'" "$work/damaged.csv" "${model[@]}" --joint-map "$work/bad_map.txt"
 expect_fail "$work/nonexistent.pt: cannot open" "$work/damaged.csv" --model "$work/nonexistent.pt"
 expect_fail "$work/truncated_model.pt: model file is corrupt or truncated" "$work/damaged.csv" --model "$work/truncated_model.pt"
-expect_fail "unknown --method 'nope'" "$work/damaged.csv" --method nope
-expect_fail "--allow-unmatched-joints works with the network methods only" "$bad/unknown_joints.csv" --allow-unmatched-joints
+expect_fail "--method: unknown method 'nope'" "$work/damaged.csv" --method nope
+expect_fail "allow_unmatched_joints works with the network methods only" "$bad/unknown_joints.csv" --allow-unmatched-joints
 
 
 # An output folder that does not exist: the error names the output; nothing is created.

@@ -6,13 +6,8 @@
 #include <cmath>
 #include <memory>
 
-#include "ban/cmu_skeleton.hpp"
 #include "ban/error.hpp"
-#include "ban/fill/default_fill.hpp"
-#include "ban/fill/interpolate.hpp"
-#include "ban/fill/lrmc.hpp"
-#include "ban/fill/pca.hpp"
-#include "ban/fill/sr_l1.hpp"
+#include "ban/fill/method.hpp"
 #include "ban/io/manifest.hpp"
 #include "ban/io/csv.hpp"
 #include "ban/recover.hpp"
@@ -22,113 +17,42 @@ namespace ban::cli {
 
 namespace {
 
-const char* const kMethods = "ensemble, ban, lstm, fcnn, sr-l1, lrmc, pca, spline or linear";
-
-bool known_method(const std::string& m) {
-  for (const char* k : {"ensemble", "ban", "lstm", "fcnn", "sr-l1", "lrmc", "pca", "spline", "linear"})
-    if (m == k) return true;
-  return false;
-}
-
-// The clip with its joints renamed by the map (the model's names), same parents.
-Motion renamed(const Motion& m, const std::map<std::string, std::string>& map) {
-  if (map.empty()) return m;
-  std::vector<std::string> names = m.skeleton.names();
-  for (auto& n : names)
-    if (auto it = map.find(n); it != map.end()) n = it->second;
-  Motion out = m;
-  out.skeleton = Skeleton(names, m.skeleton.parents());
-  return out;
-}
-
 // Mean weight of each member over the gaps, as "ban 0.31, sr-l1 0.52, ...".
-std::string weight_summary(const EnsembleFiller& filler, const std::vector<EnsembleGap>& gaps) {
-  std::vector<double> mean(filler.members().size(), 0.0);
+std::string weight_summary(const MethodFill& r) {
+  std::vector<double> mean(r.member_names.size(), 0.0);
   std::size_t probed = 0;
-  for (const auto& g : gaps) {
-    for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += g.weights[k] / static_cast<double>(gaps.size());
+  for (const auto& g : r.gaps) {
+    for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += g.weights[k] / static_cast<double>(r.gaps.size());
     probed += g.source == "probes";
   }
   std::string s;
-  for (std::size_t k = 0; k < mean.size(); ++k) s += fmt::format("{}{} {:.2f}", k ? ", " : "", filler.members()[k].name, mean[k]);
-  return fmt::format("{} gaps, {} weighted by their own probes; mean weights: {}", gaps.size(), probed, s);
+  for (std::size_t k = 0; k < mean.size(); ++k) s += fmt::format("{}{} {:.2f}", k ? ", " : "", r.member_names[k], mean[k]);
+  return fmt::format("{} gaps, {} weighted by their own probes; mean weights: {}", r.gaps.size(), probed, s);
 }
 
-struct Filled {
-  Motion motion;
-  std::string used;    // the method's name as reported
-  std::string detail;  // " (...)" for the report line, or empty
-};
-
-Filled fill_network(const std::string& method, const Motion& damaged, RecoverOptions options) {
-  if (method != "ban" && options.model_path.empty()) {
-    options.model_path = Recoverer::shipped_model_path("baselines/" + method + "-cmu31.pt");
+// " (...)" after the method's name in the report line.
+std::string detail(const MethodFill& r, FillMethod method) {
+  if (r.network) {
+    const RecoveryStats& st = *r.network;
+    std::string d = fmt::format(" ({} windows, {:.2f} s, {:.0f} frames/s)", st.windows, st.seconds,
+                                static_cast<double>(st.frames) / std::max(st.seconds, 1e-9));
+    if (!st.interpolated_joints.empty()) {
+      std::string names;
+      for (const auto& n : st.interpolated_joints) names += (names.empty() ? "" : ", ") + n;
+      d += "; interpolated (unknown to the model): " + names;
+    }
+    return d;
   }
-  const Recoverer recoverer(options);
-  Recovery r = recoverer.recover(damaged);
-  std::string detail = fmt::format(" ({} windows, {:.2f} s, {:.0f} frames/s)", r.stats.windows, r.stats.seconds,
-                                   static_cast<double>(r.stats.frames) / std::max(r.stats.seconds, 1e-9));
-  if (!r.stats.interpolated_joints.empty()) {
-    std::string names;
-    for (const auto& n : r.stats.interpolated_joints) names += (names.empty() ? "" : ", ") + n;
-    detail += "; interpolated (unknown to the model): " + names;
-  }
-  return {std::move(r.motion), recoverer.name(), detail};  // name: the model file's architecture
-}
-
-Filled fill_default(const Motion& damaged, const RecoverOptions& options) {
-  DefaultFillOptions o;
-  o.ban = options;
-  o.ban.joint_map.clear();  // the clip is renamed once, for every member
-  const DefaultFiller filler(o);
-  std::vector<EnsembleGap> gaps;
-  const Motion named = renamed(damaged, options.joint_map);
-  Filled out{filler.fill(named, &gaps), "ensemble", {}};
-  out.motion.skeleton = damaged.skeleton;
-  if (filler.fits_model(named)) {
-    out.detail = " (" + weight_summary(filler.ensemble(), gaps) + ")";
-  } else {
-    out.used = "the classical ensemble";
-    out.detail = " (the clip's joints are not the model's, so no network: " + weight_summary(filler.classical(), gaps) + ")";
-  }
-  return out;
-}
-
-// A clip without bones (CSV) under CMU names gets the CMU hierarchy, so SR-L1 can match its scale.
-Motion with_bones(Motion m) {
-  if (!m.skeleton.bones().empty()) return m;
-  try {
-    m.skeleton = cmu_skeleton_for(m.skeleton.names());
-  } catch (const SkeletonError&) {
-  }
-  return m;
-}
-
-Filled fill_classical(const std::string& method, const Motion& damaged, const RecoverOptions& options) {
-  Filled out{{}, method, {}};
-  if (method == "sr-l1") {
-    SrL1Options sr;
-    sr.match_scale = true;
-    out.motion = SrL1Filler::load_dictionary(Recoverer::shipped_model_path("sr-l1-cmu31.json"), sr)
-                     .fill(with_bones(renamed(damaged, options.joint_map)));
-    out.motion.skeleton = damaged.skeleton;
-  } else if (method == "lrmc") {
-    out.motion = LrmcFiller().fill(damaged);
-  } else if (method == "pca") {
-    out.motion = PcaFiller().fill(damaged);
-  } else if (method == "linear") {
-    out.motion = LinearFiller().fill(damaged);
-  } else {
-    out.motion = SplineFiller().fill(damaged);
-  }
-  return out;
+  if (method != FillMethod::Ensemble) return {};
+  if (r.used == "ensemble") return " (" + weight_summary(r) + ")";
+  return " (the clip's joints are not the model's, so no network: " + weight_summary(r) + ")";
 }
 
 }  // namespace
 
 void add_recover_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("recover", "Fill the missing cells of a clip (CSV, BVH or AMC) and write a CSV");
-  static std::string in, out, method = "ensemble", model, joint_map, asf;
+  static std::string in, out, method = to_string(MethodSpec{}.method), model, joint_map, asf;
   static double fps = 0.0;
   static double blend = RecoverOptions{}.boundary_blend_seconds;
   static bool allow_unmatched = false;
@@ -137,8 +61,8 @@ void add_recover_command(CLI::App& app) {
   cmd->add_option("--model", model, "model file (default: the shipped ban-cmu31.pt)");
   auto* fps_option = cmd->add_option("--fps", fps, "frame rate (default: the file's '# fps=' comment; required if absent)");
   cmd->add_option("--method", method,
-                  "gap filler: ensemble (the default: BAN, LSTM, SR-L1 and interpolation weighted per gap by probe "
-                  "gaps of the same clip), ban, lstm, fcnn, sr-l1, lrmc, pca, spline or linear")
+                  "gap filler: " + fill_method_list() +
+                      "; ensemble (the default) is BAN, LSTM, SR-L1 and interpolation weighted per gap by probe gaps of the same clip")
       ->capture_default_str();
   cmd->add_option("--blend-seconds", blend,
                   "near a gap's edge blend in the spline: its weight is exp(-d/S) at d s from the edge (0 = the network alone)")
@@ -153,9 +77,11 @@ void add_recover_command(CLI::App& app) {
     if (fps_option->count() > 0 && !(fps > 0 && std::isfinite(fps))) {
       throw ArgumentError("--fps must be a positive number, got " + fps_option->results().front(), in);
     }
-    if (!known_method(method)) throw ArgumentError("unknown --method '" + method + "' (use " + kMethods + ")");
-    if (allow_unmatched && method == "ensemble") {
-      throw ArgumentError("--allow-unmatched-joints works with the network methods only (ban, lstm, fcnn)");
+    MethodSpec spec;
+    try {
+      spec.method = parse_fill_method(method);
+    } catch (const ArgumentError& e) {
+      throw ArgumentError(std::string("--method: ") + e.what());
     }
     ban::io::LoadOptions load;
     load.asf = asf;
@@ -166,20 +92,14 @@ void add_recover_command(CLI::App& app) {
     const std::size_t total = damaged.frames() * damaged.joints();
     const std::size_t missing = total - damaged.observed_count();
     if (damaged.observed_count() == 0) throw DataError("every cell is missing: nothing to recover from", in);
-    RecoverOptions options;
-    options.model_path = model;
-    options.allow_unmatched_joints = allow_unmatched;
-    options.boundary_blend_seconds = blend;
-    if (!joint_map.empty()) options.joint_map = read_joint_map(joint_map);
-    Filled r = method == "ban" || method == "lstm" || method == "fcnn" ? fill_network(method, damaged, options)
-               : method == "ensemble"                               ? fill_default(damaged, options)
-                                                                    : fill_classical(method, damaged, options);
-    Motion& filled = r.motion;
-    const std::string& used = r.used;
-    const std::string& detail = r.detail;
-    filled.source = damaged.source;  // a C3D source is rewritten (header, analog data, observed samples kept)
-    io::write_motion(filled, out);   // by the extension of `out`: .csv, .trc or .c3d
-    fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, missing, total, used, detail, out);
+    spec.recover.model_path = model;
+    spec.recover.allow_unmatched_joints = allow_unmatched;
+    spec.recover.boundary_blend_seconds = blend;
+    if (!joint_map.empty()) spec.recover.joint_map = read_joint_map(joint_map);
+    MethodFill r = fill_with(damaged, spec);
+    r.motion.source = damaged.source;  // a C3D source is rewritten (header, analog data, observed samples kept)
+    io::write_motion(r.motion, out);   // by the extension of `out`: .csv, .trc or .c3d
+    fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, missing, total, r.used, detail(r, spec.method), out);
   });
 }
 

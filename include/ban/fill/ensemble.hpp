@@ -21,8 +21,10 @@
 
 namespace ban {
 
+struct Gap;  // ban/fill/gap_policy.hpp
+
 namespace ensemble_detail {
-struct Interval;
+using Interval = Gap;  // a gap or a probe: joint, first frame, length
 struct ProbeScore;
 }  // namespace ensemble_detail
 

@@ -1,0 +1,63 @@
+// Every gap-filling method libban offers, by a typed name: what `ban recover --method`, the
+// Python module's `ban.recover(method=...)` and pipelines call. Torch-free (a network method
+// loads the network backend when it runs).
+//
+//   ban::MethodSpec spec;                                  // the default: the ensemble
+//   spec.method = ban::parse_fill_method("sr-l1");
+//   ban::MethodFill r = ban::fill_with(damaged, spec);     // r.motion: every sample filled
+#pragma once
+
+#include "ban/export.hpp"
+
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ban/fill/ensemble.hpp"
+#include "ban/motion.hpp"
+#include "ban/recover.hpp"
+
+namespace ban {
+
+enum class FillMethod { Ensemble, Ban, Lstm, Fcnn, SrL1, Lrmc, Pca, Spline, Linear };
+
+// "ensemble", "ban", "lstm", "fcnn", "sr-l1", "lrmc", "pca", "spline", "linear".
+BAN_API const char* to_string(FillMethod method) noexcept;
+// The name above; ArgumentError listing the names for anything else.
+BAN_API FillMethod parse_fill_method(std::string_view name);
+// Every method, in the order above.
+BAN_API const std::vector<FillMethod>& fill_methods();
+// "ensemble, ban, ..., spline or linear", for messages and help texts.
+BAN_API std::string fill_method_list();
+// ban, lstm and fcnn: one network model file (RecoverOptions).
+BAN_API bool is_network(FillMethod method) noexcept;
+
+struct BAN_API MethodSpec {
+  FillMethod method = FillMethod::Ensemble;
+  // The network: model_path (empty = the shipped model of the method: models/ban-cmu31.pt, or
+  // models/baselines/<method>-cmu31.pt), boundary blend, allow_unmatched_joints (network methods
+  // only). The ensemble takes model_path and the blend for its BAN member. joint_map renames the
+  // clip's joints to the model's for every method (the result keeps the clip's names).
+  RecoverOptions recover;
+};
+
+struct BAN_API MethodFill {
+  Motion motion;                          // every sample filled; the clip's own skeleton
+  std::string used;                       // the method as reported ("the classical ensemble" for
+                                          // a clip the ensemble's model does not fit)
+  std::vector<EnsembleGap> gaps;          // ensemble: how each gap was weighted
+  std::vector<std::string> member_names;  // ensemble: the members gaps[i].weights refer to
+  std::optional<RecoveryStats> network;   // network methods: windows, time, interpolated joints
+};
+
+// Fills every gap of `damaged` with spec.method. ArgumentError for an option the method does not
+// take (a model file or allow_unmatched_joints for a classical method); otherwise whatever the
+// fillers throw (IoError / CheckpointError for model files, SkeletonError, DataError).
+BAN_API MethodFill fill_with(const Motion& damaged, const MethodSpec& spec);
+
+// `motion` with its joints renamed through `map` (clip name -> new name), same parents.
+BAN_API Motion rename_joints(const Motion& motion, const std::map<std::string, std::string>& map);
+
+}  // namespace ban

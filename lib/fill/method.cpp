@@ -1,0 +1,147 @@
+#include "ban/fill/method.hpp"
+
+#include "ban/cmu_skeleton.hpp"
+#include "ban/error.hpp"
+#include "ban/fill/default_fill.hpp"
+#include "ban/fill/interpolate.hpp"
+#include "ban/fill/lrmc.hpp"
+#include "ban/fill/pca.hpp"
+#include "ban/fill/sr_l1.hpp"
+
+namespace ban {
+
+namespace {
+
+struct Named {
+  FillMethod method;
+  const char* name;
+};
+constexpr Named kNames[] = {{FillMethod::Ensemble, "ensemble"}, {FillMethod::Ban, "ban"},       {FillMethod::Lstm, "lstm"},
+                            {FillMethod::Fcnn, "fcnn"},         {FillMethod::SrL1, "sr-l1"},    {FillMethod::Lrmc, "lrmc"},
+                            {FillMethod::Pca, "pca"},           {FillMethod::Spline, "spline"}, {FillMethod::Linear, "linear"}};
+
+void check_spec(const MethodSpec& spec) {
+  const bool network = is_network(spec.method), ensemble = spec.method == FillMethod::Ensemble;
+  if (spec.recover.allow_unmatched_joints && !network) {
+    throw ArgumentError(std::string("allow_unmatched_joints works with the network methods only (ban, lstm, fcnn), not ") +
+                        to_string(spec.method));
+  }
+  if (!spec.recover.model_path.empty() && !network && !ensemble) {
+    throw ArgumentError(std::string("method '") + to_string(spec.method) + "' takes no model file");
+  }
+}
+
+MethodFill fill_network(const Motion& damaged, const MethodSpec& spec) {
+  RecoverOptions options = spec.recover;
+  if (spec.method != FillMethod::Ban && options.model_path.empty()) {
+    options.model_path = Recoverer::shipped_model_path(std::string("baselines/") + to_string(spec.method) + "-cmu31.pt");
+  }
+  const Recoverer recoverer(options);
+  Recovery r = recoverer.recover(damaged);
+  MethodFill out;
+  out.motion = std::move(r.motion);
+  out.used = recoverer.name();  // the model file's architecture
+  out.network = std::move(r.stats);
+  return out;
+}
+
+MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
+  DefaultFillOptions o;
+  o.ban = spec.recover;
+  o.ban.joint_map.clear();  // the clip is renamed once, for every member
+  const DefaultFiller filler(o);
+  const Motion named = rename_joints(damaged, spec.recover.joint_map);
+  MethodFill out;
+  out.motion = filler.fill(named, &out.gaps);
+  out.motion.skeleton = damaged.skeleton;
+  const bool fits = filler.fits_model(named);
+  out.used = fits ? "ensemble" : "the classical ensemble";
+  for (const auto& member : (fits ? filler.ensemble() : filler.classical()).members()) {
+    out.member_names.push_back(member.name.empty() ? member.filler->name() : member.name);
+  }
+  return out;
+}
+
+// A clip without bones (CSV, C3D, TRC) under CMU names gets the CMU hierarchy, so SR-L1 can
+// match its scale.
+Motion with_cmu_bones(Motion m) {
+  if (!m.skeleton.bones().empty()) return m;
+  try {
+    m.skeleton = cmu_skeleton_for(m.skeleton.names());
+  } catch (const SkeletonError&) {
+  }
+  return m;
+}
+
+Motion fill_classical(const Motion& damaged, const MethodSpec& spec) {
+  switch (spec.method) {
+    case FillMethod::SrL1: {
+      SrL1Options sr;
+      sr.match_scale = true;
+      Motion out = SrL1Filler::load_dictionary(Recoverer::shipped_model_path("sr-l1-cmu31.json"), sr)
+                       .fill(with_cmu_bones(rename_joints(damaged, spec.recover.joint_map)));
+      out.skeleton = damaged.skeleton;
+      return out;
+    }
+    case FillMethod::Lrmc: return LrmcFiller().fill(damaged);
+    case FillMethod::Pca: return PcaFiller().fill(damaged);
+    case FillMethod::Linear: return LinearFiller().fill(damaged);
+    default: return SplineFiller().fill(damaged);
+  }
+}
+
+}  // namespace
+
+const char* to_string(FillMethod method) noexcept {
+  for (const Named& n : kNames)
+    if (n.method == method) return n.name;
+  return "ensemble";
+}
+
+FillMethod parse_fill_method(std::string_view name) {
+  for (const Named& n : kNames)
+    if (name == n.name) return n.method;
+  throw ArgumentError("unknown method '" + std::string(name) + "' (use " + fill_method_list() + ")");
+}
+
+const std::vector<FillMethod>& fill_methods() {
+  static const std::vector<FillMethod> all = [] {
+    std::vector<FillMethod> v;
+    for (const Named& n : kNames) v.push_back(n.method);
+    return v;
+  }();
+  return all;
+}
+
+std::string fill_method_list() {
+  std::string s;
+  const std::size_t n = std::size(kNames);
+  for (std::size_t i = 0; i < n; ++i) s += std::string(i == 0 ? "" : (i + 1 == n ? " or " : ", ")) + kNames[i].name;
+  return s;
+}
+
+bool is_network(FillMethod method) noexcept {
+  return method == FillMethod::Ban || method == FillMethod::Lstm || method == FillMethod::Fcnn;
+}
+
+MethodFill fill_with(const Motion& damaged, const MethodSpec& spec) {
+  check_spec(spec);
+  if (is_network(spec.method)) return fill_network(damaged, spec);
+  if (spec.method == FillMethod::Ensemble) return fill_ensemble(damaged, spec);
+  MethodFill out;
+  out.motion = fill_classical(damaged, spec);
+  out.used = to_string(spec.method);
+  return out;
+}
+
+Motion rename_joints(const Motion& motion, const std::map<std::string, std::string>& map) {
+  if (map.empty()) return motion;
+  std::vector<std::string> names = motion.skeleton.names();
+  for (auto& n : names)
+    if (auto it = map.find(n); it != map.end()) n = it->second;
+  Motion out = motion;
+  out.skeleton = Skeleton(names, motion.skeleton.parents());
+  return out;
+}
+
+}  // namespace ban
