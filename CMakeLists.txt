@@ -130,7 +130,8 @@ install(TARGETS ban_torch ban EXPORT banTorchTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/ban DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ban/models FILES_MATCHING PATTERN "*.pt" PATTERN "sr-l1-*.json")
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ban/models FILES_MATCHING PATTERN "*.pt" PATTERN "sr-l1-*.json"
+  PATTERN "*.tsv")
 install(EXPORT banCoreTargets NAMESPACE ban:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ban)
 install(EXPORT banTorchTargets NAMESPACE ban:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ban)
 configure_package_config_file(cmake/banConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/banConfig.cmake"

@@ -1,6 +1,7 @@
 #include "ban/fill/method.hpp"
 
 #include "ban/cmu_skeleton.hpp"
+#include "ban/convention.hpp"
 #include "ban/error.hpp"
 #include "ban/fill/default_fill.hpp"
 #include "ban/fill/interpolate.hpp"
@@ -31,16 +32,47 @@ void check_spec(const MethodSpec& spec) {
   }
 }
 
+// The map of a clip onto the model when its names are not the model's and it can be mapped
+// (no joint_map, no allow_unmatched_joints: then the caller said how to match); `note` says
+// how it was recognised, or why not.
+std::optional<ModelMap> mappable(const Motion& clip, const Skeleton& model, const MethodSpec& spec, std::string& note) {
+  if (clip.skeleton.names() == model.names() || !spec.recover.joint_map.empty() || spec.recover.allow_unmatched_joints) {
+    return std::nullopt;
+  }
+  std::string why;
+  std::optional<ModelMap> map = map_onto_model(clip, model, &why);
+  note = map ? describe(rank_conventions(clip.skeleton.names()).front()) + "; " + map->bones.summary() : why;
+  return map;
+}
+
+std::string mapped_note(const ModelMap& map, const std::string& rest) {
+  std::size_t through = 0;
+  for (bool s : map.same) through += s ? 1 : 0;
+  std::string s = "; " + std::to_string(through) + " joints through the model";
+  if (!map.unmapped.empty()) {
+    s += ", " + std::to_string(map.unmapped.size()) + " (at no model joint's point) by " + rest + ":";
+    for (const auto& n : map.unmapped) s += " " + n;
+  }
+  return s;
+}
+
 MethodFill fill_network(const Motion& damaged, const MethodSpec& spec) {
   RecoverOptions options = spec.recover;
   if (spec.method != FillMethod::Ban && options.model_path.empty()) {
     options.model_path = Recoverer::shipped_model_path(std::string("baselines/") + to_string(spec.method) + "-cmu31.pt");
   }
   const Recoverer recoverer(options);
-  Recovery r = recoverer.recover(damaged);
   MethodFill out;
-  out.motion = std::move(r.motion);
   out.used = recoverer.name();  // the model file's architecture
+  if (auto map = mappable(damaged, recoverer.skeleton(), spec, out.mapping)) {
+    Recovery r = recoverer.recover(to_model_order(damaged, recoverer.skeleton(), *map));
+    out.motion = from_model_order(damaged, r.motion, *map, SplineFiller().fill(damaged));
+    out.network = std::move(r.stats);
+    out.mapping += mapped_note(*map, "the spline");
+    return out;
+  }
+  Recovery r = recoverer.recover(damaged);
+  out.motion = std::move(r.motion);
   out.network = std::move(r.stats);
   return out;
 }
@@ -52,6 +84,15 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   const DefaultFiller filler(o);
   const Motion named = rename_joints(damaged, spec.recover.joint_map);
   MethodFill out;
+  if (auto map = mappable(named, filler.model_skeleton(), spec, out.mapping)) {
+    const Motion model_order = to_model_order(damaged, filler.model_skeleton(), *map);
+    const Motion rest = map->unmapped.empty() ? damaged : filler.classical().fill(damaged);
+    out.motion = from_model_order(damaged, filler.fill(model_order, &out.gaps), *map, rest);
+    out.used = "ensemble";
+    for (const auto& member : filler.ensemble().members()) out.member_names.push_back(member.name.empty() ? member.filler->name() : member.name);
+    out.mapping += mapped_note(*map, "the classical ensemble");
+    return out;
+  }
   out.motion = filler.fill(named, &out.gaps);
   out.motion.skeleton = damaged.skeleton;
   const bool fits = filler.fits_model(named);

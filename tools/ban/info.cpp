@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "ban/convention.hpp"
 #include "ban/io/c3d.hpp"
 #include "ban/io/manifest.hpp"
 #include "commands.hpp"
@@ -51,6 +52,8 @@ void add_info_command(CLI::App& app) {
       return;
     }
     fmt::print("joints:    {}\n", m.joints());
+    const std::vector<ConventionMatch> ranked = rank_conventions(m.skeleton.names());
+    if (!ranked.empty()) fmt::print("naming:    {}\n", describe(ranked.front()));
     for (std::size_t j = 0; j < m.joints(); ++j) {
       const int p = m.skeleton.parent(j);
       fmt::print("  {:3d} {:<16} parent {}\n", j, m.skeleton.name(j), p < 0 ? std::string("-") : m.skeleton.name(static_cast<std::size_t>(p)));

@@ -100,6 +100,7 @@ void add_recover_command(CLI::App& app) {
     r.motion.source = damaged.source;  // a C3D source is rewritten (header, analog data, observed samples kept)
     io::write_motion(r.motion, out);   // by the extension of `out`: .csv, .trc or .c3d
     fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, missing, total, r.used, detail(r, spec.method), out);
+    if (!r.mapping.empty()) fmt::print("joints: {}\n", r.mapping);
   });
 }
 

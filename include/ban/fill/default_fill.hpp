@@ -50,6 +50,8 @@ class BAN_API DefaultFiller : public GapFiller {
   Motion fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds = nullptr) const;
   const EnsembleFiller& ensemble() const noexcept { return *ensemble_; }
   const EnsembleFiller& classical() const noexcept { return *classical_; }
+  // The networks' joints (the shipped BAN model's CMU-31 skeleton by default).
+  const Skeleton& model_skeleton() const noexcept { return model_skeleton_; }
 
  private:
   std::shared_ptr<EnsembleFiller> ensemble_, classical_;

@@ -50,9 +50,16 @@ struct BAN_API MethodFill {
   std::vector<EnsembleGap> gaps;          // ensemble: how each gap was weighted
   std::vector<std::string> member_names;  // ensemble: the members gaps[i].weights refer to
   std::optional<RecoveryStats> network;   // network methods: windows, time, interpolated joints
+  // A clip whose joints are not the model's: how its naming convention was recognised and
+  // mapped onto the model (ban/convention.hpp) and which joints the model filled and which a
+  // classical fill did; or why it could not be mapped. Empty when the names are the model's.
+  std::string mapping;
 };
 
-// Fills every gap of `damaged` with spec.method. ArgumentError for an option the method does not
+// Fills every gap of `damaged` with spec.method. A clip whose joints are not the model's (and no
+// joint_map given) is mapped onto it when its naming convention is recognised and its bone
+// lengths fit (map_onto_model): the model fills the joints at the model's points, the others get
+// the classical ensemble (method ensemble) or the spline (network methods and sr-l1). ArgumentError for an option the method does not
 // take (a model file or allow_unmatched_joints for a classical method); otherwise whatever the
 // fillers throw (IoError / CheckpointError for model files, SkeletonError, DataError).
 BAN_API MethodFill fill_with(const Motion& damaged, const MethodSpec& spec);

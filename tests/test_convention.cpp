@@ -1,0 +1,127 @@
+// Joint naming conventions (ban/convention.hpp) on the real files in the data folder and on
+// hand-made joint lists, and a CMU BVH clip recovered with no map like the AMC of the same take.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <fstream>
+
+#include "ban/cmu_skeleton.hpp"
+#include "ban/convention.hpp"
+#include "ban/error.hpp"
+#include "ban/fill/method.hpp"
+#include "ban/io/manifest.hpp"
+#include "ban/masking.hpp"
+#include "ban/metrics.hpp"
+
+#include "support/test_data.hpp"
+
+namespace {
+
+std::string best(const std::vector<std::string>& names) {
+  const auto ranked = ban::rank_conventions(names);
+  REQUIRE(!ranked.empty());
+  return ranked.front().recognised() ? ranked.front().convention->name : "none";
+}
+
+ban::Motion read(const std::string& relative, const std::string& asf = {}) {
+  ban::io::LoadOptions o;
+  if (!asf.empty()) o.asf = ban::test::cmu_dir() + "/" + asf;
+  return ban::io::read_motion(ban::test::cmu_dir() + "/" + relative, o);
+}
+
+}  // namespace
+
+TEST_CASE("every shipped convention reads, each CMU-31 joint at most once") {
+  const auto& all = ban::shipped_conventions();
+  std::vector<std::string> names;
+  for (const auto& c : all) names.push_back(c.name);
+  CHECK(names == std::vector<std::string>{"bandai-namco", "cmu-asf", "cmu-bvh-3dsmax", "cmu-bvh", "lafan1", "mixamo", "smpl"});
+  for (const auto& c : all) {
+    INFO(c.name);
+    CHECK(!c.description.empty());
+    for (const auto& j : c.to_cmu31) CHECK(ban::cmu_skeleton().find(j.cmu31).has_value());
+  }
+}
+
+TEST_CASE("conventions recognised on real files") {
+  CHECK(best(read("bvh_samples/02_01.bvh").skeleton.names()) == "cmu-bvh");
+  CHECK(best(read("bvh_samples/01_01.bvh").skeleton.names()) == "cmu-bvh");
+  CHECK(best(read("bvh_samples/131_01.bvh").skeleton.names()) == "cmu-bvh-3dsmax");
+  CHECK(best(read("extra_walking/02_01.amc", "asf/02.asf").skeleton.names()) == "cmu-asf");
+  const std::string bandai = ban::test::data_dir() + "/bandai_namco/dataset-1_bye_feminine_001.bvh";
+  CHECK(best(ban::io::read_motion(bandai, {}).skeleton.names()) == "bandai-namco");
+}
+
+TEST_CASE("conventions recognised on hand-made joint lists; prefixes ignored") {
+  CHECK(best({"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToe", "RightUpLeg", "RightLeg", "RightFoot", "RightToe", "Spine",
+              "Spine1", "Spine2", "Neck", "Head", "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand", "RightShoulder",
+              "RightArm", "RightForeArm", "RightHand"}) == "lafan1");
+  std::vector<std::string> mixamo;
+  for (const char* n : {"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "LeftToe_End", "RightUpLeg", "RightLeg",
+                        "RightFoot", "RightToeBase", "RightToe_End", "Spine", "Spine1", "Spine2", "Neck", "Head", "HeadTop_End",
+                        "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand", "LeftHandIndex1", "RightShoulder", "RightArm",
+                        "RightForeArm", "RightHand", "RightHandIndex1"})
+    mixamo.push_back(std::string("mixamorig:") + n);
+  CHECK(best(mixamo) == "mixamo");
+  CHECK(best({"pelvis", "left_hip", "right_hip", "spine1", "left_knee", "right_knee", "spine2", "left_ankle", "right_ankle",
+              "spine3", "left_foot", "right_foot", "neck", "left_collar", "right_collar", "head", "left_shoulder",
+              "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hand", "right_hand"}) == "smpl");
+  // A skeleton that matches nothing: the message names the closest convention and the gaps.
+  const std::vector<std::string> odd = {"Hips", "LeftUpLeg", "LeftLeg", "Tail1", "Tail2", "Wing_L"};
+  const auto ranked = ban::rank_conventions(odd);
+  REQUIRE_FALSE(ranked.front().recognised());
+  const std::string why = ban::describe(ranked.front());
+  CHECK(why.find("no known naming convention: the closest is") != std::string::npos);
+  CHECK(why.find("Tail1") != std::string::npos);
+}
+
+TEST_CASE("a CMU BVH clip maps onto the CMU-31 model; the bone check catches joints at the wrong points") {
+  const ban::Motion bvh = read("bvh_samples/02_01.bvh");
+  std::string why;
+  const auto map = ban::map_onto_model(bvh, ban::cmu_skeleton(), &why);
+  INFO(why);
+  REQUIRE(map.has_value());
+  CHECK(map->convention->name == "cmu-bvh");
+  CHECK(map->bones.passed());
+  CHECK(map->unmapped == std::vector<std::string>{"LHipJoint", "RHipJoint", "LowerBack", "LeftShoulder", "LThumb", "RightShoulder", "RThumb"});
+  const ban::Motion model_order = ban::to_model_order(bvh, ban::cmu_skeleton(), *map);
+  CHECK(model_order.skeleton.names() == ban::cmu_skeleton().names());
+  CHECK(model_order.file_unit_metres > 0.04);  // the BVH states no unit: about the ASF's 0.056 m
+  CHECK(model_order.file_unit_metres < 0.08);
+
+  // The AMC's positions under BVH names given joint by joint in the same order (hip joint named
+  // LHipJoint, knee named LeftUpLeg, ...): every joint one point off along its chain.
+  ban::Motion wrong = read("extra_walking/02_01.amc", "asf/02.asf");
+  wrong.skeleton = ban::Skeleton(bvh.skeleton.names(), wrong.skeleton.parents());
+  wrong.unit = ban::Unit::File;
+  wrong.file_unit_metres = 0;
+  std::string refused;
+  CHECK_FALSE(ban::map_onto_model(wrong, ban::cmu_skeleton(), &refused).has_value());
+  CHECK(refused.find("do not fit the model's skeleton") != std::string::npos);
+}
+
+TEST_CASE("recovering the CMU BVH of a take with no map is like recovering its AMC") {
+  const ban::Motion amc = read("extra_walking/02_01.amc", "asf/02.asf");
+  const ban::Motion bvh = read("bvh_samples/02_01.bvh");
+  REQUIRE(amc.frames() == bvh.frames());
+  double amc_sq = 0, bvh_sq = 0;
+  // The same 1 s gaps (same seed, same frames) on the same points of the body.
+  for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{{"lfemur", "LeftLeg"}, {"rtibia", "RightFoot"}, {"lhumerus", "LeftForeArm"}}) {
+    ban::MaskProtocol p = ban::parse_mask_protocol("long-gap:1");
+    p.joint = a;
+    const ban::Motion amc_damaged = ban::apply_mask(amc, ban::make_mask(p, amc, 5));
+    p.joint = b;
+    const ban::Motion bvh_damaged = ban::apply_mask(bvh, ban::make_mask(p, bvh, 5));
+    ban::MethodSpec spec;
+    spec.method = ban::FillMethod::Ban;
+    const ban::MethodFill ra = ban::fill_with(amc_damaged, spec), rb = ban::fill_with(bvh_damaged, spec);
+    CHECK(ra.mapping.empty());
+    CHECK(rb.mapping.find("recognised as cmu-bvh") != std::string::npos);
+    amc_sq += std::pow(ban::score(amc, ra.motion, amc_damaged).rmse, 2);
+    bvh_sq += std::pow(ban::score(bvh, rb.motion, bvh_damaged).rmse, 2);
+  }
+  // The BVH is the AMC scaled by 1/0.9406 (its root positions say so) with the thorax folded.
+  const double amc_rmse = std::sqrt(amc_sq / 3), bvh_rmse = 0.9406 * std::sqrt(bvh_sq / 3);
+  INFO("AMC " << amc_rmse << ", BVH " << bvh_rmse << " (ASF units)");
+  CHECK(bvh_rmse < 1.3 * amc_rmse);
+  CHECK(bvh_rmse > 0.7 * amc_rmse);
+}
