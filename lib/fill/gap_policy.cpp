@@ -66,20 +66,50 @@ bool is_long_gap(const Gap& gap, double fps, double max_gap_seconds) {
   return gap_seconds(gap, fps) > max_gap_seconds;
 }
 
-std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Motion& filled, double max_gap_seconds) {
-  check_mask(filled, "leave_long_gaps_open (filled clip)");
+namespace {
+
+void check_same_shape(const Motion& damaged, const Motion& filled, const char* what) {
+  check_mask(filled, (std::string(what) + " (filled clip)").c_str());
   if (filled.frames() != damaged.frames() || filled.skeleton.names() != damaged.skeleton.names()) {
-    throw DataError("leave_long_gaps_open: the filled clip (" + std::to_string(filled.frames()) + " frames, " +
+    throw DataError(std::string(what) + ": the filled clip (" + std::to_string(filled.frames()) + " frames, " +
                         std::to_string(filled.joints()) + " joints) is not the damaged one's shape (" +
                         std::to_string(damaged.frames()) + " frames, " + std::to_string(damaged.joints()) + " joints)",
                     damaged.source);
   }
+}
+
+// Clears the gaps `open` says to and reports every gap.
+template <typename Open>
+std::vector<GapOutcome> leave_open(const Motion& damaged, Motion& filled, Open open) {
   std::vector<GapOutcome> out;
   for (const Gap& gap : find_gaps(damaged)) {
-    const bool open = is_long_gap(gap, damaged.fps, max_gap_seconds);
-    if (open) clear_gap(filled, gap);
-    out.push_back({gap, !open});
+    const bool left = open(gap);
+    if (left) clear_gap(filled, gap);
+    out.push_back({gap, !left});
   }
+  return out;
+}
+
+}  // namespace
+
+std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Motion& filled, double max_gap_seconds) {
+  check_same_shape(damaged, filled, "leave_long_gaps_open");
+  return leave_open(damaged, filled, [&](const Gap& gap) { return is_long_gap(gap, damaged.fps, max_gap_seconds); });
+}
+
+std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion& filled, const std::vector<std::string>& joints) {
+  check_same_shape(damaged, filled, "leave_joints_open");
+  std::vector<bool> open(damaged.joints(), false);
+  for (const std::string& name : joints) open[damaged.skeleton.index(name)] = true;  // SkeletonError naming it
+  return leave_open(damaged, filled, [&](const Gap& gap) { return open[gap.joint]; });
+}
+
+std::vector<GapOutcome> both_filled(const std::vector<GapOutcome>& a, const std::vector<GapOutcome>& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  if (a.size() != b.size()) throw ArgumentError("gap outcomes of different clips");
+  std::vector<GapOutcome> out = a;
+  for (std::size_t i = 0; i < out.size(); ++i) out[i].filled = a[i].filled && b[i].filled;
   return out;
 }
 

@@ -69,6 +69,7 @@ MethodFill fill_network(const Motion& damaged, const MethodSpec& spec) {
     out.motion = from_model_order(damaged, r.motion, *map, SplineFiller().fill(damaged));
     out.network = std::move(r.stats);
     out.mapping += mapped_note(*map, "the spline");
+    out.mapped = true;
     return out;
   }
   Recovery r = recoverer.recover(damaged);
@@ -91,6 +92,7 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
     out.used = "ensemble";
     for (const auto& member : filler.ensemble().members()) out.member_names.push_back(member.name.empty() ? member.filler->name() : member.name);
     out.mapping += mapped_note(*map, "the classical ensemble");
+    out.mapped = true;
     return out;
   }
   out.motion = filler.fill(named, &out.gaps);

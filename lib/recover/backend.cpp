@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "ban/error.hpp"
+#include "library_dir.hpp"
 
 #ifndef BAN_TORCH_SONAME
 #error "BAN_TORCH_SONAME (the file name of libban_torch) must be defined by the build"
@@ -21,16 +22,6 @@ namespace fs = std::filesystem;
 
 std::atomic<const NetworkBackend*> g_backend{nullptr};
 
-// The folder holding libban_core itself.
-std::string core_dir() {
-  Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&core_dir), &info) && info.dli_fname) {
-    std::error_code ec;
-    const fs::path p = fs::canonical(info.dli_fname, ec);
-    if (!ec) return p.parent_path().string();
-  }
-  return {};
-}
 
 const NetworkBackend* load_backend() {
   const std::string path = network_backend_path();
@@ -53,7 +44,7 @@ const NetworkBackend* load_backend() {
 
 std::string network_backend_path() {
   if (const char* env = std::getenv("BAN_BACKEND"); env && *env) return env;
-  const std::string dir = core_dir();
+  const std::string dir = detail::library_dir();
   if (!dir.empty() && fs::exists(fs::path(dir) / BAN_TORCH_SONAME)) return (fs::path(dir) / BAN_TORCH_SONAME).string();
   return BAN_TORCH_SONAME;  // the dynamic loader's search path
 }

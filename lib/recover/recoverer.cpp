@@ -3,8 +3,6 @@
 // (ban/recover/backend.hpp), loaded on first use.
 #include "ban/recover.hpp"
 
-#include <dlfcn.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +12,7 @@
 #include <sstream>
 
 #include "ban/error.hpp"
+#include "library_dir.hpp"
 #include "ban/fill/interpolate.hpp"
 #include "ban/recover/backend.hpp"
 #include "ban/recover/boundary_blend.hpp"
@@ -36,16 +35,6 @@ struct Recoverer::Impl {
 
 namespace {
 
-// Where libban_core itself lives, to find share/ban/models beside it.
-std::string library_dir() {
-  Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&library_dir), &info) && info.dli_fname) {
-    std::error_code ec;
-    const fs::path p = fs::canonical(info.dli_fname, ec);
-    if (!ec) return p.parent_path().string();
-  }
-  return {};
-}
 
 // Positions [F, J, 3] sampled at fractional frame positions (linear, clamped at the ends).
 std::vector<double> sample_frames(const std::vector<double>& x, std::size_t frames, std::size_t joints,
@@ -69,7 +58,7 @@ std::vector<double> sample_frames(const std::vector<double>& x, std::size_t fram
 // tree's share/ban next to its lib/ folder.
 bool find_shipped(const std::string& relative, std::string& found, std::vector<std::string>& tried) {
   std::vector<fs::path> candidates;
-  if (const std::string lib = library_dir(); !lib.empty()) {
+  if (const std::string lib = detail::library_dir(); !lib.empty()) {
     candidates.push_back((fs::path(lib) / BAN_DATA_RELATIVE / "models" / relative).lexically_normal());
     candidates.push_back((fs::path(lib) / ".." / "share" / "ban" / "models" / relative).lexically_normal());
   }

@@ -4,9 +4,12 @@
 #include <fmt/core.h>
 
 #include <cmath>
+#include <filesystem>
 #include <memory>
 
 #include "ban/error.hpp"
+#include "ban/fill/gap_policy.hpp"
+#include "ban/fill/gap_report.hpp"
 #include "ban/fill/method.hpp"
 #include "ban/io/manifest.hpp"
 #include "ban/io/csv.hpp"
@@ -48,14 +51,46 @@ std::string detail(const MethodFill& r, FillMethod method) {
   return " (the clip's joints are not the model's, so no network: " + weight_summary(r) + ")";
 }
 
+// The names of `damaged`'s joints that are not in `only` (SkeletonError for a name it lacks).
+std::vector<std::string> all_but(const Motion& damaged, const std::vector<std::string>& only) {
+  std::vector<bool> keep(damaged.joints(), false);
+  for (const auto& n : only) keep[damaged.skeleton.index(n)] = true;
+  std::vector<std::string> out;
+  for (std::size_t j = 0; j < damaged.joints(); ++j)
+    if (!keep[j]) out.push_back(damaged.skeleton.name(j));
+  return out;
+}
+
+void print_open(const Motion& damaged, const std::vector<GapOutcome>& outcomes) {
+  std::size_t open = 0, shown = 0;
+  for (const auto& o : outcomes) open += o.filled ? 0 : 1;
+  if (open == 0) return;
+  fmt::print("left open: {} gap{} (longer than --max-gap, or of joints not to fill)\n", open, open == 1 ? "" : "s");
+  for (const auto& o : outcomes) {
+    if (o.filled || ++shown > 10) continue;
+    fmt::print("  {} frames {}-{} ({:.2f} s)\n", damaged.skeleton.name(o.gap.joint), o.gap.first, o.gap.first + o.gap.length - 1,
+               static_cast<double>(o.gap.length) / damaged.fps);
+  }
+  if (open > 10) fmt::print("  ... and {} more (see --report)\n", open - 10);
+}
+
+void check_report_path(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".json" && ext != ".csv") throw ArgumentError("--report: a gap report is .json or .csv", path);
+}
+
 }  // namespace
 
 void add_recover_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("recover", "Fill the missing cells of a clip (CSV, BVH or AMC) and write a CSV");
+  auto* cmd = app.add_subcommand("recover", "Fill the missing cells of a clip (AMC, BVH, CSV, C3D or TRC) and write CSV, TRC or C3D (by the output extension)");
   static std::string in, out, method = to_string(MethodSpec{}.method), model, joint_map, asf;
   static double fps = 0.0;
   static double blend = RecoverOptions{}.boundary_blend_seconds;
   static bool allow_unmatched = false;
+  static double max_gap = 0.0;
+  static std::vector<std::string> only, exclude;
+  static std::string report, mask_out;
   cmd->add_option("DAMAGED", in, "clip with missing cells (CSV: empty or nan cells)")->required();
   cmd->add_option("-o,--output", out, "CSV to write (written atomically; nothing is written on error)")->required();
   cmd->add_option("--model", model, "model file (default: the shipped ban-cmu31.pt)");
@@ -72,7 +107,13 @@ void add_recover_command(CLI::App& app) {
   cmd->add_flag("--allow-unmatched-joints", allow_unmatched,
                 "interpolate clip joints the model does not know instead of failing");
   cmd->add_option("--asf", asf, "ASF skeleton when DAMAGED is an AMC file");
-  cmd->callback([fps_option] {
+  auto* max_gap_option = cmd->add_option("--max-gap", max_gap, "leave gaps longer than this many seconds missing (and list them)")
+                             ->check(CLI::PositiveNumber);
+  auto* only_option = cmd->add_option("--only", only, "fill only the gaps of these joints or markers (the others stay missing)");
+  cmd->add_option("--exclude", exclude, "leave the gaps of these joints or markers missing")->excludes(only_option);
+  cmd->add_option("--report", report, "write one row per gap (joint, first frame, length, method, expected error) as .json or .csv");
+  cmd->add_option("--mask-out", mask_out, "write a CSV of frame x joint flags: 1 where a sample was filled");
+  cmd->callback([fps_option, max_gap_option] {
     // A given --fps that is not a frame rate is an error, not "absent" (0, -30 and nan were ignored).
     if (fps_option->count() > 0 && !(fps > 0 && std::isfinite(fps))) {
       throw ArgumentError("--fps must be a positive number, got " + fps_option->results().front(), in);
@@ -90,17 +131,31 @@ void add_recover_command(CLI::App& app) {
     if (!(damaged.fps > 0)) throw ArgumentError("no frame rate: pass --fps or add a '# fps=' comment", in);
     if (damaged.frames() == 0) throw DataError("the clip has no frames", in);
     const std::size_t total = damaged.frames() * damaged.joints();
-    const std::size_t missing = total - damaged.observed_count();
     if (damaged.observed_count() == 0) throw DataError("every cell is missing: nothing to recover from", in);
     spec.recover.model_path = model;
     spec.recover.allow_unmatched_joints = allow_unmatched;
     spec.recover.boundary_blend_seconds = blend;
     if (!joint_map.empty()) spec.recover.joint_map = read_joint_map(joint_map);
+    if (!report.empty()) check_report_path(report);
     MethodFill r = fill_with(damaged, spec);
+    std::vector<GapOutcome> outcomes;
+    if (max_gap_option->count() > 0) outcomes = leave_long_gaps_open(damaged, r.motion, max_gap);
+    if (!only.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, all_but(damaged, only)));
+    if (!exclude.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, exclude));
     r.motion.source = damaged.source;  // a C3D source is rewritten (header, analog data, observed samples kept)
     io::write_motion(r.motion, out);   // by the extension of `out`: .csv, .trc or .c3d
-    fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, missing, total, r.used, detail(r, spec.method), out);
+    const std::size_t filled = r.motion.observed_count() - damaged.observed_count();  // missing, unless left open
+    fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, filled, total, r.used, detail(r, spec.method), out);
     if (!r.mapping.empty()) fmt::print("joints: {}\n", r.mapping);
+    print_open(damaged, outcomes);
+    if (!report.empty()) {
+      write_gap_report(gap_report(damaged, r, outcomes), damaged, report);
+      fmt::print("wrote the gap report {}\n", report);
+    }
+    if (!mask_out.empty()) {
+      write_fill_mask(damaged, r.motion, mask_out);
+      fmt::print("wrote the filled-sample mask {}\n", mask_out);
+    }
   });
 }
 

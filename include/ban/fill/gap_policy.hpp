@@ -8,6 +8,7 @@
 #include "ban/export.hpp"
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "ban/motion.hpp"
@@ -50,5 +51,12 @@ struct BAN_API GapOutcome {
 // whether it stays filled. DataError when the two clips' shapes differ; ArgumentError as
 // is_long_gap.
 BAN_API std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Motion& filled, double max_gap_seconds);
+
+// The same for joints: every gap of the joints named in `joints` (SkeletonError for a name the
+// clip lacks) is left missing in `filled`, the rest bit for bit (`ban recover --only/--exclude`).
+BAN_API std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion& filled, const std::vector<std::string>& joints);
+// Two policies' outcomes of one clip together: a gap stays filled when both left it filled
+// (an empty list counts as "every gap filled").
+BAN_API std::vector<GapOutcome> both_filled(const std::vector<GapOutcome>& a, const std::vector<GapOutcome>& b);
 
 }  // namespace ban

@@ -54,6 +54,7 @@ struct BAN_API MethodFill {
   // mapped onto the model (ban/convention.hpp) and which joints the model filled and which a
   // classical fill did; or why it could not be mapped. Empty when the names are the model's.
   std::string mapping;
+  bool mapped = false;  // filled through that map (gaps then index the model's joints)
 };
 
 // Fills every gap of `damaged` with spec.method. A clip whose joints are not the model's (and no

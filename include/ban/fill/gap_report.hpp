@@ -1,0 +1,43 @@
+// What a fill did, gap by gap: the report `ban recover --report` writes and the mask of filled
+// samples `--mask-out` writes. Torch-free.
+#pragma once
+
+#include "ban/export.hpp"
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "ban/fill/gap_policy.hpp"
+#include "ban/fill/method.hpp"
+
+namespace ban {
+
+struct BAN_API GapReportRow {
+  std::string joint;        // the joint or marker
+  std::size_t first = 0;    // first missing frame (0-based)
+  std::size_t length = 0;   // frames
+  double seconds = 0.0;     // length / fps
+  bool filled = true;       // false: longer than the maximum gap, left missing
+  std::string method;       // what filled it ("ensemble", "ban", "spline", ...; empty when open)
+  // The ensemble's expected RMSE of this gap (the members' expected errors at this gap length,
+  // from their probes and priors, weighted by their weights), in the clip's units; NaN for other
+  // methods, for an open gap, or a clip filled through a naming-convention map.
+  double expected_rmse = std::numeric_limits<double>::quiet_NaN();
+  std::string weights;      // ensemble: "ban 0.21, lstm 0.30, ..."; empty otherwise
+};
+
+// One row per gap of `damaged`, in find_gaps order. `outcomes` says which stayed filled (empty =
+// every gap was filled); `fill` is what fill_with returned.
+BAN_API std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fill,
+                                             const std::vector<GapOutcome>& outcomes = {});
+
+// Writes the report as JSON (an object with the clip, the units and a "gaps" array) or CSV (one
+// row per gap), by the extension of `path` (.json or .csv; ArgumentError otherwise); atomically.
+BAN_API void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damaged, const std::string& path);
+
+// Writes a CSV with a header `frame,<joint>,...` and one row per frame: 1 where `out` holds a
+// sample that `damaged` lacks (filled), else 0; atomically. DataError when the shapes differ.
+BAN_API void write_fill_mask(const Motion& damaged, const Motion& out, const std::string& path);
+
+}  // namespace ban

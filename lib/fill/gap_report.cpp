@@ -1,0 +1,115 @@
+#include "ban/fill/gap_report.hpp"
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "ban/error.hpp"
+#include "ban/util/atomic_file.hpp"
+
+namespace ban {
+
+namespace {
+
+std::string extension(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+// The ensemble's report for a gap, by (joint, first frame); only when its joints are the clip's.
+std::map<std::pair<std::size_t, std::size_t>, const EnsembleGap*> ensemble_gaps(const MethodFill& fill) {
+  std::map<std::pair<std::size_t, std::size_t>, const EnsembleGap*> out;
+  if (fill.mapped) return out;
+  for (const EnsembleGap& g : fill.gaps) out[{g.joint, g.first}] = &g;
+  return out;
+}
+
+void describe_weights(const EnsembleGap& g, const std::vector<std::string>& names, GapReportRow& row) {
+  double expected = 0.0;
+  for (std::size_t k = 0; k < g.weights.size() && k < names.size(); ++k) {
+    row.weights += fmt::format("{}{} {:.2f}", k ? ", " : "", names[k], g.weights[k]);
+    if (k < g.expected_rmse.size() && g.weights[k] > 0.0) expected += g.weights[k] * g.expected_rmse[k];
+  }
+  row.expected_rmse = expected;
+}
+
+std::string csv_cell(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
+std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fill, const std::vector<GapOutcome>& outcomes) {
+  const std::vector<Gap> gaps = find_gaps(damaged);
+  if (!outcomes.empty() && outcomes.size() != gaps.size()) throw ArgumentError("gap report: outcomes do not match the clip's gaps");
+  const auto by_gap = ensemble_gaps(fill);
+  std::vector<GapReportRow> rows;
+  for (std::size_t i = 0; i < gaps.size(); ++i) {
+    const Gap& g = gaps[i];
+    GapReportRow row;
+    row.joint = damaged.skeleton.name(g.joint);
+    row.first = g.first;
+    row.length = g.length;
+    row.seconds = damaged.fps > 0.0 ? static_cast<double>(g.length) / damaged.fps : std::nan("");
+    row.filled = outcomes.empty() || outcomes[i].filled;
+    if (row.filled) {
+      row.method = fill.used;
+      if (auto it = by_gap.find({g.joint, g.first}); it != by_gap.end()) describe_weights(*it->second, fill.member_names, row);
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damaged, const std::string& path) {
+  const std::string ext = extension(path);
+  std::string text;
+  if (ext == ".json") {
+    nlohmann::json gaps = nlohmann::json::array();
+    for (const GapReportRow& r : rows) {
+      nlohmann::json j{{"joint", r.joint},   {"first_frame", r.first}, {"frames", r.length},
+                       {"seconds", r.seconds}, {"filled", r.filled},    {"method", r.method}};
+      j["expected_rmse"] = std::isfinite(r.expected_rmse) ? nlohmann::json(r.expected_rmse) : nlohmann::json();
+      if (!r.weights.empty()) j["weights"] = r.weights;
+      gaps.push_back(std::move(j));
+    }
+    const nlohmann::json doc{{"clip", damaged.source}, {"fps", damaged.fps}, {"units", to_string(damaged.unit)},
+                             {"frames", damaged.frames()}, {"gaps", gaps}};
+    text = doc.dump(2) + "\n";
+  } else if (ext == ".csv") {
+    text = "joint,first_frame,frames,seconds,filled,method,expected_rmse,weights\n";
+    for (const GapReportRow& r : rows) {
+      text += fmt::format("{},{},{},{},{},{},{},{}\n", csv_cell(r.joint), r.first, r.length, r.seconds, r.filled ? 1 : 0,
+                          csv_cell(r.method), std::isfinite(r.expected_rmse) ? fmt::format("{}", r.expected_rmse) : "",
+                          csv_cell(r.weights));
+    }
+  } else {
+    throw ArgumentError("a gap report is .json or .csv, not '" + ext + "'", path);
+  }
+  write_file_atomic(path, text);
+}
+
+void write_fill_mask(const Motion& damaged, const Motion& out, const std::string& path) {
+  if (damaged.frames() != out.frames() || damaged.joints() != out.joints()) {
+    throw DataError("fill mask: the filled clip's shape differs from the damaged clip's", path);
+  }
+  std::string text = "frame";
+  for (const auto& n : damaged.skeleton.names()) text += "," + csv_cell(n);
+  text += "\n";
+  const std::size_t J = damaged.joints();
+  for (std::size_t f = 0; f < damaged.frames(); ++f) {
+    text += std::to_string(f);
+    for (std::size_t j = 0; j < J; ++j) text += (!damaged.is_observed(f, j) && out.is_observed(f, j)) ? ",1" : ",0";
+    text += "\n";
+  }
+  write_file_atomic(path, text);
+}
+
+}  // namespace ban
