@@ -89,7 +89,7 @@ class BAN_API AttentionLSTMCellImpl : public torch::nn::Cloneable<AttentionLSTMC
   torch::Tensor attention_input; // U [A, D]  on m_i
   torch::Tensor attention_vector;// v [A]
 };
-BAN_API TORCH_MODULE(AttentionLSTMCell);
+TORCH_MODULE(AttentionLSTMCell);
 
 // Output of a layer: hidden states aligned with the input frames, and the attention weights
 // (alpha[b][t][i]: weight of memory entry i when computing the state at frame t).
@@ -110,7 +110,7 @@ class BAN_API AttentionLSTMLayerImpl : public torch::nn::Cloneable<AttentionLSTM
   bool reverse;
   AttentionLSTMCell cell{nullptr};
 };
-BAN_API TORCH_MODULE(AttentionLSTMLayer);
+TORCH_MODULE(AttentionLSTMLayer);
 
 // The same, backward in time (frame T-1 first).
 class BAN_API ReverseAttentionLSTMLayerImpl : public AttentionLSTMLayerImpl {
@@ -118,7 +118,7 @@ class BAN_API ReverseAttentionLSTMLayerImpl : public AttentionLSTMLayerImpl {
   explicit ReverseAttentionLSTMLayerImpl(const AttentionLSTMOptions& options)
       : AttentionLSTMLayerImpl(options, /*reverse=*/true) {}
 };
-BAN_API TORCH_MODULE(ReverseAttentionLSTMLayer);
+TORCH_MODULE(ReverseAttentionLSTMLayer);
 
 // Both directions; outputs concatenated [forward; backward] per frame (eq. 3 / eq. 5).
 class BAN_API BidirectionalAttentionLSTMImpl : public torch::nn::Cloneable<BidirectionalAttentionLSTMImpl> {
@@ -139,6 +139,6 @@ class BAN_API BidirectionalAttentionLSTMImpl : public torch::nn::Cloneable<Bidir
   AttentionLSTMLayer forward_layer{nullptr};
   ReverseAttentionLSTMLayer backward_layer{nullptr};
 };
-BAN_API TORCH_MODULE(BidirectionalAttentionLSTM);
+TORCH_MODULE(BidirectionalAttentionLSTM);
 
 }  // namespace ban::nn

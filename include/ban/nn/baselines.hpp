@@ -79,7 +79,7 @@ class BAN_API MaskedLSTMImpl : public torch::nn::Cloneable<MaskedLSTMImpl> {
   torch::nn::Dropout dropout{nullptr};
   torch::nn::Linear output{nullptr};
 };
-BAN_API TORCH_MODULE(MaskedLSTM);
+TORCH_MODULE(MaskedLSTM);
 
 struct BAN_API WindowFCNNOptions {
   explicit WindowFCNNOptions(int64_t input_size) : input_size_(input_size) {}
@@ -121,6 +121,6 @@ class BAN_API WindowFCNNImpl : public torch::nn::Cloneable<WindowFCNNImpl> {
   torch::nn::ModuleList hidden{nullptr};  // Linear layers
   torch::nn::Linear output{nullptr};
 };
-BAN_API TORCH_MODULE(WindowFCNN);
+TORCH_MODULE(WindowFCNN);
 
 }  // namespace ban

@@ -101,6 +101,6 @@ class BAN_API ModelImpl : public torch::nn::Cloneable<ModelImpl> {
  private:
   ModelOutput run(const torch::Tensor& x_cor, const torch::Tensor& mask, bool with_attention, bool reference);
 };
-BAN_API TORCH_MODULE(Model);
+TORCH_MODULE(Model);
 
 }  // namespace ban
