@@ -21,7 +21,7 @@
 
 namespace ban {
 
-struct BAN_API Gap;  // ban/fill/gap_policy.hpp
+struct Gap;  // ban/fill/gap_policy.hpp
 
 namespace ensemble_detail {
 using Interval = Gap;  // a gap or a probe: joint, first frame, length
