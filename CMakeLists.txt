@@ -131,7 +131,7 @@ install(TARGETS ban_torch ban EXPORT banTorchTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/ban DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ban/models FILES_MATCHING PATTERN "*.pt" PATTERN "sr-l1-*.json"
-  PATTERN "*.tsv")
+  PATTERN "*.tsv" PATTERN "*.card.json")
 install(EXPORT banCoreTargets NAMESPACE ban:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ban)
 install(EXPORT banTorchTargets NAMESPACE ban:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ban)
 configure_package_config_file(cmake/banConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/banConfig.cmake"

@@ -19,6 +19,8 @@ asf="$BAN_DATA_DIR/cmu/asf/02.asf"
 for method in spline linear sr-l1 pca lrmc; do
   "$BAN_CLI" recover "$work/damaged.csv" --method "$method" -o "$work/$method.csv" >/dev/null
 done
+"$BAN_CLI" models | grep -q "^ban-cmu31.pt"
+"$BAN_CLI" models | grep -q "licence:   CMU"
 "$BAN_CLI" score "$work/clip.csv" "$work/spline.csv" --mask "$work/damaged.csv" | grep -q -i rmse
 if "$BAN_CLI" recover "$work/damaged.csv" --method ban -o "$work/ban.csv" 2>"$work/err"; then
   echo "recover --method ban ran without its backend"; exit 1

@@ -15,6 +15,7 @@ namespace ban::cli {
 Skeleton skeleton_for_csv(const std::string& skeleton_file, const Motion& motion);
 
 void add_info_command(CLI::App& app);
+void add_models_command(CLI::App& app);
 void add_convert_command(CLI::App& app);
 void add_doctor_command(CLI::App& app);
 void add_corrupt_command(CLI::App& app);

@@ -28,6 +28,7 @@ int run(int argc, char** argv) {
   ban::cli::add_score_command(app);
   ban::cli::add_recover_command(app);
   ban::cli::add_strip_command(app);
+  ban::cli::add_models_command(app);
   ban::cli::list_torch_commands(app);  // for --help; run_torch_commands runs them
   try {
     app.parse(argc, argv);
