@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -16,6 +17,7 @@
 #include "ban/error.hpp"
 #include "ban/io/manifest.hpp"
 #include "ban/masking_tensor.hpp"
+#include "ban/metrics_tensor.hpp"
 #include "ban/nn/input_fill.hpp"
 #include "ban/nn/loss.hpp"
 #include "ban/nn/model.hpp"
@@ -298,7 +300,7 @@ TrainResult train(const TrainerOptions& o) {
     torch::NoGradGuard no_grad;
     model.module().eval();
     for (std::size_t p = 0; p < val.names.size(); ++p) {
-      double sq = 0, count = 0;
+      MetricsAccumulator acc(skeleton);
       const int64_t n = val.index[p].size(0);
       for (int64_t s = 0; s < n; s += 64) {
         const Tensor idx = val.index[p].slice(0, s, std::min(n, s + 64));
@@ -306,13 +308,11 @@ TrainResult train(const TrainerOptions& o) {
         const Tensor obs = val_windows.observed().index_select(0, idx);
         const Tensor keep = val.masks[p].slice(0, s, std::min(n, s + 64)) & obs;
         const Tensor m3 = expand3(keep).to(torch::kFloat32);
-        const Tensor scored = expand3(obs & ~keep);
         const Tensor y = model.forward(x, m3);
-        const Tensor err = (y - x) * val_cm.index_select(0, val.index[p].slice(0, s, std::min(n, s + 64))).view({-1, 1, 1});
-        sq += err.masked_select(scored).pow(2).sum().item<double>();
-        count += static_cast<double>(scored.sum().item<int64_t>());
+        const Tensor cm = val_cm.index_select(0, val.index[p].slice(0, s, std::min(n, s + 64))).view({-1, 1, 1});
+        add(acc, (x * cm).view({-1, T, J, 3}), (y * cm).view({-1, T, J, 3}), keep, {}, obs);
       }
-      out[val.names[p]] = count > 0 ? std::sqrt(sq / count) : 0.0;
+      out[val.names[p]] = acc.total().rmse;  // NaN when the masks remove nothing
     }
     model.module().train();
     return out;
@@ -321,15 +321,13 @@ TrainResult train(const TrainerOptions& o) {
   // The same masks filled by per-window linear interpolation: the bar the model must clear.
   std::map<std::string, double> linear_val;
   for (std::size_t p = 0; p < val.names.size(); ++p) {
-    double sq = 0, count = 0;
     const Tensor x = val_windows.data().index_select(0, val.index[p]);
     const Tensor obs = val_windows.observed().index_select(0, val.index[p]);
     const Tensor keep = val.masks[p] & obs;
-    const Tensor scored = expand3(obs & ~keep);
-    const Tensor err = (nn::linear_fill(x, expand3(keep)) - x) * val_cm.index_select(0, val.index[p]).view({-1, 1, 1});
-    sq += err.masked_select(scored).pow(2).sum().item<double>();
-    count += static_cast<double>(scored.sum().item<int64_t>());
-    linear_val[val.names[p]] = count > 0 ? std::sqrt(sq / count) : 0.0;
+    const Tensor cm = val_cm.index_select(0, val.index[p]).view({-1, 1, 1});
+    MetricsAccumulator acc(skeleton);
+    add(acc, (x * cm).view({-1, T, J, 3}), (nn::linear_fill(x, expand3(keep)) * cm).view({-1, T, J, 3}), keep, {}, obs);
+    linear_val[val.names[p]] = acc.total().rmse;
   }
 
   JsonlLog log(o.log_path());
@@ -362,8 +360,16 @@ TrainResult train(const TrainerOptions& o) {
   auto run_validation = [&] {
     auto scores = validate();
     if (scores.empty()) return;
+    // The mean over the protocols that scored anything (a protocol whose masks remove nothing
+    // from these clips has no RMSE).
     double mean_rmse = 0;
-    for (const auto& [k, v] : scores) mean_rmse += v / static_cast<double>(scores.size());
+    std::size_t scored = 0;
+    for (const auto& [k, v] : scores) {
+      if (std::isnan(v)) continue;
+      mean_rmse += v;
+      ++scored;
+    }
+    mean_rmse = scored ? mean_rmse / static_cast<double>(scored) : std::numeric_limits<double>::quiet_NaN();
     const bool best = mean_rmse < state.best_score;
     if (best) {
       state.best_score = mean_rmse;
@@ -459,15 +465,13 @@ TrainResult train(const TrainerOptions& o) {
 
     torch::manual_seed(mix(o.seed() ^ 0xD0, static_cast<std::uint64_t>(state.step)));
     const Tensor y = model.forward(x, m3);
-    Tensor loss = (1.0 - o.bone_weight()) * nn::reconstruction_loss(y, x, loss_mask);
-    if (o.bone_weight() > 0) {
-      const Tensor full = obs.all(-1).view({-1});  // frames with every joint known
-      if (full.any().item<bool>()) {
-        const Tensor rec = (y * norm_scale + mean).view({-1, J, 3}).index({full});
-        const Tensor tru = (x * norm_scale + mean).view({-1, J, 3}).index({full});
-        loss = loss + o.bone_weight() * nn::bone_length_loss(rec.unsqueeze(0), tru.unsqueeze(0), bones);
-      }
-    }
+    // Eq. 9; the bone term over the frames with every joint known, in the local frame.
+    const Tensor full = obs.all(-1).view({-1});
+    const bool any_full = o.bone_weight() > 0 && full.any().item<bool>();
+    const nn::Unnormalize to_local = [&](const Tensor& z) { return (z * norm_scale + mean).view({-1, J, 3}).index({full}).unsqueeze(0); };
+    const Tensor loss = nn::joint_loss(y, x, loss_mask, any_full ? bones : nn::BoneList{}, to_local,
+                                       nn::LossOptions().reconstruction_weight(1.0 - o.bone_weight()).bone_weight(o.bone_weight()))
+                            .total;
     optimizer.zero_grad();
     loss.backward();
     optimizer.step();
