@@ -21,7 +21,8 @@ MethodFill fill_with(const ban::Motion& damaged, const MethodOptions& options) {
   spec.recover.allow_unmatched_joints = options.allow_unmatched_joints;
   if (options.blend_seconds >= 0.0) spec.recover.boundary_blend_seconds = options.blend_seconds;
   ban::MethodFill r = ban::fill_with(damaged, spec);
-  MethodFill out{std::move(r.motion), std::move(r.used), {}};
+  MethodFill out{std::move(r.motion), std::move(r.used), {}, std::move(r.mapping)};
+  if (r.mapped) return out;  // the ensemble's gaps index the model's joints, not the clip's
   for (const ban::EnsembleGap& g : r.gaps) {
     GapWeights w{g.joint, g.first, g.frames, {}};
     for (std::size_t k = 0; k < r.member_names.size() && k < g.weights.size(); ++k) {

@@ -30,7 +30,8 @@ struct GapWeights {
 struct MethodFill {
   ban::Motion motion;               // every sample filled
   std::string used;                 // the method as `ban recover` reports it
-  std::vector<GapWeights> weights;  // ensemble only
+  std::vector<GapWeights> weights;  // ensemble only (not for a clip mapped onto the model)
+  std::string mapping;              // ban::MethodFill::mapping: the naming convention, or why not
 };
 
 // The method names, in the CLI's order.

@@ -32,6 +32,7 @@ struct Recovery {
   py::array filled;   // bool [frames, joints]
   py::list gaps;      // one dict per gap of the damaged clip
   std::string method;
+  std::string mapping;
 };
 
 ban::Motion read_clip(const std::string& path, const std::optional<std::string>& asf, const std::optional<double>& fps) {
@@ -118,6 +119,7 @@ Recovery recover(const ban::Motion& damaged, const std::string& method, const st
   r.gaps = gap_report(damaged, outcome, fill);
   r.filled = bool_array(filled, damaged.frames(), damaged.joints());
   r.method = fill.used;
+  r.mapping = fill.mapping;
   r.motion = py::cast(std::move(fill.motion));
   return r;
 }
@@ -142,6 +144,9 @@ PYBIND11_MODULE(_core, m) {
                     "one dict per gap of the input: joint, joint_index, first (frame index), length (frames), "
                     "seconds, filled, method (None when left open) and, for the ensemble, weights")
       .def_readonly("method", &Recovery::method, "the method as `ban recover` reports it")
+      .def_readonly("mapping", &Recovery::mapping,
+                    "for a clip whose joints are not the model's: its naming convention and which joints went "
+                    "through the model, or why it could not be mapped ('' when the names are the model's)")
       .def("__repr__", [](const Recovery& r) {
         std::size_t filled = 0;
         for (const auto& g : r.gaps) filled += g["filled"].cast<bool>();

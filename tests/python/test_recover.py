@@ -202,3 +202,26 @@ def test_corrupt_and_score_bad_input(clip):
         ban.score(clip, other, other)
     with pytest.raises(ban.DataError, match="nothing to score"):
         ban.score(clip, clip, clip)
+
+
+def test_recover_cmu_bvh_through_the_model(data_dir):
+    """A CMU BVH clip (other joint names) is recognised and goes through the CMU models: on a 1 s
+    knee gap both BAN and the default ensemble beat the spline (0.85 and 0.18 against 1.41 units)."""
+    bvh = ban.read(str(data_dir / "cmu" / "bvh_samples" / "02_01.bvh"))
+    truth = np.array(bvh.positions)
+    j = list(bvh.joints).index("LeftLeg")
+    positions = truth.copy()
+    positions[100:220, j] = np.nan
+    damaged = ban.Motion(positions, list(bvh.joints), bvh.fps)
+
+    def err(r):
+        return np.sqrt(np.mean((np.array(r.motion.positions)[100:220, j] - truth[100:220, j]) ** 2))
+
+    spline = ban.recover(damaged, method="spline")
+    assert spline.mapping == ""
+    for method in ["ban", "ensemble"]:
+        r = ban.recover(damaged, method=method)
+        assert "recognised as cmu-bvh" in r.mapping
+        assert "24 joints through the model" in r.mapping
+        assert r.filled[100:220, j].all() and r.filled.sum() == 120
+        assert err(r) < err(spline), (method, err(r), err(spline))
