@@ -85,7 +85,8 @@ int main(int argc, char** argv) {
         const ban::Motion out = fillers[i]->fill(damaged);
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const ban::Scores s = ban::score(truth, out, damaged);
-        std::printf("%-28s %6zu %-10s %10.4f %9.3f\n", path.c_str(), truth.frames(), labels[i].c_str(), s.rmse, seconds);
+        std::printf("%-28s %6zu %-10s %10.4f %9.3f\n", path.c_str(), truth.frames(), labels[i].c_str(), s.rmse,
+                    seconds);
         std::fflush(stdout);
       }
     }

@@ -24,14 +24,22 @@ thread_local std::string g_last_error;
 
 ban_status status_of(ban::ErrorKind kind) {
   switch (kind) {
-    case ban::ErrorKind::Parse: return BAN_ERROR_PARSE;
-    case ban::ErrorKind::Skeleton: return BAN_ERROR_SKELETON;
-    case ban::ErrorKind::Argument: return BAN_ERROR_ARGUMENT;
-    case ban::ErrorKind::Io: return BAN_ERROR_IO;
-    case ban::ErrorKind::Checkpoint: return BAN_ERROR_CHECKPOINT;
-    case ban::ErrorKind::Limit: return BAN_ERROR_LIMIT;
-    case ban::ErrorKind::Data: return BAN_ERROR_DATA;
-    case ban::ErrorKind::Internal: return BAN_ERROR_INTERNAL;
+    case ban::ErrorKind::Parse:
+      return BAN_ERROR_PARSE;
+    case ban::ErrorKind::Skeleton:
+      return BAN_ERROR_SKELETON;
+    case ban::ErrorKind::Argument:
+      return BAN_ERROR_ARGUMENT;
+    case ban::ErrorKind::Io:
+      return BAN_ERROR_IO;
+    case ban::ErrorKind::Checkpoint:
+      return BAN_ERROR_CHECKPOINT;
+    case ban::ErrorKind::Limit:
+      return BAN_ERROR_LIMIT;
+    case ban::ErrorKind::Data:
+      return BAN_ERROR_DATA;
+    case ban::ErrorKind::Internal:
+      return BAN_ERROR_INTERNAL;
   }
   return BAN_ERROR_UNKNOWN;
 }
@@ -91,16 +99,26 @@ const char* ban_last_error(void) { return g_last_error.c_str(); }
 
 const char* ban_status_name(ban_status status) {
   switch (status) {
-    case BAN_OK: return "ok";
-    case BAN_ERROR_PARSE: return "parse error";
-    case BAN_ERROR_SKELETON: return "skeleton error";
-    case BAN_ERROR_ARGUMENT: return "invalid argument";
-    case BAN_ERROR_IO: return "i/o error";
-    case BAN_ERROR_CHECKPOINT: return "checkpoint error";
-    case BAN_ERROR_LIMIT: return "limit exceeded";
-    case BAN_ERROR_DATA: return "data error";
-    case BAN_ERROR_INTERNAL: return "internal error";
-    case BAN_ERROR_UNKNOWN: break;
+    case BAN_OK:
+      return "ok";
+    case BAN_ERROR_PARSE:
+      return "parse error";
+    case BAN_ERROR_SKELETON:
+      return "skeleton error";
+    case BAN_ERROR_ARGUMENT:
+      return "invalid argument";
+    case BAN_ERROR_IO:
+      return "i/o error";
+    case BAN_ERROR_CHECKPOINT:
+      return "checkpoint error";
+    case BAN_ERROR_LIMIT:
+      return "limit exceeded";
+    case BAN_ERROR_DATA:
+      return "data error";
+    case BAN_ERROR_INTERNAL:
+      return "internal error";
+    case BAN_ERROR_UNKNOWN:
+      break;
   }
   return "unknown error";
 }
@@ -127,8 +145,7 @@ const char* ban_recoverer_joint_name(const ban_recoverer* r, size_t index) {
 double ban_recoverer_fps(const ban_recoverer* r) { return r ? r->recoverer.fps() : 0.0; }
 
 ban_status ban_recover(ban_recoverer* r, size_t frames, size_t joints, const char* const* joint_names, double fps,
-                       const double* positions, const unsigned char* observed, double* out_positions,
-                       size_t* filled) {
+                       const double* positions, const unsigned char* observed, double* out_positions, size_t* filled) {
   return guarded([&] {
     require(r != nullptr, "ban_recover: recoverer must not be NULL");
     require(joint_names != nullptr, "ban_recover: joint_names must not be NULL");
@@ -160,9 +177,12 @@ ban_status ban_interpolate(const char* method, size_t frames, size_t joints, con
     require(method != nullptr && out_positions != nullptr, "ban_interpolate: NULL argument");
     const ban::Motion damaged = motion_from_arrays(frames, joints, nullptr, 1.0, positions, observed);
     ban::Motion filled;
-    if (std::strcmp(method, "linear") == 0) filled = ban::LinearFiller().fill(damaged);
-    else if (std::strcmp(method, "spline") == 0) filled = ban::SplineFiller().fill(damaged);
-    else throw ban::ArgumentError(std::string("unknown method '") + method + "' (use linear or spline)");
+    if (std::strcmp(method, "linear") == 0)
+      filled = ban::LinearFiller().fill(damaged);
+    else if (std::strcmp(method, "spline") == 0)
+      filled = ban::SplineFiller().fill(damaged);
+    else
+      throw ban::ArgumentError(std::string("unknown method '") + method + "' (use linear or spline)");
     std::memcpy(out_positions, filled.positions.data(), filled.positions.size() * sizeof(double));
   });
 }

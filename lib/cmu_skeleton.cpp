@@ -9,14 +9,14 @@ namespace ban {
 namespace {
 // (joint, parent) in ASF order; a bone's joint is its end point.
 const std::pair<const char*, const char*> kCmu[] = {
-    {"root", nullptr},        {"lhipjoint", "root"},     {"lfemur", "lhipjoint"},   {"ltibia", "lfemur"},
-    {"lfoot", "ltibia"},      {"ltoes", "lfoot"},        {"rhipjoint", "root"},     {"rfemur", "rhipjoint"},
-    {"rtibia", "rfemur"},     {"rfoot", "rtibia"},       {"rtoes", "rfoot"},        {"lowerback", "root"},
-    {"upperback", "lowerback"}, {"thorax", "upperback"}, {"lowerneck", "thorax"},   {"upperneck", "lowerneck"},
-    {"head", "upperneck"},    {"lclavicle", "thorax"},   {"lhumerus", "lclavicle"}, {"lradius", "lhumerus"},
-    {"lwrist", "lradius"},    {"lhand", "lwrist"},       {"lfingers", "lhand"},     {"lthumb", "lwrist"},
-    {"rclavicle", "thorax"},  {"rhumerus", "rclavicle"}, {"rradius", "rhumerus"},   {"rwrist", "rradius"},
-    {"rhand", "rwrist"},      {"rfingers", "rhand"},     {"rthumb", "rwrist"},
+    {"root", nullptr},          {"lhipjoint", "root"},     {"lfemur", "lhipjoint"},   {"ltibia", "lfemur"},
+    {"lfoot", "ltibia"},        {"ltoes", "lfoot"},        {"rhipjoint", "root"},     {"rfemur", "rhipjoint"},
+    {"rtibia", "rfemur"},       {"rfoot", "rtibia"},       {"rtoes", "rfoot"},        {"lowerback", "root"},
+    {"upperback", "lowerback"}, {"thorax", "upperback"},   {"lowerneck", "thorax"},   {"upperneck", "lowerneck"},
+    {"head", "upperneck"},      {"lclavicle", "thorax"},   {"lhumerus", "lclavicle"}, {"lradius", "lhumerus"},
+    {"lwrist", "lradius"},      {"lhand", "lwrist"},       {"lfingers", "lhand"},     {"lthumb", "lwrist"},
+    {"rclavicle", "thorax"},    {"rhumerus", "rclavicle"}, {"rradius", "rhumerus"},   {"rwrist", "rradius"},
+    {"rhand", "rwrist"},        {"rfingers", "rhand"},     {"rthumb", "rwrist"},
 };
 
 const std::map<std::string, std::string>& parents() {

@@ -18,9 +18,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kRecognisedShare = 0.9;   // of a convention's joints, for recognition
-constexpr double kBoneTolerance = 0.4;     // relative length error of an agreeing bone
-constexpr double kAgreeingShare = 0.75;    // of the checked bones
+constexpr double kRecognisedShare = 0.9;  // of a convention's joints, for recognition
+constexpr double kBoneTolerance = 0.4;    // relative length error of an agreeing bone
+constexpr double kAgreeingShare = 0.75;   // of the checked bones
 constexpr std::size_t kMinBones = 8;
 
 std::vector<std::string> split_tabs(const std::string& line) {
@@ -65,12 +65,14 @@ const BoneTable& cmu31_bones() {
     const std::vector<std::string> lines = read_lines(path);
     for (std::size_t n = 0; n < lines.size(); ++n) {
       const std::string& line = lines[n];
-      if (const std::string t = header_value(line, "total_metres"); !t.empty()) table.total_metres = std::atof(t.c_str());
+      if (const std::string t = header_value(line, "total_metres"); !t.empty())
+        table.total_metres = std::atof(t.c_str());
       if (line.empty() || line[0] == '#') continue;
       const auto cells = split_tabs(line);
       char* end = nullptr;
       const double share = cells.size() == 3 ? std::strtod(cells[2].c_str(), &end) : 0.0;
-      if (cells.size() != 3 || end == cells[2].c_str() || !(share > 0.0)) throw ParseError("expected 'joint parent share'", path, n + 1);
+      if (cells.size() != 3 || end == cells[2].c_str() || !(share > 0.0))
+        throw ParseError("expected 'joint parent share'", path, n + 1);
       table.share[cells[0]] = {cells[1], share};
     }
     if (!(table.total_metres > 0.0)) throw ParseError("no '# total_metres:' line", path);
@@ -105,7 +107,8 @@ BoneCheck check_bones(const Motion& clip, const Skeleton& model, const ModelMap&
     if (!map.same[p] || !map.same[c]) continue;
     auto it = table.share.find(model.name(c));
     if (it == table.share.end() || it->second.first != model.name(p)) continue;
-    const double length = median_length(clip, static_cast<std::size_t>(map.source[c]), static_cast<std::size_t>(map.source[p]));
+    const double length =
+        median_length(clip, static_cast<std::size_t>(map.source[c]), static_cast<std::size_t>(map.source[p]));
     if (!std::isfinite(length)) continue;
     measured.emplace_back(model.name(c), length / it->second.second);
     ratios.push_back(length / it->second.second);
@@ -147,14 +150,17 @@ NamingConvention read_convention(const std::string& path) {
     if (const std::string v = header_value(line, "description"); !v.empty()) c.description = v;
     if (line.empty() || line[0] == '#') continue;
     const auto cells = split_tabs(line);
-    if (cells.size() != 3 || cells[0].empty() || cells[1].empty()) throw ParseError("expected 'joint<TAB>cmu31<TAB>same|near|-'", path, n + 1);
+    if (cells.size() != 3 || cells[0].empty() || cells[1].empty())
+      throw ParseError("expected 'joint<TAB>cmu31<TAB>same|near|-'", path, n + 1);
     if (seen.insert(cells[0]).second) c.joints.push_back(cells[0]);
     if (cells[1] == "-") {
       if (cells[2] != "-") throw ParseError("a joint with no CMU-31 point takes '-' in the third column", path, n + 1);
       continue;
     }
-    if (cells[2] != "same" && cells[2] != "near") throw ParseError("third column must be 'same' or 'near', got '" + cells[2] + "'", path, n + 1);
-    if (!cmu_seen.insert(cells[1]).second) throw ParseError("CMU-31 joint '" + cells[1] + "' is given twice", path, n + 1);
+    if (cells[2] != "same" && cells[2] != "near")
+      throw ParseError("third column must be 'same' or 'near', got '" + cells[2] + "'", path, n + 1);
+    if (!cmu_seen.insert(cells[1]).second)
+      throw ParseError("CMU-31 joint '" + cells[1] + "' is given twice", path, n + 1);
     c.to_cmu31.push_back({cells[0], cells[1], cells[2] == "same"});
   }
   if (c.joints.empty()) throw ParseError("no joints", path);
@@ -204,7 +210,8 @@ std::vector<ConventionMatch> rank_conventions(const std::vector<std::string>& na
 
 std::string describe(const ConventionMatch& m) {
   if (!m.convention) return "no naming convention is shipped";
-  const std::string counts = std::to_string(m.found.size()) + " of " + std::to_string(m.convention->joints.size()) + " joints";
+  const std::string counts =
+      std::to_string(m.found.size()) + " of " + std::to_string(m.convention->joints.size()) + " joints";
   if (m.recognised()) return "recognised as " + m.convention->name + " (" + counts + ")";
   std::string s = "no known naming convention: the closest is " + m.convention->name + " (" + counts + ")";
   if (!m.missing.empty()) s += "; the clip lacks " + joined(m.missing);
@@ -230,7 +237,8 @@ std::optional<ModelMap> map_onto_model(const Motion& clip, const Skeleton& model
     return std::nullopt;
   };
   const std::vector<ConventionMatch> ranked = rank_conventions(clip.skeleton.names());
-  if (ranked.empty() || !ranked.front().recognised()) return fail(ranked.empty() ? "no naming convention is shipped" : describe(ranked.front()));
+  if (ranked.empty() || !ranked.front().recognised())
+    return fail(ranked.empty() ? "no naming convention is shipped" : describe(ranked.front()));
   const ConventionMatch& best = ranked.front();
   std::map<std::string, std::size_t> clip_index;
   for (std::size_t j = 0; j < clip.joints(); ++j) clip_index.emplace(base_name(clip.skeleton.name(j)), j);
@@ -255,7 +263,8 @@ std::optional<ModelMap> map_onto_model(const Motion& clip, const Skeleton& model
   for (std::size_t j = 0; j < clip.joints(); ++j)
     if (!written[j]) map.unmapped.push_back(clip.skeleton.name(j));
   map.bones = check_bones(clip, model, map);
-  if (!map.bones.passed()) return fail(as + ", but its positions do not fit the model's skeleton: " + map.bones.summary());
+  if (!map.bones.passed())
+    return fail(as + ", but its positions do not fit the model's skeleton: " + map.bones.summary());
   return map;
 }
 

@@ -95,8 +95,8 @@ Normaliser fit_normaliser(const std::vector<Clip>& clips) {
   return Normaliser::fit(local, observed);
 }
 
-MotionWindows::MotionWindows(const std::vector<Clip>& clips, const Normaliser& normaliser,
-                             const WindowOptions& options, const std::string& split)
+MotionWindows::MotionWindows(const std::vector<Clip>& clips, const Normaliser& normaliser, const WindowOptions& options,
+                             const std::string& split)
     : options_(options) {
   const int64_t t = options.window();
   if (t <= 0 || options.stride() <= 0) throw ArgumentError("window and stride must be positive");

@@ -6,14 +6,22 @@ namespace ban {
 
 const char* to_string(ErrorKind kind) noexcept {
   switch (kind) {
-    case ErrorKind::Parse: return "parse error";
-    case ErrorKind::Skeleton: return "skeleton error";
-    case ErrorKind::Argument: return "invalid argument";
-    case ErrorKind::Io: return "i/o error";
-    case ErrorKind::Checkpoint: return "checkpoint error";
-    case ErrorKind::Limit: return "limit exceeded";
-    case ErrorKind::Data: return "data error";
-    case ErrorKind::Internal: return "internal error";
+    case ErrorKind::Parse:
+      return "parse error";
+    case ErrorKind::Skeleton:
+      return "skeleton error";
+    case ErrorKind::Argument:
+      return "invalid argument";
+    case ErrorKind::Io:
+      return "i/o error";
+    case ErrorKind::Checkpoint:
+      return "checkpoint error";
+    case ErrorKind::Limit:
+      return "limit exceeded";
+    case ErrorKind::Data:
+      return "data error";
+    case ErrorKind::Internal:
+      return "internal error";
   }
   return "error";
 }

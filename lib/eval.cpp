@@ -65,7 +65,8 @@ struct Accum {
 
 }  // namespace
 
-const EvalCell* EvalResult::find(const std::string& method, const std::string& protocol, const std::string& activity) const {
+const EvalCell* EvalResult::find(const std::string& method, const std::string& protocol,
+                                 const std::string& activity) const {
   for (const auto& c : cells)
     if (c.method == method && c.protocol == protocol && c.activity == activity) return &c;
   return nullptr;
@@ -84,7 +85,8 @@ namespace {
 // A filler under another name (the network alone, next to the product's "ban").
 class RenamedFiller : public GapFiller {
  public:
-  RenamedFiller(std::string name, std::shared_ptr<GapFiller> inner) : name_(std::move(name)), inner_(std::move(inner)) {}
+  RenamedFiller(std::string name, std::shared_ptr<GapFiller> inner)
+      : name_(std::move(name)), inner_(std::move(inner)) {}
   std::string name() const override { return name_; }
   Motion fill(const Motion& damaged) const override { return inner_->fill(damaged); }
 
@@ -107,8 +109,9 @@ SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& o
   return SrL1Filler(training, options);  // subsampled to options.max_atoms poses
 }
 
-std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path, const std::string& data_dir,
-                                       const std::string& baseline_dir, double boundary_blend_seconds) {
+std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path,
+                                       const std::string& data_dir, const std::string& baseline_dir,
+                                       double boundary_blend_seconds) {
   RecoverOptions recover_options;
   if (boundary_blend_seconds >= 0.0) recover_options.boundary_blend_seconds = boundary_blend_seconds;
   if (name == "linear") return std::make_shared<LinearFiller>();
@@ -142,11 +145,13 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
     o.model_path = baseline_model_path(name, baseline_dir);
     auto filler = std::make_shared<Recoverer>(o);
     if (filler->name() != name) {
-      throw ArgumentError("method '" + name + "' got a model file of architecture '" + filler->name() + "'", o.model_path);
+      throw ArgumentError("method '" + name + "' got a model file of architecture '" + filler->name() + "'",
+                          o.model_path);
     }
     return filler;
   }
-  throw ArgumentError("unknown method '" + name + "' (available: ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn)");
+  throw ArgumentError("unknown method '" + name +
+                      "' (available: ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn)");
 }
 
 std::vector<std::string> available_methods(const std::string& model_path, const std::string& baseline_dir) {
@@ -212,7 +217,8 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
     io::LoadOptions lo;
     lo.unit = Unit::Centimetre;
     lo.asf = (fs::path(manifest.root) / e.skeleton).string();
-    const Motion truth = turn_about_x(io::read_motion((fs::path(manifest.root) / e.path).string(), lo), options.turn_degrees);
+    const Motion truth =
+        turn_about_x(io::read_motion((fs::path(manifest.root) / e.path).string(), lo), options.turn_degrees);
     activities.insert(e.activity);
     for (std::size_t p = 0; p < protocols.size(); ++p) {
       const MaskProtocol& protocol = protocols[p];
@@ -225,7 +231,8 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
         const std::uint64_t seed = mix(options.seed, mix(hash(e.path), mix(p, static_cast<std::uint64_t>(r))));
         const Motion damaged = apply_mask(truth, make_mask(protocol, truth, seed));
         std::vector<plot::StripRow> strip;
-        const bool want_strip = options.strips && !options.out_dir.empty() && r == 0 && protocol.kind == MaskProtocol::Kind::LongGap &&
+        const bool want_strip = options.strips && !options.out_dir.empty() && r == 0 &&
+                                protocol.kind == MaskProtocol::Kind::LongGap &&
                                 std::abs(protocol.seconds - 1.0) < 1e-9 && !strip_done.count(e.activity);
         if (want_strip) strip = {{"ground truth", truth, {}}, {"damaged", damaged, {}}};
         for (const auto& method : methods) {
@@ -253,13 +260,17 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
           const std::size_t J = truth.joints();
           std::size_t first = truth.frames(), last = 0;
           for (std::size_t i = 0; i < damaged.observed.size(); ++i)
-            if (!damaged.observed[i]) { first = std::min(first, i / J); last = std::max(last, i / J); }
+            if (!damaged.observed[i]) {
+              first = std::min(first, i / J);
+              last = std::max(last, i / J);
+            }
           plot::StripOptions so;
           so.title = e.clip + " (" + e.activity + "), one joint missing for 1 s; recovered joints in green";
           const std::size_t a = first > 15 ? first - 15 : 0, b = std::min(truth.frames() - 1, last + 15);
           for (std::size_t k = 0; k < 8; ++k) so.frames.push_back(a + k * (b - a) / 7);
           fs::create_directories(options.out_dir);
-          plot::write_svg((fs::path(options.out_dir) / ("strip-" + e.clip + ".svg")).string(), plot::skeleton_strip(strip, so));
+          plot::write_svg((fs::path(options.out_dir) / ("strip-" + e.clip + ".svg")).string(),
+                          plot::skeleton_strip(strip, so));
         }
       }
     }
@@ -292,8 +303,10 @@ std::vector<std::string> protocols_of(const EvalResult& r, MaskProtocol::Kind ki
 std::string header_value(const std::string& protocol) {
   const MaskProtocol p = parse_mask_protocol(protocol);
   char b[32];
-  if (p.kind == MaskProtocol::Kind::LongGap || p.kind == MaskProtocol::Kind::Extremity) std::snprintf(b, sizeof b, "%g ms", p.seconds * 1000);
-  else std::snprintf(b, sizeof b, "%g %%", p.ratio * 100);
+  if (p.kind == MaskProtocol::Kind::LongGap || p.kind == MaskProtocol::Kind::Extremity)
+    std::snprintf(b, sizeof b, "%g ms", p.seconds * 1000);
+  else
+    std::snprintf(b, sizeof b, "%g %%", p.ratio * 100);
   return b;
 }
 
@@ -328,7 +341,8 @@ std::string table2_markdown(const EvalResult& r) {
   std::vector<std::string> cols;
   for (const auto& p : protocols_of(r, MaskProtocol::Kind::RandomJoints))
     if (std::abs(parse_mask_protocol(p).ratio - 0.4) < 1e-9) cols.push_back(p);
-  return "Bone-length error (cm, eq. 11) with 40 % of joints missing in gaps (Table 2 analogue).\n\n" + grid(r, cols, true);
+  return "Bone-length error (cm, eq. 11) with 40 % of joints missing in gaps (Table 2 analogue).\n\n" +
+         grid(r, cols, true);
 }
 
 std::string fig4_markdown(const EvalResult& r) {
@@ -349,11 +363,12 @@ std::string long_random_markdown(const EvalResult& r) {
 
 std::string to_csv(const EvalResult& r) {
   std::ostringstream s;
-  s << "method,protocol,activity,rmse_cm,mean_position_error_cm,bone_length_error_cm,bone_error_cm,entries,frames,seconds\n";
+  s << "method,protocol,activity,rmse_cm,mean_position_error_cm,bone_length_error_cm,bone_error_cm,entries,frames,"
+       "seconds\n";
   for (const auto& c : r.cells) {
-    s << c.method << "," << c.protocol << "," << c.activity << "," << c.scores.rmse << "," << c.scores.mean_position_error
-      << "," << c.scores.bone_length_error << "," << c.scores.bone_error << "," << c.scores.entries << ","
-      << c.scores.frames << "," << c.seconds << "\n";
+    s << c.method << "," << c.protocol << "," << c.activity << "," << c.scores.rmse << ","
+      << c.scores.mean_position_error << "," << c.scores.bone_length_error << "," << c.scores.bone_error << ","
+      << c.scores.entries << "," << c.scores.frames << "," << c.seconds << "\n";
   }
   return s.str();
 }
@@ -362,13 +377,19 @@ std::string to_json(const EvalResult& r) {
   auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   json cells = json::array();
   for (const auto& c : r.cells) {
-    cells.push_back({{"method", c.method}, {"protocol", c.protocol}, {"activity", c.activity},
-                     {"rmse_cm", num(c.scores.rmse)}, {"mean_position_error_cm", num(c.scores.mean_position_error)},
-                     {"bone_length_error_cm", num(c.scores.bone_length_error)}, {"bone_error_cm", num(c.scores.bone_error)},
-                     {"entries", c.scores.entries}, {"seconds", c.seconds}});
+    cells.push_back({{"method", c.method},
+                     {"protocol", c.protocol},
+                     {"activity", c.activity},
+                     {"rmse_cm", num(c.scores.rmse)},
+                     {"mean_position_error_cm", num(c.scores.mean_position_error)},
+                     {"bone_length_error_cm", num(c.scores.bone_length_error)},
+                     {"bone_error_cm", num(c.scores.bone_error)},
+                     {"entries", c.scores.entries},
+                     {"seconds", c.seconds}});
   }
-  return json{{"methods", r.methods}, {"protocols", r.protocols}, {"activities", r.activities},
-              {"clips_per_protocol", r.clips_per_protocol}, {"seconds", r.seconds}, {"cells", cells}}
+  return json{{"methods", r.methods},       {"protocols", r.protocols},
+              {"activities", r.activities}, {"clips_per_protocol", r.clips_per_protocol},
+              {"seconds", r.seconds},       {"cells", cells}}
       .dump(1);
 }
 
@@ -377,10 +398,13 @@ void write_eval_outputs(const EvalResult& r, const std::string& dir) {
   std::ostringstream md;
   md << "# Evaluation\n\nClips per protocol: ";
   for (const auto& [p, n] : r.clips_per_protocol) md << p << " " << n << "; ";
-  md << "wall time " << fmt2(r.seconds) << " s.\n\n## Table 1\n\n" << table1_markdown(r) << "\n## Table 2\n\n"
-     << table2_markdown(r) << "\n## Fig. 4\n\n" << fig4_markdown(r);
+  md << "wall time " << fmt2(r.seconds) << " s.\n\n## Table 1\n\n"
+     << table1_markdown(r) << "\n## Table 2\n\n"
+     << table2_markdown(r) << "\n## Fig. 4\n\n"
+     << fig4_markdown(r);
   if (!protocols_of(r, MaskProtocol::Kind::Extremity).empty()) md << "\n## Extremity gaps\n\n" << extremity_markdown(r);
-  if (!protocols_of(r, MaskProtocol::Kind::LongRandom).empty()) md << "\n## Long random gaps\n\n" << long_random_markdown(r);
+  if (!protocols_of(r, MaskProtocol::Kind::LongRandom).empty())
+    md << "\n## Long random gaps\n\n" << long_random_markdown(r);
   write_file_atomic((fs::path(dir) / "results.md").string(), md.str());
   write_file_atomic((fs::path(dir) / "results.csv").string(), to_csv(r));
   write_file_atomic((fs::path(dir) / "results.json").string(), to_json(r));
@@ -401,7 +425,8 @@ void write_eval_outputs(const EvalResult& r, const std::string& dir) {
     const bool gap = kind == MaskProtocol::Kind::LongGap;
     plot::PlotOptions po{gap ? "RMSE against missing time (one joint)" : "RMSE against share of joints missing",
                          gap ? "missing time (s)" : "joints missing (%)", "RMSE (cm)"};
-    plot::write_svg((fs::path(dir) / (gap ? "rmse_vs_time.svg" : "rmse_vs_ratio.svg")).string(), plot::line_plot(series, po));
+    plot::write_svg((fs::path(dir) / (gap ? "rmse_vs_time.svg" : "rmse_vs_ratio.svg")).string(),
+                    plot::line_plot(series, po));
   }
 }
 

@@ -21,7 +21,7 @@ class Random {
  public:
   explicit Random(uint64_t seed) : engine_(seed) {}
   double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  int64_t below(int64_t n) {                                                      // [0, n)
+  int64_t below(int64_t n) {                                                     // [0, n)
     const auto v = static_cast<int64_t>(uniform() * static_cast<double>(n));
     return std::min(v, n - 1);
   }
@@ -30,7 +30,8 @@ class Random {
     if (!(hi > lo)) return lo;
     const double u = uniform();
     const double split = (mode - lo) / (hi - lo);
-    return u < split ? lo + std::sqrt(u * (hi - lo) * (mode - lo)) : hi - std::sqrt((1.0 - u) * (hi - lo) * (hi - mode));
+    return u < split ? lo + std::sqrt(u * (hi - lo) * (mode - lo))
+                     : hi - std::sqrt((1.0 - u) * (hi - lo) * (hi - mode));
   }
 
  private:
@@ -144,8 +145,8 @@ Mask long_gap_mask(int64_t frames, int64_t joints, const LongGapMaskOptions& opt
                         std::to_string(joints) + " joints)");
   }
   if (length >= frames) {
-    throw DataError(fmt::format("a {:g} s gap ({} frames) does not fit in a clip of {} frames", options.seconds(),
-                                length, frames));
+    throw DataError(
+        fmt::format("a {:g} s gap ({} frames) does not fit in a clip of {} frames", options.seconds(), length, frames));
   }
   Random rng(seed);
   const int64_t joint = options.joint() >= 0 ? options.joint() : rng.below(joints);
@@ -180,7 +181,8 @@ MaskProtocol parse_mask_protocol(std::string_view text) {
     p.kind = MaskProtocol::Kind::RandomJoints;
     if (parts.size() > 2) throw ArgumentError("mask protocol '" + whole + "': use random[:RATIO]");
     if (parts.size() == 2) p.ratio = parse_number(parts[1], whole);
-    if (!(p.ratio > 0.0 && p.ratio <= 1.0)) throw ArgumentError("mask protocol '" + whole + "': ratio must be in (0, 1]");
+    if (!(p.ratio > 0.0 && p.ratio <= 1.0))
+      throw ArgumentError("mask protocol '" + whole + "': ratio must be in (0, 1]");
   } else if (kind == "long-gap") {
     p.kind = MaskProtocol::Kind::LongGap;
     if (parts.size() > 3) throw ArgumentError("mask protocol '" + whole + "': use long-gap[:SECONDS[:JOINT]]");
@@ -199,25 +201,32 @@ MaskProtocol parse_mask_protocol(std::string_view text) {
     p.kind = MaskProtocol::Kind::LongRandom;
     if (parts.size() > 2) throw ArgumentError("mask protocol '" + whole + "': use long-random[:RATIO]");
     if (parts.size() == 2) p.ratio = parse_number(parts[1], whole);
-    if (!(p.ratio > 0.0 && p.ratio <= 1.0)) throw ArgumentError("mask protocol '" + whole + "': ratio must be in (0, 1]");
+    if (!(p.ratio > 0.0 && p.ratio <= 1.0))
+      throw ArgumentError("mask protocol '" + whole + "': ratio must be in (0, 1]");
   } else if (kind == "observed") {
     p.kind = MaskProtocol::Kind::Observed;
     if (parts.size() > 1) throw ArgumentError("mask protocol '" + whole + "': 'observed' takes no parameters");
   } else {
-    throw ArgumentError("unknown mask protocol '" + whole + "' (use random[:RATIO], long-gap[:SECONDS[:JOINT]], extremity[:SECONDS], long-random[:RATIO] or observed)");
+    throw ArgumentError(
+        "unknown mask protocol '" + whole +
+        "' (use random[:RATIO], long-gap[:SECONDS[:JOINT]], extremity[:SECONDS], long-random[:RATIO] or observed)");
   }
   return p;
 }
 
 std::string to_string(const MaskProtocol& protocol) {
   switch (protocol.kind) {
-    case MaskProtocol::Kind::RandomJoints: return fmt::format("random:{}", protocol.ratio);
+    case MaskProtocol::Kind::RandomJoints:
+      return fmt::format("random:{}", protocol.ratio);
     case MaskProtocol::Kind::LongGap:
       return protocol.joint.empty() ? fmt::format("long-gap:{}", protocol.seconds)
                                     : fmt::format("long-gap:{}:{}", protocol.seconds, protocol.joint);
-    case MaskProtocol::Kind::Observed: return "observed";
-    case MaskProtocol::Kind::Extremity: return fmt::format("extremity:{}", protocol.seconds);
-    case MaskProtocol::Kind::LongRandom: return fmt::format("long-random:{}", protocol.ratio);
+    case MaskProtocol::Kind::Observed:
+      return "observed";
+    case MaskProtocol::Kind::Extremity:
+      return fmt::format("extremity:{}", protocol.seconds);
+    case MaskProtocol::Kind::LongRandom:
+      return fmt::format("long-random:{}", protocol.ratio);
   }
   return "observed";
 }
@@ -228,8 +237,9 @@ Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed
   Mask own = mask_from_motion(motion);
   switch (protocol.kind) {
     case MaskProtocol::Kind::RandomJoints:
-      return both(std::move(own),
-                  random_joint_mask(frames, joints, RandomJointMaskOptions().ratio(protocol.ratio).fps(motion.fps), seed));
+      return both(
+          std::move(own),
+          random_joint_mask(frames, joints, RandomJointMaskOptions().ratio(protocol.ratio).fps(motion.fps), seed));
     case MaskProtocol::Kind::LongGap: {
       LongGapMaskOptions options = LongGapMaskOptions().seconds(protocol.seconds).fps(motion.fps);
       if (!protocol.joint.empty()) options.joint(static_cast<int64_t>(motion.skeleton.index(protocol.joint)));
@@ -237,25 +247,32 @@ Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed
     }
     case MaskProtocol::Kind::Extremity: {
       const std::vector<std::size_t> ends = extremity_joints(motion.skeleton);
-      if (ends.empty()) throw SkeletonError("the skeleton has no knee, ankle, elbow or wrist joint that libban knows by name", motion.source);
+      if (ends.empty())
+        throw SkeletonError("the skeleton has no knee, ankle, elbow or wrist joint that libban knows by name",
+                            motion.source);
       const std::size_t pick = std::mt19937_64(seed ^ 0xE5E5E5E5ULL)() % ends.size();
       LongGapMaskOptions options = LongGapMaskOptions().seconds(protocol.seconds).fps(motion.fps);
       options.joint(static_cast<int64_t>(ends[pick]));
       return both(std::move(own), long_gap_mask(frames, joints, options, seed));
     }
     case MaskProtocol::Kind::LongRandom:
-      return both(std::move(own), random_joint_mask(
-          frames, joints,
-          RandomJointMaskOptions().ratio(protocol.ratio).fps(motion.fps).gap_seconds(1.0).mode_fraction(0.7).max_fraction(0.95),
-          seed));
-    case MaskProtocol::Kind::Observed: return own;
+      return both(std::move(own), random_joint_mask(frames, joints,
+                                                    RandomJointMaskOptions()
+                                                        .ratio(protocol.ratio)
+                                                        .fps(motion.fps)
+                                                        .gap_seconds(1.0)
+                                                        .mode_fraction(0.7)
+                                                        .max_fraction(0.95),
+                                                    seed));
+    case MaskProtocol::Kind::Observed:
+      return own;
   }
   return own;
 }
 
 std::vector<std::size_t> extremity_joints(const Skeleton& skeleton) {
-  static const char* const names[] = {"lfemur",  "rfemur",   "ltibia",      "rtibia",       "lhumerus", "rhumerus",
-                                      "lradius", "rradius",  "LeftLeg",     "RightLeg",     "LeftFoot", "RightFoot",
+  static const char* const names[] = {"lfemur",      "rfemur",       "ltibia",   "rtibia",   "lhumerus", "rhumerus",
+                                      "lradius",     "rradius",      "LeftLeg",  "RightLeg", "LeftFoot", "RightFoot",
                                       "LeftForeArm", "RightForeArm", "LeftHand", "RightHand"};
   std::vector<std::size_t> out;
   for (std::size_t j = 0; j < skeleton.size(); ++j) {
@@ -272,7 +289,8 @@ Motion apply_mask(const Motion& motion, const Mask& mask) {
   const std::size_t frames = motion.frames(), joints = motion.joints();
   if (mask.frames != frames || mask.joints != joints || mask.keep.size() != frames * joints) {
     throw ArgumentError("mask must be [" + std::to_string(frames) + ", " + std::to_string(joints) + "], got [" +
-                        std::to_string(mask.frames) + ", " + std::to_string(mask.joints) + "]", motion.source);
+                            std::to_string(mask.frames) + ", " + std::to_string(mask.joints) + "]",
+                        motion.source);
   }
   const std::uint8_t* k = mask.keep.data();
   Motion out = motion;

@@ -16,8 +16,9 @@ at::Tensor to_tensor(const Mask& mask) {
 
 Mask mask_from_tensor(const at::Tensor& mask) {
   if (!mask.defined() || mask.dim() != 2) {
-    throw ArgumentError("mask must be a [frames, joints] tensor, got " +
-                        (mask.defined() ? std::to_string(mask.dim()) + " dimensions" : std::string("an undefined tensor")));
+    throw ArgumentError(
+        "mask must be a [frames, joints] tensor, got " +
+        (mask.defined() ? std::to_string(mask.dim()) + " dimensions" : std::string("an undefined tensor")));
   }
   const at::Tensor keep = mask.to(at::kCPU).ne(0).contiguous();
   Mask m;

@@ -35,8 +35,7 @@ Scores MetricsAccumulator::Sums::scores() const {
   return s;
 }
 
-MetricsAccumulator::MetricsAccumulator(Skeleton skeleton)
-    : skeleton_(std::move(skeleton)), joints_(skeleton_.size()) {}
+MetricsAccumulator::MetricsAccumulator(Skeleton skeleton) : skeleton_(std::move(skeleton)), joints_(skeleton_.size()) {}
 
 void MetricsAccumulator::add(std::size_t frames, const double* truth, const double* recovered, const std::uint8_t* kept,
                              const std::uint8_t* truth_observed, const std::string& label) {
@@ -46,7 +45,8 @@ void MetricsAccumulator::add(std::size_t frames, const double* truth, const doub
   auto finite = [](const double* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); };
   for (std::size_t f = 0; f < frames; ++f) {
     for (std::size_t j = 0; j < J; ++j) {
-      if (seen(f, j) && !finite(truth + (f * J + j) * 3)) throw DataError("metrics: an observed ground-truth value is not finite");
+      if (seen(f, j) && !finite(truth + (f * J + j) * 3))
+        throw DataError("metrics: an observed ground-truth value is not finite");
     }
   }
   for (std::size_t f = 0; f < frames; ++f) {
@@ -58,7 +58,9 @@ void MetricsAccumulator::add(std::size_t frames, const double* truth, const doub
     }
   }
   // Positions with unobserved truth entries read as 0, as the definitions say.
-  auto at = [&](const double* x, std::size_t f, std::size_t j, int a) { return seen(f, j) ? x[(f * J + j) * 3 + a] : 0.0; };
+  auto at = [&](const double* x, std::size_t f, std::size_t j, int a) {
+    return seen(f, j) ? x[(f * J + j) * 3 + a] : 0.0;
+  };
   auto scored = [&](std::size_t f, std::size_t j) { return seen(f, j) && kept[f * J + j] == 0; };
   auto length = [&](const double* x, std::size_t f, std::size_t p, std::size_t c) {
     double s = 0.0;
@@ -114,20 +116,23 @@ void MetricsAccumulator::add(std::size_t frames, const double* truth, const doub
   labels_[label].add(clip);
 }
 
-void MetricsAccumulator::add(const Motion& truth, const Motion& recovered, const Motion& damaged, const std::string& label) {
+void MetricsAccumulator::add(const Motion& truth, const Motion& recovered, const Motion& damaged,
+                             const std::string& label) {
   for (const Motion* m : {&recovered, &damaged}) {
     if (m->skeleton.names() != truth.skeleton.names()) {
-      throw SkeletonError("'" + m->source + "' does not have the joints of '" + truth.source + "' (same names, same order)");
+      throw SkeletonError("'" + m->source + "' does not have the joints of '" + truth.source +
+                          "' (same names, same order)");
     }
     if (m->frames() != truth.frames()) {
-      throw DataError("'" + m->source + "' has " + std::to_string(m->frames()) + " frames, '" + truth.source + "' has " +
-                      std::to_string(truth.frames()));
+      throw DataError("'" + m->source + "' has " + std::to_string(m->frames()) + " frames, '" + truth.source +
+                      "' has " + std::to_string(truth.frames()));
     }
   }
   if (truth.skeleton.names() != skeleton_.names()) {
     throw SkeletonError("'" + truth.source + "' does not have the joints this accumulator scores");
   }
-  add(truth.frames(), truth.positions.data(), recovered.positions.data(), damaged.observed.data(), truth.observed.data(), label);
+  add(truth.frames(), truth.positions.data(), recovered.positions.data(), damaged.observed.data(),
+      truth.observed.data(), label);
 }
 
 Scores MetricsAccumulator::total() const { return total_.scores(); }

@@ -36,7 +36,8 @@ void add(MetricsAccumulator& acc, const at::Tensor& truth, const at::Tensor& rec
     throw ArgumentError("metrics: recovered " + shape_of(recovered) + " does not match truth " + shape_of(truth));
   }
   const auto mask_shape = truth.sizes().slice(0, truth.dim() - 1);
-  if (!mask.defined() || mask.sizes() != mask_shape) throw ArgumentError("metrics: mask must be " + shape_of(truth.select(-1, 0)));
+  if (!mask.defined() || mask.sizes() != mask_shape)
+    throw ArgumentError("metrics: mask must be " + shape_of(truth.select(-1, 0)));
   if (truth_observed.defined() && truth_observed.sizes() != mask_shape) {
     throw ArgumentError("metrics: truth_observed must be " + shape_of(truth.select(-1, 0)));
   }

@@ -11,11 +11,16 @@ namespace ban {
 
 const char* to_string(Unit unit) noexcept {
   switch (unit) {
-    case Unit::File: return "file";
-    case Unit::Millimetre: return "mm";
-    case Unit::Centimetre: return "cm";
-    case Unit::Metre: return "m";
-    case Unit::Inch: return "in";
+    case Unit::File:
+      return "file";
+    case Unit::Millimetre:
+      return "mm";
+    case Unit::Centimetre:
+      return "cm";
+    case Unit::Metre:
+      return "m";
+    case Unit::Inch:
+      return "in";
   }
   return "file";
 }
@@ -33,11 +38,16 @@ Unit parse_unit(std::string_view text) {
 
 double metres_per(Unit unit) {
   switch (unit) {
-    case Unit::Millimetre: return 0.001;
-    case Unit::Centimetre: return 0.01;
-    case Unit::Metre: return 1.0;
-    case Unit::Inch: return 0.0254;
-    case Unit::File: break;
+    case Unit::Millimetre:
+      return 0.001;
+    case Unit::Centimetre:
+      return 0.01;
+    case Unit::Metre:
+      return 1.0;
+    case Unit::Inch:
+      return 0.0254;
+    case Unit::File:
+      break;
   }
   throw ArgumentError("'file' units have no fixed size in metres");
 }
@@ -79,9 +89,9 @@ Motion convert_units(const Motion& motion, Unit unit) {
   double from = 0.0;
   if (motion.unit == Unit::File) {
     if (!(motion.file_unit_metres > 0.0)) {
-      throw ArgumentError("cannot convert to " + std::string(to_string(unit)) +
-                              ": the size of this file's length unit is unknown",
-                          motion.source);
+      throw ArgumentError(
+          "cannot convert to " + std::string(to_string(unit)) + ": the size of this file's length unit is unknown",
+          motion.source);
     }
     from = motion.file_unit_metres;
   } else {
@@ -119,8 +129,14 @@ Motion resample(const Motion& motion, double fps) {
     std::size_t i0 = static_cast<std::size_t>(std::floor(src));
     double w = src - static_cast<double>(i0);
     if (w < 1e-9) w = 0.0;
-    if (w > 1.0 - 1e-9) { ++i0; w = 0.0; }
-    if (i0 >= n) { i0 = n - 1; w = 0.0; }
+    if (w > 1.0 - 1e-9) {
+      ++i0;
+      w = 0.0;
+    }
+    if (i0 >= n) {
+      i0 = n - 1;
+      w = 0.0;
+    }
     const std::size_t i1 = std::min(i0 + 1, n - 1);
     for (std::size_t jj = 0; jj < j; ++jj) {
       const bool o0 = motion.is_observed(i0, jj);

@@ -64,7 +64,8 @@ bool fill_track(std::vector<double>& track, const std::vector<char>& valid, std:
       const std::size_t a = *prev;
       for (std::size_t u = a + 1; u < t; ++u) {
         const double w = static_cast<double>(u - a) / static_cast<double>(t - a);
-        for (std::size_t c = 0; c < k; ++c) track[u * k + c] = track[a * k + c] + w * (track[t * k + c] - track[a * k + c]);
+        for (std::size_t c = 0; c < k; ++c)
+          track[u * k + c] = track[a * k + c] + w * (track[t * k + c] - track[a * k + c]);
       }
     }
     prev = t;
@@ -176,34 +177,37 @@ LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& o
     double* org = origin_data + c * frames * 3;
     double* head = heading_data + c * frames;
 
-    const bool got_origin =
-        origin_from(clip,
-                    [&](std::size_t t, double* out) {
-                      if (!clip.seen(t, root)) return false;
-                      std::copy(clip.at(t, root), clip.at(t, root) + 3, out);
-                      return true;
-                    },
-                    org) ||
-        (hips && origin_from(clip,
-                             [&](std::size_t t, double* out) {
-                               if (!clip.seen(t, *lhip) || !clip.seen(t, *rhip)) return false;
-                               for (int a = 0; a < 3; ++a) out[a] = 0.5 * (clip.at(t, *lhip)[a] + clip.at(t, *rhip)[a]);
-                               return true;
-                             },
-                             org)) ||
-        origin_from(clip,
-                    [&](std::size_t t, double* out) {
-                      std::size_t n = 0;
-                      for (std::size_t j = 0; j < clip.joints; ++j) {
-                        if (!clip.seen(t, j)) continue;
-                        for (int a = 0; a < 3; ++a) out[a] += clip.at(t, j)[a];
-                        ++n;
-                      }
-                      if (n == 0) return false;
-                      for (int a = 0; a < 3; ++a) out[a] /= static_cast<double>(n);
-                      return true;
-                    },
-                    org);
+    const bool got_origin = origin_from(
+                                clip,
+                                [&](std::size_t t, double* out) {
+                                  if (!clip.seen(t, root)) return false;
+                                  std::copy(clip.at(t, root), clip.at(t, root) + 3, out);
+                                  return true;
+                                },
+                                org) ||
+                            (hips && origin_from(
+                                         clip,
+                                         [&](std::size_t t, double* out) {
+                                           if (!clip.seen(t, *lhip) || !clip.seen(t, *rhip)) return false;
+                                           for (int a = 0; a < 3; ++a)
+                                             out[a] = 0.5 * (clip.at(t, *lhip)[a] + clip.at(t, *rhip)[a]);
+                                           return true;
+                                         },
+                                         org)) ||
+                            origin_from(
+                                clip,
+                                [&](std::size_t t, double* out) {
+                                  std::size_t n = 0;
+                                  for (std::size_t j = 0; j < clip.joints; ++j) {
+                                    if (!clip.seen(t, j)) continue;
+                                    for (int a = 0; a < 3; ++a) out[a] += clip.at(t, j)[a];
+                                    ++n;
+                                  }
+                                  if (n == 0) return false;
+                                  for (int a = 0; a < 3; ++a) out[a] /= static_cast<double>(n);
+                                  return true;
+                                },
+                                org);
     (void)got_origin;  // nothing observed at all: origin stays 0
 
     const bool got_heading = heading_from(clip, lsh, rsh, head) || (hips && heading_from(clip, *lhip, *rhip, head));
@@ -258,8 +262,8 @@ Normaliser Normaliser::fit(const std::vector<at::Tensor>& positions, const std::
     clips.emplace_back(p, o);
   }
   if (count.sum().item<double>() == 0.0) throw DataError("normaliser fit: no observed entries");
-  const at::Tensor mean = at::where(count.gt(0).unsqueeze(-1), sum / count.clamp_min(1.0).unsqueeze(-1),
-                                    at::zeros_like(sum));
+  const at::Tensor mean =
+      at::where(count.gt(0).unsqueeze(-1), sum / count.clamp_min(1.0).unsqueeze(-1), at::zeros_like(sum));
   double peak = 0.0;
   for (const auto& [p, o] : clips) {
     const at::Tensor dev = (p - mean).abs().masked_fill(o.logical_not().unsqueeze(-1), 0.0);
@@ -355,8 +359,10 @@ std::map<std::string, at::Tensor> Normaliser::named_tensors() const {
 Normaliser Normaliser::from_named_tensors(const std::map<std::string, at::Tensor>& tensors) {
   const auto mean = tensors.find("mean");
   const auto scale = tensors.find("scale");
-  if (mean == tensors.end() || scale == tensors.end()) throw ArgumentError("normaliser tensors need 'mean' and 'scale'");
-  if (!scale->second.defined() || scale->second.numel() != 1) throw ArgumentError("normaliser 'scale' must be one number");
+  if (mean == tensors.end() || scale == tensors.end())
+    throw ArgumentError("normaliser tensors need 'mean' and 'scale'");
+  if (!scale->second.defined() || scale->second.numel() != 1)
+    throw ArgumentError("normaliser 'scale' must be one number");
   return Normaliser(mean->second, scale->second.to(at::kCPU, at::kDouble).item<double>());
 }
 
@@ -369,7 +375,8 @@ ClipTransform slice_frames(const ClipTransform& transform, int64_t start, int64_
     throw ArgumentError("frames " + std::to_string(start) + ".." + std::to_string(start + length) +
                         " are outside the clip's " + std::to_string(frames));
   }
-  return {transform.scale, {transform.frame.origin.narrow(0, start, length), transform.frame.heading.narrow(0, start, length)}};
+  return {transform.scale,
+          {transform.frame.origin.narrow(0, start, length), transform.frame.heading.narrow(0, start, length)}};
 }
 
 // ---- Preprocessor --------------------------------------------------------------------------
@@ -404,7 +411,8 @@ Preprocessed Preprocessor::to_local(const at::Tensor& positions, const at::Tenso
 }
 
 at::Tensor Preprocessor::from_local(const at::Tensor& local, const ClipTransform& transform) const {
-  if (!transform.scale.defined() || transform.scale.sizes() != local.sizes().slice(0, std::max<int64_t>(local.dim() - 3, 0))) {
+  if (!transform.scale.defined() ||
+      transform.scale.sizes() != local.sizes().slice(0, std::max<int64_t>(local.dim() - 3, 0))) {
     throw ArgumentError("clip transform does not match the data " + shape_of(local));
   }
   const at::Tensor scaled = ban::from_local(local, transform.frame);

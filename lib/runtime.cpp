@@ -64,8 +64,9 @@ void apply_thread_policy() {
     set_blas_threads(blas);
     g_applied = true;
     g_policy = "torch threads " + std::to_string(torch_threads) +
-               (torch_from_env ? " (BAN_NUM_THREADS)" : " (default: fastest for libban's per-step ops)") + ", BLAS threads " +
-               std::to_string(blas) + (blas_from_env ? " (BAN_BLAS_THREADS)" : " (keeps torch x BLAS <= cores)");
+               (torch_from_env ? " (BAN_NUM_THREADS)" : " (default: fastest for libban's per-step ops)") +
+               ", BLAS threads " + std::to_string(blas) +
+               (blas_from_env ? " (BAN_BLAS_THREADS)" : " (keeps torch x BLAS <= cores)");
   });
 }
 

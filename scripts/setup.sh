@@ -9,6 +9,7 @@ packages=(
   libopenblas0-openmp       # optimised BLAS; the openmp build shares torch's OpenMP pool
   libeigen3-dev libfmt-dev catch2 libcli11-dev nlohmann-json3-dev
   librsvg2-bin              # rsvg-convert: PNG copies of SVG pictures
+  clang-format              # the format check (tests/scripts/test_format.sh)
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module ban and its tests
   blender                   # the ban_blender add-on's headless test (Blender 3.4, system Python 3.11)
 )

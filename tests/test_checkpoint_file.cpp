@@ -51,7 +51,10 @@ TEST_CASE("checkpoint files are written atomically and read back") {
   ban::write_checkpoint_file(path, sample());  // overwrite in place
   REQUIRE(ban::read_checkpoint_file(path).all() == sample().all());
   std::size_t files = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) { (void)e; ++files; }
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    (void)e;
+    ++files;
+  }
   REQUIRE(files == 1);  // no temp file left behind
   REQUIRE_THROWS_AS(ban::read_checkpoint_file(dir + "/absent.pt"), ban::IoError);
   REQUIRE_THROWS_AS(ban::write_file_atomic(dir + "/no/such/dir/x", "x"), ban::IoError);

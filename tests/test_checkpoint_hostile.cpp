@@ -69,9 +69,10 @@ TEST_CASE("Hostile model files: every metadata leaf replaced by a wrong value") 
   REQUIRE(outcome(good) == "ok");
   const json meta = json::parse(good.at("meta"));
   const json flat = meta.flatten();
-  const std::vector<json> replacements{json(nullptr), json(1e100), json(-1), json(0), json(1.5),
-                                       json(true), json("x"), json::array(), json::object(),
-                                       json(std::numeric_limits<std::int64_t>::max()), json(-1e308)};
+  const std::vector<json> replacements{
+      json(nullptr), json(1e100), json(-1),      json(0),        json(1.5),
+      json(true),    json("x"),   json::array(), json::object(), json(std::numeric_limits<std::int64_t>::max()),
+      json(-1e308)};
   std::size_t refused = 0, loads = 0;
   for (const auto& [pointer, value] : flat.items()) {
     for (const json& r : replacements) {
@@ -90,8 +91,8 @@ TEST_CASE("Hostile model files: every metadata leaf replaced by a wrong value") 
 TEST_CASE("Hostile model files: every metadata key removed") {
   const ban::CheckpointSections good = saved_sections();
   const json meta = json::parse(good.at("meta"));
-  for (const char* key : {"format", "version", "library_version", "model", "skeleton", "fps", "window",
-                          "preprocess", "normaliser", "training"}) {
+  for (const char* key : {"format", "version", "library_version", "model", "skeleton", "fps", "window", "preprocess",
+                          "normaliser", "training"}) {
     json bad = meta;
     bad.erase(key);
     INFO("without " << key);
@@ -162,9 +163,16 @@ TEST_CASE("Hostile normaliser JSON: floats, huge and negative integers are refus
   const json good = json::parse(small_info().normaliser.to_json());
   const ban::CheckpointSections sections = saved_sections();
   REQUIRE(ban::Normaliser::from_json(good.dump()).joints() == 3);
-  const std::vector<json> bad_integers{json(1e100), json(-1e308), json(1.5), json(1.0), json(-1), json(0),
+  const std::vector<json> bad_integers{json(1e100),
+                                       json(-1e308),
+                                       json(1.5),
+                                       json(1.0),
+                                       json(-1),
+                                       json(0),
                                        json(std::numeric_limits<std::uint64_t>::max()),
-                                       json(std::numeric_limits<std::int64_t>::min()), json("1"), json(nullptr),
+                                       json(std::numeric_limits<std::int64_t>::min()),
+                                       json("1"),
+                                       json(nullptr),
                                        json(true)};
   for (const char* key : {"version", "joints"}) {
     for (const json& value : bad_integers) {

@@ -34,7 +34,8 @@ TEST_CASE("every shipped convention reads, each CMU-31 joint at most once") {
   const auto& all = ban::shipped_conventions();
   std::vector<std::string> names;
   for (const auto& c : all) names.push_back(c.name);
-  CHECK(names == std::vector<std::string>{"bandai-namco", "cmu-asf", "cmu-bvh-3dsmax", "cmu-bvh", "lafan1", "mixamo", "smpl"});
+  CHECK(names ==
+        std::vector<std::string>{"bandai-namco", "cmu-asf", "cmu-bvh-3dsmax", "cmu-bvh", "lafan1", "mixamo", "smpl"});
   for (const auto& c : all) {
     INFO(c.name);
     CHECK(!c.description.empty());
@@ -52,19 +53,23 @@ TEST_CASE("conventions recognised on real files") {
 }
 
 TEST_CASE("conventions recognised on hand-made joint lists; prefixes ignored") {
-  CHECK(best({"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToe", "RightUpLeg", "RightLeg", "RightFoot", "RightToe", "Spine",
-              "Spine1", "Spine2", "Neck", "Head", "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand", "RightShoulder",
-              "RightArm", "RightForeArm", "RightHand"}) == "lafan1");
+  CHECK(best({"Hips",          "LeftUpLeg", "LeftLeg",      "LeftFoot", "LeftToe",     "RightUpLeg",
+              "RightLeg",      "RightFoot", "RightToe",     "Spine",    "Spine1",      "Spine2",
+              "Neck",          "Head",      "LeftShoulder", "LeftArm",  "LeftForeArm", "LeftHand",
+              "RightShoulder", "RightArm",  "RightForeArm", "RightHand"}) == "lafan1");
   std::vector<std::string> mixamo;
-  for (const char* n : {"Hips", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "LeftToe_End", "RightUpLeg", "RightLeg",
-                        "RightFoot", "RightToeBase", "RightToe_End", "Spine", "Spine1", "Spine2", "Neck", "Head", "HeadTop_End",
-                        "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand", "LeftHandIndex1", "RightShoulder", "RightArm",
-                        "RightForeArm", "RightHand", "RightHandIndex1"})
+  for (const char* n :
+       {"Hips",         "LeftUpLeg",   "LeftLeg",        "LeftFoot",       "LeftToeBase",   "LeftToe_End",
+        "RightUpLeg",   "RightLeg",    "RightFoot",      "RightToeBase",   "RightToe_End",  "Spine",
+        "Spine1",       "Spine2",      "Neck",           "Head",           "HeadTop_End",   "LeftShoulder",
+        "LeftArm",      "LeftForeArm", "LeftHand",       "LeftHandIndex1", "RightShoulder", "RightArm",
+        "RightForeArm", "RightHand",   "RightHandIndex1"})
     mixamo.push_back(std::string("mixamorig:") + n);
   CHECK(best(mixamo) == "mixamo");
-  CHECK(best({"pelvis", "left_hip", "right_hip", "spine1", "left_knee", "right_knee", "spine2", "left_ankle", "right_ankle",
-              "spine3", "left_foot", "right_foot", "neck", "left_collar", "right_collar", "head", "left_shoulder",
-              "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_hand", "right_hand"}) == "smpl");
+  CHECK(best({"pelvis",     "left_hip",    "right_hip",    "spine1",      "left_knee",     "right_knee",
+              "spine2",     "left_ankle",  "right_ankle",  "spine3",      "left_foot",     "right_foot",
+              "neck",       "left_collar", "right_collar", "head",        "left_shoulder", "right_shoulder",
+              "left_elbow", "right_elbow", "left_wrist",   "right_wrist", "left_hand",     "right_hand"}) == "smpl");
   // A skeleton that matches nothing: the message names the closest convention and the gaps.
   const std::vector<std::string> odd = {"Hips", "LeftUpLeg", "LeftLeg", "Tail1", "Tail2", "Wing_L"};
   const auto ranked = ban::rank_conventions(odd);
@@ -82,7 +87,8 @@ TEST_CASE("a CMU BVH clip maps onto the CMU-31 model; the bone check catches joi
   REQUIRE(map.has_value());
   CHECK(map->convention->name == "cmu-bvh");
   CHECK(map->bones.passed());
-  CHECK(map->unmapped == std::vector<std::string>{"LHipJoint", "RHipJoint", "LowerBack", "LeftShoulder", "LThumb", "RightShoulder", "RThumb"});
+  CHECK(map->unmapped == std::vector<std::string>{"LHipJoint", "RHipJoint", "LowerBack", "LeftShoulder", "LThumb",
+                                                  "RightShoulder", "RThumb"});
   const ban::Motion model_order = ban::to_model_order(bvh, ban::cmu_skeleton(), *map);
   CHECK(model_order.skeleton.names() == ban::cmu_skeleton().names());
   CHECK(model_order.file_unit_metres > 0.04);  // the BVH states no unit: about the ASF's 0.056 m
@@ -105,7 +111,8 @@ TEST_CASE("recovering the CMU BVH of a take with no map is like recovering its A
   REQUIRE(amc.frames() == bvh.frames());
   double amc_sq = 0, bvh_sq = 0;
   // The same 1 s gaps (same seed, same frames) on the same points of the body.
-  for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{{"lfemur", "LeftLeg"}, {"rtibia", "RightFoot"}, {"lhumerus", "LeftForeArm"}}) {
+  for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{
+           {"lfemur", "LeftLeg"}, {"rtibia", "RightFoot"}, {"lhumerus", "LeftForeArm"}}) {
     ban::MaskProtocol p = ban::parse_mask_protocol("long-gap:1");
     p.joint = a;
     const ban::Motion amc_damaged = ban::apply_mask(amc, ban::make_mask(p, amc, 5));

@@ -96,9 +96,9 @@ TEST_CASE("windows over synthetic clips: count, content, padding and exact inver
 }
 
 TEST_CASE("prepare_clip resamples to the model fps and scales to the reference bone length") {
-  const ban::Clip c = ban::prepare_clip(synthetic(121, 120.0, 3.0, "x"),
-                                        ban::DatasetOptions().fps(30.0).preprocess(
-                                            ban::PreprocessOptions().reference_bone_length(0.5)));
+  const ban::Clip c = ban::prepare_clip(
+      synthetic(121, 120.0, 3.0, "x"),
+      ban::DatasetOptions().fps(30.0).preprocess(ban::PreprocessOptions().reference_bone_length(0.5)));
   REQUIRE(c.name == "x");
   REQUIRE(c.motion.fps == 30.0);
   REQUIRE(c.local.size(0) == 31);

@@ -21,14 +21,16 @@ ban::Motion sines(std::size_t J, std::size_t F, double fps = 30.0) {
   m.unit = ban::Unit::Centimetre;
   for (std::size_t f = 0; f < F; ++f)
     for (std::size_t j = 0; j < J; ++j)
-      for (int a = 0; a < 3; ++a) m.at(f, j, a) = 10.0 * std::sin(0.07 * static_cast<double>(f) * (1 + a) + static_cast<double>(j));
+      for (int a = 0; a < 3; ++a)
+        m.at(f, j, a) = 10.0 * std::sin(0.07 * static_cast<double>(f) * (1 + a) + static_cast<double>(j));
   return m;
 }
 
 // Knows the truth: fills every missing entry with it, plus a fixed offset (0 = an oracle).
 class TruthFiller : public ban::GapFiller {
  public:
-  TruthFiller(ban::Motion truth, double offset, std::string name) : truth_(std::move(truth)), offset_(offset), name_(std::move(name)) {}
+  TruthFiller(ban::Motion truth, double offset, std::string name)
+      : truth_(std::move(truth)), offset_(offset), name_(std::move(name)) {}
   std::string name() const override { return name_; }
   ban::Motion fill(const ban::Motion& damaged) const override {
     ++calls;
@@ -171,7 +173,8 @@ TEST_CASE("the ensemble keeps observed values bit for bit and works with real fi
   ban::Motion damaged = truth;
   for (std::size_t f = 60; f < 75; ++f) hide(damaged, f, 3);
   for (std::size_t f = 150; f < 190; ++f) hide(damaged, f, 1);
-  const ban::EnsembleFiller ensemble({{std::make_shared<ban::LinearFiller>()}, {std::make_shared<ban::SplineFiller>()}});
+  const ban::EnsembleFiller ensemble(
+      {{std::make_shared<ban::LinearFiller>()}, {std::make_shared<ban::SplineFiller>()}});
   std::vector<ban::EnsembleGap> report;
   const ban::Motion out = ensemble.fill(damaged, &report);
   require_contract(damaged, out);

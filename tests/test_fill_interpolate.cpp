@@ -59,7 +59,10 @@ TEST_CASE("the local spline reproduces a cubic in every gap and only looks at ne
   // gap. The global spline through every sample swings far; the local fill stays near the line.
   std::vector<double> nx, ny, gap;
   for (int f = 0; f < 200; ++f) {
-    if (f >= 70 && f < 130) { gap.push_back(f); continue; }
+    if (f >= 70 && f < 130) {
+      gap.push_back(f);
+      continue;
+    }
     nx.push_back(f);
     ny.push_back(0.5 * f + (f % 2 ? 0.1 : -0.1));
   }
@@ -69,7 +72,8 @@ TEST_CASE("the local spline reproduces a cubic in every gap and only looks at ne
   REQUIRE(worst < 0.5);
   const auto noisy_global = ban::interpolate_spline(nx, ny, gap);
   double worst_global = 0.0;
-  for (std::size_t q = 0; q < gap.size(); ++q) worst_global = std::max(worst_global, std::abs(noisy_global[q] - 0.5 * gap[q]));
+  for (std::size_t q = 0; q < gap.size(); ++q)
+    worst_global = std::max(worst_global, std::abs(noisy_global[q] - 0.5 * gap[q]));
   REQUIRE(worst_global > 10 * worst);
 }
 

@@ -60,7 +60,11 @@ TEST_CASE("LRMC's trajectory representation recovers a sinusoidal clip with long
   std::normal_distribution<double> n01(0.0, 1.0);
   ban::Motion truth = ban::Motion::make(chain(J), F, 120.0);
   std::vector<double> c0(3 * J), c1(3 * J), c2(3 * J);
-  for (std::size_t c = 0; c < 3 * J; ++c) { c0[c] = 20 * n01(rng); c1[c] = 5 * n01(rng); c2[c] = 5 * n01(rng); }
+  for (std::size_t c = 0; c < 3 * J; ++c) {
+    c0[c] = 20 * n01(rng);
+    c1[c] = 5 * n01(rng);
+    c2[c] = 5 * n01(rng);
+  }
   for (std::size_t f = 0; f < F; ++f)
     for (std::size_t c = 0; c < 3 * J; ++c)
       truth.positions[f * 3 * J + c] = c0[c] + c1[c] * std::sin(0.05 * f) + c2[c] * std::cos(0.05 * f);
@@ -89,9 +93,9 @@ TEST_CASE("LRMC falls back for a joint never observed and rejects an empty clip"
     for (std::size_t j = 0; j < J; ++j)
       for (int a = 0; a < 3; ++a) truth.at(f, j, a) = std::sin(0.1 * f + j) * (a + 1) + j;
   ban::Motion damaged = truth;
-  for (std::size_t f = 0; f < F; ++f) hide(damaged, f, 3);   // never observed
+  for (std::size_t f = 0; f < F; ++f) hide(damaged, f, 3);  // never observed
   for (std::size_t f = 10; f < 20; ++f) hide(damaged, f, 1);
-  for (std::size_t f = 40; f < 45; ++f)                      // frames with nothing observed
+  for (std::size_t f = 40; f < 45; ++f)  // frames with nothing observed
     for (std::size_t j = 0; j < J; ++j) hide(damaged, f, j);
   const ban::Motion out = ban::LrmcFiller().fill(damaged);
   require_contract(damaged, out);

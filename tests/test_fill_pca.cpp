@@ -38,7 +38,7 @@ TEST_CASE("PCA filling recovers poses on a low-dimensional subspace from complet
   const std::size_t F = 300, J = 8;
   const ban::Motion truth = subspace_clip(F, J, 3);
   ban::Motion damaged = truth;
-  for (std::size_t f = 40; f < 160; ++f) hide(damaged, f, 5);  // long gap
+  for (std::size_t f = 40; f < 160; ++f) hide(damaged, f, 5);   // long gap
   for (std::size_t f = 100; f < 130; ++f) hide(damaged, f, 2);  // overlapping gap
   for (std::size_t f = 250; f < 300; ++f) hide(damaged, f, 0);  // gap at the end
   for (bool weighted : {true, false}) {

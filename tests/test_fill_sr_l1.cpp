@@ -73,7 +73,7 @@ TEST_CASE("SR-L1 takes its dictionary from training clips or the clip's complete
       for (int a = 0; a < 3; ++a) truth.at(f, j, a) = std::sin(0.07 * f * (a + 1) + j) * (j + 1) + 3.0 * j;
   ban::Motion damaged = truth;
   for (std::size_t f = 20; f < 50; ++f) hide(damaged, f, 3);
-  for (std::size_t f = 0; f < F; ++f) hide(damaged, f, 5);  // never observed
+  for (std::size_t f = 0; f < F; ++f) hide(damaged, f, 5);   // never observed
   for (std::size_t j = 0; j < J; ++j) hide(damaged, 60, j);  // a frame with nothing observed
 
   // Own complete frames: the never-observed joint falls back to its parent (LinearFiller).
@@ -166,5 +166,6 @@ TEST_CASE("SR-L1 with match_scale fills a clip in any unit the same") {
   const ban::Motion cm = filler.fill(damaged);
   const ban::Motion mm = filler.fill(ban::convert_units(damaged, ban::Unit::Millimetre));
   require_contract(damaged, cm);
-  for (std::size_t i = 0; i < cm.positions.size(); ++i) CHECK(mm.positions[i] == Approx(10.0 * cm.positions[i]).margin(1e-6));
+  for (std::size_t i = 0; i < cm.positions.size(); ++i)
+    CHECK(mm.positions[i] == Approx(10.0 * cm.positions[i]).margin(1e-6));
 }

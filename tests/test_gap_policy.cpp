@@ -31,10 +31,10 @@ void drop(ban::Motion& m, std::size_t joint, std::size_t first, std::size_t leng
 TEST_CASE("find_gaps lists maximal missing runs per joint, touching the ends too") {
   ban::Motion m = ramp(20, 10.0);
   REQUIRE(ban::find_gaps(m).empty());
-  drop(m, 2, 0, 3);    // at the start
-  drop(m, 0, 5, 4);    // inside
-  drop(m, 0, 10, 1);   // one frame, separate from the previous gap by frame 9
-  drop(m, 1, 17, 3);   // at the end
+  drop(m, 2, 0, 3);   // at the start
+  drop(m, 0, 5, 4);   // inside
+  drop(m, 0, 10, 1);  // one frame, separate from the previous gap by frame 9
+  drop(m, 1, 17, 3);  // at the end
   const std::vector<ban::Gap> want{{0, 5, 4}, {0, 10, 1}, {1, 17, 3}, {2, 0, 3}};
   REQUIRE(ban::find_gaps(m) == want);
   // Adjacent runs merge into one gap.

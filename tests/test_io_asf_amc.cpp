@@ -9,14 +9,12 @@
 #include "support/test_data.hpp"
 
 using ban::io::Asf;
-using ban::test::require_error;
 using ban::test::io_data;
 using ban::test::malformed;
 using ban::test::require_at;
+using ban::test::require_error;
 
 namespace {
-
-
 
 // Worked by hand in the comments of tests/data/io/tiny.asf|amc:
 // frame 1 is the rest pose with the root at (1,2,3); in frame 2 the root rotates RX 90 then
@@ -44,10 +42,10 @@ TEST_CASE("ASF: the CMU skeleton has 31 joints in depth-first order with its uni
   REQUIRE(asf.skeleton.size() == 31);
   REQUIRE(asf.bones.size() == 30);
   const std::vector<std::string> expected = {
-      "root",      "lhipjoint", "lfemur",    "ltibia",    "lfoot",     "ltoes",     "rhipjoint", "rfemur",
-      "rtibia",    "rfoot",     "rtoes",     "lowerback", "upperback", "thorax",    "lowerneck", "upperneck",
-      "head",      "lclavicle", "lhumerus",  "lradius",   "lwrist",    "lhand",     "lfingers",  "lthumb",
-      "rclavicle", "rhumerus",  "rradius",   "rwrist",    "rhand",     "rfingers",  "rthumb"};
+      "root",      "lhipjoint", "lfemur",   "ltibia",    "lfoot",     "ltoes",    "rhipjoint", "rfemur",
+      "rtibia",    "rfoot",     "rtoes",    "lowerback", "upperback", "thorax",   "lowerneck", "upperneck",
+      "head",      "lclavicle", "lhumerus", "lradius",   "lwrist",    "lhand",    "lfingers",  "lthumb",
+      "rclavicle", "rhumerus",  "rradius",  "rwrist",    "rhand",     "rfingers", "rthumb"};
   REQUIRE(asf.skeleton.names() == expected);
   CHECK(asf.skeleton.parent(asf.skeleton.index("lfemur")) == static_cast<int>(asf.skeleton.index("lhipjoint")));
   CHECK(asf.skeleton.parent(asf.skeleton.index("lthumb")) == static_cast<int>(asf.skeleton.index("lwrist")));
@@ -226,13 +224,16 @@ TEST_CASE("ASF: malformed skeletons are ParseErrors naming file and line") {
       ban::io::parse_asf(in, "mem.asf");
     };
   };
-  const std::string head = ":root\n order TX TY TZ RX RY RZ\n axis XYZ\n position 0 0 0\n orientation 0 0 0\n:bonedata\n";
+  const std::string head =
+      ":root\n order TX TY TZ RX RY RZ\n axis XYZ\n position 0 0 0\n orientation 0 0 0\n:bonedata\n";
   const std::string bone_a = " begin\n  name a\n  direction 1 0 0\n  length 1\n  axis 0 0 0 XYZ\n end\n";
   // A bone given two parents.
-  require_error<ban::ParseError>(parse(head + bone_a + ":hierarchy\n begin\n  root a\n  root a\n end\n"), "mem.asf", 16);
+  require_error<ban::ParseError>(parse(head + bone_a + ":hierarchy\n begin\n  root a\n  root a\n end\n"), "mem.asf",
+                                 16);
   // Bone translation dofs are refused rather than ignored.
   require_error<ban::ParseError>(
-      parse(head + " begin\n  name a\n  direction 1 0 0\n  length 1\n  axis 0 0 0 XYZ\n  dof tx\n end\n"), "mem.asf", 12);
+      parse(head + " begin\n  name a\n  direction 1 0 0\n  length 1\n  axis 0 0 0 XYZ\n  dof tx\n end\n"), "mem.asf",
+      12);
   // A bone block without 'end'.
   require_error<ban::ParseError>(parse(head + " begin\n  name a\n:hierarchy\n"), "mem.asf", 9);
   // Bad number in direction.

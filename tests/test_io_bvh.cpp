@@ -11,14 +11,12 @@
 #include "support/io_expect.hpp"
 #include "support/test_data.hpp"
 
-using ban::test::require_error;
 using ban::test::io_data;
 using ban::test::malformed;
 using ban::test::require_at;
+using ban::test::require_error;
 
 namespace {
-
-
 
 double max_abs_diff(const ban::Motion& a, std::size_t ja, std::size_t frame_a, const ban::Motion& b, std::size_t jb,
                     std::size_t frame_b) {
@@ -104,13 +102,22 @@ TEST_CASE("BVH and ASF/AMC forward kinematics agree on the legs and lower spine 
   const ban::Motion bvh = ban::io::read_bvh(dir + "/bvh_samples/01_01.bvh", opt);
   REQUIRE(bvh.frames() == amc.frames() + 1);
   REQUIRE(bvh.fps == 120.0);
-  const std::vector<std::pair<const char*, const char*>> pairs = {
-      {"root", "Hips"},           {"root", "LHipJoint"},          {"root", "RHipJoint"},
-      {"root", "LowerBack"},      {"lhipjoint", "LeftUpLeg"},     {"lfemur", "LeftLeg"},
-      {"ltibia", "LeftFoot"},     {"lfoot", "LeftToeBase"},       {"ltoes", "LeftToeBase_end"},
-      {"rhipjoint", "RightUpLeg"}, {"rfemur", "RightLeg"},        {"rtibia", "RightFoot"},
-      {"rfoot", "RightToeBase"},  {"rtoes", "RightToeBase_end"},  {"lowerback", "Spine"},
-      {"upperback", "Spine1"}};
+  const std::vector<std::pair<const char*, const char*>> pairs = {{"root", "Hips"},
+                                                                  {"root", "LHipJoint"},
+                                                                  {"root", "RHipJoint"},
+                                                                  {"root", "LowerBack"},
+                                                                  {"lhipjoint", "LeftUpLeg"},
+                                                                  {"lfemur", "LeftLeg"},
+                                                                  {"ltibia", "LeftFoot"},
+                                                                  {"lfoot", "LeftToeBase"},
+                                                                  {"ltoes", "LeftToeBase_end"},
+                                                                  {"rhipjoint", "RightUpLeg"},
+                                                                  {"rfemur", "RightLeg"},
+                                                                  {"rtibia", "RightFoot"},
+                                                                  {"rfoot", "RightToeBase"},
+                                                                  {"rtoes", "RightToeBase_end"},
+                                                                  {"lowerback", "Spine"},
+                                                                  {"upperback", "Spine1"}};
   for (const auto& [a, b] : pairs) {
     const std::size_t ja = amc.skeleton.index(a), jb = bvh.skeleton.index(b);
     double worst = 0.0;
@@ -133,13 +140,13 @@ TEST_CASE("BVH 01_01 equals ASF/AMC everywhere once thorax and wrists have zero 
   opt.include_end_sites = true;
   const ban::Motion bvh = ban::io::read_bvh(dir + "/bvh_samples/01_01.bvh", opt);
   const std::vector<std::pair<const char*, const char*>> upper = {
-      {"thorax", "Neck"},         {"thorax", "LeftShoulder"},     {"thorax", "RightShoulder"},
-      {"lowerneck", "Neck1"},     {"upperneck", "Head"},          {"head", "Head_end"},
-      {"lclavicle", "LeftArm"},   {"lhumerus", "LeftForeArm"},    {"lradius", "LeftHand"},
+      {"thorax", "Neck"},           {"thorax", "LeftShoulder"},   {"thorax", "RightShoulder"},
+      {"lowerneck", "Neck1"},       {"upperneck", "Head"},        {"head", "Head_end"},
+      {"lclavicle", "LeftArm"},     {"lhumerus", "LeftForeArm"},  {"lradius", "LeftHand"},
       {"lwrist", "LeftFingerBase"}, {"lhand", "LFingers"},        {"lfingers", "LFingers_end"},
-      {"lwrist", "LThumb"},       {"lthumb", "LThumb_end"},       {"rclavicle", "RightArm"},
+      {"lwrist", "LThumb"},         {"lthumb", "LThumb_end"},     {"rclavicle", "RightArm"},
       {"rhumerus", "RightForeArm"}, {"rradius", "RightHand"},     {"rwrist", "RightFingerBase"},
-      {"rhand", "RFingers"},      {"rfingers", "RFingers_end"},   {"rwrist", "RThumb"},
+      {"rhand", "RFingers"},        {"rfingers", "RFingers_end"}, {"rwrist", "RThumb"},
       {"rthumb", "RThumb_end"}};
   for (const auto& [a, b] : upper) {
     const std::size_t ja = amc.skeleton.index(a), jb = bvh.skeleton.index(b);
@@ -201,7 +208,8 @@ TEST_CASE("BVH: in-memory edge cases") {
   // More frame lines than declared: an error only with strict_frame_count (tests/test_io_wild.cpp).
   ban::io::BvhOptions strict;
   strict.strict_frame_count = true;
-  require_error<ban::ParseError>(parse(head + "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n1 1 1\n", strict), "mem.bvh", 11);
+  require_error<ban::ParseError>(parse(head + "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n1 1 1\n", strict),
+                                 "mem.bvh", 11);
   // inf is not a rotation.
   require_error<ban::ParseError>(parse(head + "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 inf 0\n"), "mem.bvh", 10);
   // Not a BVH at all.
@@ -209,8 +217,9 @@ TEST_CASE("BVH: in-memory edge cases") {
   // An End Site name that collides with a joint when End Sites are joints.
   ban::io::BvhOptions ends;
   ends.include_end_sites = true;
-  const std::string clash = head + " JOINT r_end\n {\n  OFFSET 1 0 0\n  CHANNELS 0\n }\n End Site\n {\n  OFFSET 0 1 0\n }\n}\n"
-                                   "MOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n";
+  const std::string clash = head +
+                            " JOINT r_end\n {\n  OFFSET 1 0 0\n  CHANNELS 0\n }\n End Site\n {\n  OFFSET 0 1 0\n }\n}\n"
+                            "MOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n";
   {
     std::istringstream in(clash);
     CHECK(ban::io::parse_bvh(in, "mem.bvh").joints() == 2);
@@ -219,7 +228,8 @@ TEST_CASE("BVH: in-memory edge cases") {
   // A rotation-only root with the ZXY order, checked numerically: Zrotation 90 then Xrotation 90,
   // R = Rz(90)*Rx(90), takes the child offset (0,1,0) to Rz(90)*(0,0,1) = (0,0,1).
   {
-    std::istringstream in(head + " JOINT c\n {\n  OFFSET 0 1 0\n  CHANNELS 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n90 90 0\n");
+    std::istringstream in(
+        head + " JOINT c\n {\n  OFFSET 0 1 0\n  CHANNELS 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n90 90 0\n");
     const ban::Motion m = ban::io::parse_bvh(in, "mem.bvh");
     CHECK(m.at(0, 1, 0) == Approx(0.0).margin(1e-12));
     CHECK(m.at(0, 1, 1) == Approx(0.0).margin(1e-12));
@@ -254,7 +264,8 @@ TEST_CASE("BVH: hierarchies beyond the documented limits are LimitErrors") {
     }
   }
   SECTION("frame count") {
-    std::istringstream in("HIERARCHY\nROOT r\n{\n OFFSET 0 0 0\n CHANNELS 0\n}\nMOTION\nFrames: 10000001\nFrame Time: 0.1\n");
+    std::istringstream in(
+        "HIERARCHY\nROOT r\n{\n OFFSET 0 0 0\n CHANNELS 0\n}\nMOTION\nFrames: 10000001\nFrame Time: 0.1\n");
     try {
       ban::io::parse_bvh(in, "long.bvh");
       FAIL("no LimitError");

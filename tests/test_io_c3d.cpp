@@ -87,8 +87,9 @@ TEST_CASE("C3D: Intel, DEC and MIPS files, integer and float storage, read the s
       CHECK(m.fps == 100.0);
       CHECK(m.first_frame == 1);
       CHECK(file.data.layout.is_float == (std::string(storage) == "float"));
-      CHECK(std::string(c3d::to_string(file.parameters.processor)) ==
-            (std::string(proc) == "intel" ? "Intel" : std::string(proc) == "dec" ? "DEC" : "MIPS"));
+      CHECK(std::string(c3d::to_string(file.parameters.processor)) == (std::string(proc) == "intel" ? "Intel"
+                                                                       : std::string(proc) == "dec" ? "DEC"
+                                                                                                    : "MIPS"));
       // Residual word: cameras 1 and 2, residual 7 x |scale|; the missing one is -1.
       CHECK(file.data.cameras(0, 0) == 3);
       CHECK(file.data.residual(0, 0) == Approx(0.07).margin(1e-6));
@@ -146,17 +147,21 @@ TEST_CASE("C3D: a corrupted byte gives an error naming the file and the byte off
   path = corrupt("processor.c3d", 515, 83);
   require_byte_error([&] { ban::io::read_c3d(path); }, path, "at byte 515: unknown processor type 83");
   path = corrupt("points.c3d", 2, 5);
-  require_byte_error([&] { ban::io::read_c3d(path); }, path, "at byte 545: POINT:USED says 2 points per frame, the header (byte 2) says 5");
+  require_byte_error([&] { ban::io::read_c3d(path); }, path,
+                     "at byte 545: POINT:USED says 2 points per frame, the header (byte 2) says 5");
   path = corrupt("offset.c3d", 542, static_cast<char>(0x80));  // high byte of USED's offset: negative
-  require_byte_error([&] { ban::io::read_c3d(path); }, path, "at byte 541: the offset to the next parameter record is negative");
+  require_byte_error([&] { ban::io::read_c3d(path); }, path,
+                     "at byte 541: the offset to the next parameter record is negative");
   path = corrupt("param_block.c3d", 0, 9);
   require_byte_error([&] { ban::io::read_c3d(path); }, path, "at byte 4096: the parameter section starts past the end");
   path = corrupt("data_start.c3d", 16, 1);
-  require_byte_error([&] { ban::io::read_c3d(path); }, path, "POINT:DATA_START says block 3, the header (byte 16) says block 1");
+  require_byte_error([&] { ban::io::read_c3d(path); }, path,
+                     "POINT:DATA_START says block 3, the header (byte 16) says block 1");
   path = put(dir, "truncated.c3d", good.substr(0, 1024 + 3 * 32 + 1));
   require_byte_error([&] { ban::io::read_c3d(path); }, path, "at byte 1120: the file ends inside frame 4 of 4");
   path = put(dir, "short.c3d", good.substr(0, 511));
-  require_byte_error([&] { ban::io::read_c3d(path); }, path, "at byte 511: the file ends inside the 512-byte C3D header");
+  require_byte_error([&] { ban::io::read_c3d(path); }, path,
+                     "at byte 511: the file ends inside the 512-byte C3D header");
   // Every truncation is an error or a shorter valid file, never a crash.
   for (std::size_t n = 0; n < good.size(); n += 7) {
     try {
@@ -193,7 +198,8 @@ TEST_CASE("C3D: rewriting a file keeps every byte it does not change; filled sam
     const std::size_t moved_at = back.data.layout.point_offset(3, 1);
     const std::size_t record = 4 * back.data.layout.word_bytes();
     for (std::size_t i = 0; i < bytes.size(); ++i) {
-      const bool changed_record = (i >= filled_at && i < filled_at + record) || (i >= moved_at && i < moved_at + record);
+      const bool changed_record =
+          (i >= filled_at && i < filled_at + record) || (i >= moved_at && i < moved_at + record);
       if (!changed_record && after[i] != bytes[i]) FAIL_CHECK("byte " << i << " changed");
     }
     CHECK(back.data.valid(1, 0));

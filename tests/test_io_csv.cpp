@@ -13,11 +13,10 @@
 #include "support/test_data.hpp"
 
 namespace fs = std::filesystem;
-using ban::test::require_error;
 using ban::test::malformed;
+using ban::test::require_error;
 
 namespace {
-
 
 ban::Motion parse(const std::string& text, const ban::Skeleton* skeleton = nullptr) {
   std::istringstream in(text);
@@ -73,8 +72,8 @@ TEST_CASE("CSV: a skeleton fixes the joint order; its joints absent from the fil
   CHECK(m.at(0, 2, 2) == 3.0);
   CHECK_FALSE(m.is_observed(0, 1));
   CHECK(m.is_observed(0, 2));
-  std::string msg = require_error<ban::SkeletonError>([&sk] { ban::io::read_csv(malformed("csv_unknown_joint.csv"), &sk); },
-                                                      malformed("csv_unknown_joint.csv"), 2);
+  std::string msg = require_error<ban::SkeletonError>(
+      [&sk] { ban::io::read_csv(malformed("csv_unknown_joint.csv"), &sk); }, malformed("csv_unknown_joint.csv"), 2);
   CHECK_THAT(msg, Catch::Contains("'a'") || Catch::Contains("'elbow'"));
 }
 
@@ -216,7 +215,8 @@ TEST_CASE("CSV: in-memory edge cases") {
   CHECK(m.at(0, 0, 2) == 3.0);
   // Too many joints.
   std::string wide = "frame";
-  for (int j = 0; j < 1025; ++j) wide += ",j" + std::to_string(j) + "_x,j" + std::to_string(j) + "_y,j" + std::to_string(j) + "_z";
+  for (int j = 0; j < 1025; ++j)
+    wide += ",j" + std::to_string(j) + "_x,j" + std::to_string(j) + "_y,j" + std::to_string(j) + "_z";
   try {
     parse(wide + "\n");
     FAIL("no LimitError");

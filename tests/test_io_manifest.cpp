@@ -142,7 +142,10 @@ TEST_CASE("manifests: manifest.tsv and manifest-extra.tsv read as one, by file o
   CHECK(ban::io::read_manifests(cmu, {}).entries.size() == 117);
   // A manifest listed twice would train (or score) its clips twice: an error at the repeat.
   const std::string msg = require_error<ban::ParseError>(
-      [&] { ban::io::read_manifests(cmu, {"manifest.tsv", "manifest.tsv"}); }, cmu + "/manifest.tsv", 2);
+      [&] {
+        ban::io::read_manifests(cmu, {"manifest.tsv", "manifest.tsv"});
+      },
+      cmu + "/manifest.tsv", 2);
   CHECK_THAT(msg, Catch::Contains("'running/09_01.amc' is listed twice"));
   CHECK_THROWS_AS(ban::io::read_manifests(cmu, {"manifest-nope.tsv"}), ban::IoError);
   CHECK_THROWS_AS(ban::io::read_manifests(cmu, {"asf"}), ban::ArgumentError);  // a folder without manifests
@@ -168,9 +171,9 @@ TEST_CASE("manifests: entries of a manifest in another folder get absolute paths
 }
 
 TEST_CASE("manifest: malformed manifests are ParseErrors naming file and line") {
-  std::string msg = require_error<ban::ParseError>(
-      [] { ban::io::read_manifest(malformed("manifest_missing_column")); },
-      (fs::path(malformed("manifest_missing_column")) / "manifest.tsv").string(), 1);
+  std::string msg =
+      require_error<ban::ParseError>([] { ban::io::read_manifest(malformed("manifest_missing_column")); },
+                                     (fs::path(malformed("manifest_missing_column")) / "manifest.tsv").string(), 1);
   CHECK_THAT(msg, Catch::Contains("'skeleton'"));
   msg = require_error<ban::ParseError>([] { ban::io::read_manifest(malformed("manifest_ragged")); },
                                        (fs::path(malformed("manifest_ragged")) / "manifest.tsv").string(), 3);

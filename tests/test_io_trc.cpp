@@ -95,7 +95,8 @@ TEST_CASE("TRC: write -> read is lossless; missing samples as blanks, NaN or ref
   ban::io::TrcWriteOptions refuse;
   refuse.missing = ban::io::TrcMissing::Refuse;
   std::ostringstream sink;
-  const std::string msg = ban::test::require_error<ban::DataError>([&] { ban::io::write_trc(m, sink, refuse); }, m.source, 0);
+  const std::string msg =
+      ban::test::require_error<ban::DataError>([&] { ban::io::write_trc(m, sink, refuse); }, m.source, 0);
   CHECK(msg.find("marker 'B' is missing in frame 1") != std::string::npos);
   // Nothing written on error (write_motion to a path).
   const std::string dir = ban::test::scratch_dir("trc_write");

@@ -23,8 +23,8 @@
 namespace fs = std::filesystem;
 using ban::test::io_data;
 using ban::test::put;
-using ban::test::slurp;
 using ban::test::require_error;
+using ban::test::slurp;
 
 namespace {
 
@@ -295,9 +295,13 @@ TEST_CASE("Wild: Latin-1 bytes in comments and names read, names as UTF-8") {
     CHECK(m.positions == original.positions);
   }
   SECTION("ASF and AMC: comments, documentation and a bone name") {
-    const std::string comment = "# r\xE9""alis\xE9 \xE0 Pittsburgh, donn\xE9""es brutes\n";
+    const std::string comment =
+        "# r\xE9"
+        "alis\xE9 \xE0 Pittsburgh, donn\xE9"
+        "es brutes\n";
     std::string asf_text = comment + replace_all(slurp(cmu(kTakeAsf)), "lfemur", "f\xE9mur");
-    asf_text = replace_all(asf_text, ":documentation\n", ":documentation\n   Sujet 35, cr\xE9\xE9 par le laboratoire\n");
+    asf_text =
+        replace_all(asf_text, ":documentation\n", ":documentation\n   Sujet 35, cr\xE9\xE9 par le laboratoire\n");
     const std::string amc_text = comment + replace_all(slurp(cmu(kTake)), "lfemur", "f\xE9mur");
     const ban::io::Asf asf = ban::io::read_asf(put(dir, "latin1.asf", asf_text));
     const ban::Motion m = ban::io::read_amc(put(dir, "latin1.amc", amc_text), asf);
@@ -308,7 +312,9 @@ TEST_CASE("Wild: Latin-1 bytes in comments and names read, names as UTF-8") {
     CHECK(m.first_frame == 135);
   }
   SECTION("CSV comment and header") {
-    const std::string path = put(dir, "latin1.csv", "# donn\xE9""es\n# fps=30\nframe,h\xE9_x,h\xE9_y,h\xE9_z\n0,1,2,3\n");
+    const std::string path = put(dir, "latin1.csv",
+                                 "# donn\xE9"
+                                 "es\n# fps=30\nframe,h\xE9_x,h\xE9_y,h\xE9_z\n0,1,2,3\n");
     const ban::Motion m = ban::io::read_csv(path);
     CHECK(m.skeleton.names() == std::vector<std::string>{"h\xC3\xA9"});
     std::ostringstream out;

@@ -43,15 +43,24 @@ void read_any(const std::string& path) {
     ban::io::read_csv(path, &skeleton);
     return;
   }
-  if (fs::is_directory(path)) ban::io::read_manifest(path);
-  else if (ext == ".asf") ban::io::read_asf(path);
-  else if (ext == ".amc") ban::io::read_amc(path, ban::io::read_asf(tiny_asf()));
-  else if (ext == ".bvh") ban::io::read_bvh(path);
-  else if (ext == ".csv") ban::io::read_csv(path);
-  else if (ext == ".ban") ban::read_checkpoint_file(path);
-  else if (ext == ".c3d") ban::io::read_c3d(path);
-  else if (ext == ".trc") ban::io::read_trc(path);
-  else FAIL("no reader for " << path);
+  if (fs::is_directory(path))
+    ban::io::read_manifest(path);
+  else if (ext == ".asf")
+    ban::io::read_asf(path);
+  else if (ext == ".amc")
+    ban::io::read_amc(path, ban::io::read_asf(tiny_asf()));
+  else if (ext == ".bvh")
+    ban::io::read_bvh(path);
+  else if (ext == ".csv")
+    ban::io::read_csv(path);
+  else if (ext == ".ban")
+    ban::read_checkpoint_file(path);
+  else if (ext == ".c3d")
+    ban::io::read_c3d(path);
+  else if (ext == ".trc")
+    ban::io::read_trc(path);
+  else
+    FAIL("no reader for " << path);
 }
 
 struct Case {
@@ -308,7 +317,8 @@ TEST_CASE("Malformed: generated large and deep inputs are bounded errors") {
     require_located(error_of(path), path, ErrorKind::Limit, 3 + 300 * 5 + 3 + 256, "deeper than 256");
   }
   SECTION("a line longer than 1 MiB in a BVH is a LimitError at its line") {
-    const std::string path = write_scratch(dir, "long_line.bvh", "HIERARCHY\n" + std::string(std::size_t{1} << 21, 'x') + "\n");
+    const std::string path =
+        write_scratch(dir, "long_line.bvh", "HIERARCHY\n" + std::string(std::size_t{1} << 21, 'x') + "\n");
     require_located(error_of(path), path, ErrorKind::Limit, 2, "1 MiB");
   }
   SECTION("a truncated container at every length is a CheckpointError") {

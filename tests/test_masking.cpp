@@ -14,11 +14,17 @@
 // The masks as tensors, to check them with tensor algebra (the core returns ban::Mask).
 namespace tensor {
 template <typename... Args>
-at::Tensor random_joint_mask(Args&&... args) { return ban::to_tensor(ban::random_joint_mask(std::forward<Args>(args)...)); }
+at::Tensor random_joint_mask(Args&&... args) {
+  return ban::to_tensor(ban::random_joint_mask(std::forward<Args>(args)...));
+}
 template <typename... Args>
-at::Tensor long_gap_mask(Args&&... args) { return ban::to_tensor(ban::long_gap_mask(std::forward<Args>(args)...)); }
+at::Tensor long_gap_mask(Args&&... args) {
+  return ban::to_tensor(ban::long_gap_mask(std::forward<Args>(args)...));
+}
 template <typename... Args>
-at::Tensor make_mask(Args&&... args) { return ban::to_tensor(ban::make_mask(std::forward<Args>(args)...)); }
+at::Tensor make_mask(Args&&... args) {
+  return ban::to_tensor(ban::make_mask(std::forward<Args>(args)...));
+}
 }  // namespace tensor
 
 namespace {
@@ -131,7 +137,8 @@ TEST_CASE("long gap masks remove one joint for seconds x fps contiguous frames")
   // the start varies with the seed
   bool differs = false;
   for (uint64_t seed = 10; seed < 20 && !differs; ++seed) {
-    differs = !at::equal(fixed, tensor::long_gap_mask(100, 31, ban::LongGapMaskOptions().seconds(0.5).fps(30).joint(4), seed));
+    differs = !at::equal(fixed,
+                         tensor::long_gap_mask(100, 31, ban::LongGapMaskOptions().seconds(0.5).fps(30).joint(4), seed));
   }
   REQUIRE(differs);
   REQUIRE_THROWS_AS(tensor::long_gap_mask(200, 31, ban::LongGapMaskOptions().seconds(2.0), 1), ban::DataError);
@@ -186,7 +193,8 @@ TEST_CASE("extremity and long-random protocols: the damage real occlusion looks 
   const std::vector<std::size_t> ends = ban::extremity_joints(s);
   std::vector<std::string> names;
   for (std::size_t j : ends) names.push_back(s.name(j));
-  CHECK(names == std::vector<std::string>{"lfemur", "ltibia", "rfemur", "rtibia", "lhumerus", "lradius", "rhumerus", "rradius"});
+  CHECK(names ==
+        std::vector<std::string>{"lfemur", "ltibia", "rfemur", "rtibia", "lhumerus", "lradius", "rhumerus", "rradius"});
   // BVH names (a joint at its bone's start), with a namespace prefix.
   const ban::Skeleton bvh({"mixamorig:Hips", "mixamorig:LeftLeg", "mixamorig:LeftFoot", "Spine"}, {-1, 0, 1, 0});
   CHECK(ban::extremity_joints(bvh) == std::vector<std::size_t>{1, 2});
@@ -224,7 +232,8 @@ TEST_CASE("extremity and long-random protocols: the damage real occlusion looks 
   }
   CHECK(long_share > 0.6);
   CHECK(short_share < 0.5);
-  for (const char* text : {"extremity:1.5", "long-random:0.2"}) CHECK(ban::to_string(ban::parse_mask_protocol(text)) == text);
+  for (const char* text : {"extremity:1.5", "long-random:0.2"})
+    CHECK(ban::to_string(ban::parse_mask_protocol(text)) == text);
   CHECK_THROWS_AS(ban::parse_mask_protocol("extremity:0"), ban::ArgumentError);
   CHECK_THROWS_AS(ban::parse_mask_protocol("long-random:1.5"), ban::ArgumentError);
   CHECK_THROWS_AS(ban::parse_mask_protocol("extremity:1:lfemur"), ban::ArgumentError);

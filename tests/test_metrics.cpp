@@ -53,9 +53,9 @@ TEST_CASE("several entries, labels, joints and unobserved truth") {
   at::Tensor mask = at::ones({2, 3}, at::kBool);
   mask[0][1] = false;
   mask[1][2] = false;
-  mask[1][0] = false;              // a missing in frame 1 but the truth does not have it:
+  mask[1][0] = false;  // a missing in frame 1 but the truth does not have it:
   at::Tensor seen = at::ones({2, 3}, at::kBool);
-  seen[1][0] = false;              // not scored, and bone a-b is left out of frame 1's sums
+  seen[1][0] = false;  // not scored, and bone a-b is left out of frame 1's sums
   at::Tensor truth_nan = truth.clone();
   truth_nan[1][0][0] = std::nan("");
 

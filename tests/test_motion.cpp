@@ -34,7 +34,7 @@ TEST_CASE("a resampled sample is observed only when both neighbours are") {
   REQUIRE(!r.is_observed(3, 0));  // between 1 and 2
   REQUIRE(!r.is_observed(4, 0));  // source frame 2
   REQUIRE(!r.is_observed(5, 0));
-  REQUIRE(r.is_observed(6, 0));   // source frame 3
+  REQUIRE(r.is_observed(6, 0));  // source frame 3
   REQUIRE(r.is_observed(4, 1));
 }
 

@@ -19,9 +19,7 @@ using ban::nn::InputFeeding;
 
 namespace {
 
-double max_abs_diff(const torch::Tensor& a, const torch::Tensor& b) {
-  return (a - b).abs().max().item<double>();
-}
+double max_abs_diff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<double>(); }
 
 // Copies torch LSTM weights (gate order i, f, g, o in both) into one of our cells.
 void copy_lstm_weights(ban::nn::AttentionLSTMCellImpl& cell, const torch::Tensor& w_ih, const torch::Tensor& w_hh,
@@ -123,7 +121,8 @@ TEST_CASE("bidirectional layer with current-frame attention matches bidirectiona
   const auto probe = torch::randn_like(expected);
   (std::get<0>(ref->forward(x)) * probe).sum().backward();
   (layer->forward(x).output * probe).sum().backward();
-  CHECK(max_abs_diff(layer->forward_layer->cell->weight_hh.grad(), ref->named_parameters()["weight_hh_l0"].grad()) < 1e-4);
+  CHECK(max_abs_diff(layer->forward_layer->cell->weight_hh.grad(), ref->named_parameters()["weight_hh_l0"].grad()) <
+        1e-4);
   CHECK(max_abs_diff(layer->backward_layer->cell->weight_ih.grad(),
                      ref->named_parameters()["weight_ih_l0_reverse"].grad()) < 1e-4);
   CHECK(max_abs_diff(layer->backward_layer->cell->bias.grad(), ref->named_parameters()["bias_hh_l0_reverse"].grad()) <

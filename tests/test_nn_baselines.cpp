@@ -43,7 +43,9 @@ std::pair<Tensor, Tensor> batch(int64_t B, int64_t T, int64_t J, uint64_t seed) 
   return {x, mask};
 }
 
-ban::MaskedLSTMOptions tiny_lstm(int64_t D) { return ban::MaskedLSTMOptions(D).hidden_size(12).num_layers(2).dropout(0.0); }
+ban::MaskedLSTMOptions tiny_lstm(int64_t D) {
+  return ban::MaskedLSTMOptions(D).hidden_size(12).num_layers(2).dropout(0.0);
+}
 ban::WindowFCNNOptions tiny_fcnn(int64_t D) {
   return ban::WindowFCNNOptions(D).frames(8).hidden_sizes({24, 16}).dropout(0.0);
 }
@@ -53,7 +55,8 @@ void require_pass_through(const Tensor& out, const Tensor& x_cor, const Tensor& 
   const Tensor keep = mask.to(torch::kBool);
   const Tensor a = out.masked_select(keep).contiguous(), b = x_cor.masked_select(keep).contiguous();
   REQUIRE(a.numel() == b.numel());
-  REQUIRE(std::memcmp(a.data_ptr<float>(), b.data_ptr<float>(), sizeof(float) * static_cast<std::size_t>(a.numel())) == 0);
+  REQUIRE(std::memcmp(a.data_ptr<float>(), b.data_ptr<float>(), sizeof(float) * static_cast<std::size_t>(a.numel())) ==
+          0);
 }
 
 ban::ModelInfo small_info(ban::Architecture architecture) {

@@ -109,8 +109,9 @@ TEST_CASE("missing entries do not leak into the result", "[nn][model]") {
   const auto junk = torch::where(batch.mask.to(torch::kBool), batch.x_cor, torch::full_like(batch.x_cor, NAN));
   CHECK(torch::equal(model->forward(junk, batch.mask).masked_select(batch.mask.to(torch::kBool)),
                      clean.masked_select(batch.mask.to(torch::kBool))));
-  CHECK(torch::allclose(torch::where(batch.mask.to(torch::kBool), torch::zeros_like(clean), model->forward(junk, batch.mask)),
-                        torch::where(batch.mask.to(torch::kBool), torch::zeros_like(clean), clean)));
+  CHECK(torch::allclose(
+      torch::where(batch.mask.to(torch::kBool), torch::zeros_like(clean), model->forward(junk, batch.mask)),
+      torch::where(batch.mask.to(torch::kBool), torch::zeros_like(clean), clean)));
 }
 
 TEST_CASE("fused and reference model paths agree; gradients match finite differences", "[nn][model]") {
@@ -122,7 +123,8 @@ TEST_CASE("fused and reference model paths agree; gradients match finite differe
       model->eval();  // no dropout: a deterministic function
       const auto batch = make_batch(2, 5, 4, 0.5, torch::kDouble);
       auto loss_of = [&](bool reference) {
-        const auto out = reference ? model->forward_reference(batch.x_cor, batch.mask) : model->forward_all(batch.x_cor, batch.mask);
+        const auto out =
+            reference ? model->forward_reference(batch.x_cor, batch.mask) : model->forward_all(batch.x_cor, batch.mask);
         return ban::nn::reconstruction_loss(out.composed, batch.truth, batch.mask);
       };
       CHECK(std::abs(loss_of(true).item<double>() - loss_of(false).item<double>()) < 1e-12);

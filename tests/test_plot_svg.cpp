@@ -31,7 +31,8 @@ TEST_CASE("a skeleton strip draws one line per visible bone, recovered ones in g
   hl[4 * 3 + 2] = 1;
   ban::plot::StripOptions o;
   o.frames = {3, 4};
-  const std::string svg = ban::plot::skeleton_strip({{"truth", truth, {}}, {"damaged", damaged, {}}, {"BAN", truth, hl}}, o);
+  const std::string svg =
+      ban::plot::skeleton_strip({{"truth", truth, {}}, {"damaged", damaged, {}}, {"BAN", truth, hl}}, o);
   REQUIRE(svg.rfind("<svg", 0) == 0);
   // 3 rows x 2 frames x 2 bones, minus the damaged head bone in frame 4.
   REQUIRE(count(svg, "<line") == 11);
@@ -42,8 +43,9 @@ TEST_CASE("a skeleton strip draws one line per visible bone, recovered ones in g
 }
 
 TEST_CASE("a line plot has one polyline per series and escapes labels") {
-  const std::string svg = ban::plot::line_plot({{"BAN", {0.5, 1, 2}, {1, 2, 3}}, {"spline <cubic>", {0.5, 1, 2}, {2, std::nan(""), 6}}},
-                                               {"RMSE", "missing time (s)", "cm"});
+  const std::string svg =
+      ban::plot::line_plot({{"BAN", {0.5, 1, 2}, {1, 2, 3}}, {"spline <cubic>", {0.5, 1, 2}, {2, std::nan(""), 6}}},
+                           {"RMSE", "missing time (s)", "cm"});
   REQUIRE(count(svg, "<polyline") == 2);
   REQUIRE(count(svg, "<circle") == 5);  // the NaN point is skipped
   REQUIRE(svg.find("spline &lt;cubic&gt;") != std::string::npos);

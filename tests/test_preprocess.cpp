@@ -210,12 +210,12 @@ TEST_CASE("normaliser statistics, range and serialisation") {
 
   REQUIRE_THROWS_AS(ban::Normaliser::from_json("{"), ban::ParseError);
   REQUIRE_THROWS_AS(ban::Normaliser::from_json(R"({"format":"other"})"), ban::ParseError);
-  REQUIRE_THROWS_AS(ban::Normaliser::from_json(
-                        R"({"format":"ban-normaliser","version":1,"joints":1,"mean":[[0,0]],"scale":1})"),
-                    ban::ParseError);
-  REQUIRE_THROWS_AS(ban::Normaliser::from_json(
-                        R"({"format":"ban-normaliser","version":1,"joints":1,"mean":[[0,0,0]],"scale":0})"),
-                    ban::ParseError);
+  REQUIRE_THROWS_AS(
+      ban::Normaliser::from_json(R"({"format":"ban-normaliser","version":1,"joints":1,"mean":[[0,0]],"scale":1})"),
+      ban::ParseError);
+  REQUIRE_THROWS_AS(
+      ban::Normaliser::from_json(R"({"format":"ban-normaliser","version":1,"joints":1,"mean":[[0,0,0]],"scale":0})"),
+      ban::ParseError);
   REQUIRE_THROWS_AS(ban::Normaliser::fit({p}, {at::zeros({3, 2}, at::kBool)}), ban::DataError);
   REQUIRE_THROWS_AS(ban::Normaliser().forward(p), ban::ArgumentError);
 }

@@ -60,10 +60,10 @@ TEST_CASE("recovers a real clip at another frame rate; observed values pass thro
   ban::Motion clip = real_clip();
   ban::Motion damaged = clip;
   hide(damaged, clip.skeleton.index("lhand"), 30, 90);
-  hide(damaged, clip.skeleton.index("root"), 10, 40);       // the root
-  hide(damaged, clip.skeleton.index("lclavicle"), 50, 70);  // a shoulder
+  hide(damaged, clip.skeleton.index("root"), 10, 40);                          // the root
+  hide(damaged, clip.skeleton.index("lclavicle"), 50, 70);                     // a shoulder
   for (std::size_t j = 0; j < clip.joints(); ++j) hide(damaged, j, 100, 104);  // every joint
-  hide(damaged, clip.skeleton.index("rtoes"), 0, clip.frames());                // whole clip
+  hide(damaged, clip.skeleton.index("rtoes"), 0, clip.frames());               // whole clip
   const ban::Recovery rec = r.recover(damaged);
   require_filled(damaged, rec.motion);
   REQUIRE(rec.stats.filled == damaged.frames() * damaged.joints() - damaged.observed_count());
@@ -80,8 +80,8 @@ TEST_CASE("the boundary blend mixes in the spline by distance to the gap's edge"
   const ban::Motion clip = real_clip();
   ban::Motion damaged = clip;
   const std::size_t hand = clip.skeleton.index("lhand"), toes = clip.skeleton.index("rtoes");
-  hide(damaged, hand, 30, 90);                 // frames 30..89: the nearest observed are 29 and 90
-  hide(damaged, toes, 0, clip.frames());       // never observed: no edge, the network alone
+  hide(damaged, hand, 30, 90);            // frames 30..89: the nearest observed are 29 and 90
+  hide(damaged, toes, 0, clip.frames());  // never observed: no edge, the network alone
   const ban::Motion net = network_alone.fill(damaged);
   const ban::Motion spline = ban::SplineFiller().fill(damaged);
   const ban::Motion out = blended.fill(damaged);
@@ -95,7 +95,8 @@ TEST_CASE("the boundary blend mixes in the spline by distance to the gap's edge"
   }
   // Next to the edge the spline dominates; in the middle of the gap the network does.
   REQUIRE(std::abs(out.at(30, hand, 0) - spline.at(30, hand, 0)) < std::abs(out.at(30, hand, 0) - net.at(30, hand, 0)));
-  REQUIRE(std::abs(out.at(60, hand, 0) - net.at(60, hand, 0)) <= 0.01 * std::abs(net.at(60, hand, 0) - spline.at(60, hand, 0)) + 1e-12);
+  REQUIRE(std::abs(out.at(60, hand, 0) - net.at(60, hand, 0)) <=
+          0.01 * std::abs(net.at(60, hand, 0) - spline.at(60, hand, 0)) + 1e-12);
   for (std::size_t f = 0; f < clip.frames(); ++f)
     for (int a = 0; a < 3; ++a) REQUIRE(out.at(f, toes, a) == net.at(f, toes, a));
   // A blend time that is not one is refused, not silently treated as "off".

@@ -50,7 +50,7 @@ TEST_CASE("distance_to_observed and boundary_weight: known answers") {
   for (std::size_t f = 0; f < 6; ++f)
     for (std::size_t j = 0; j < 2; ++j)
       for (int a = 0; a < 3; ++a) m.at(f, j, a) = 1.0;
-  for (std::size_t f : {1u, 2u, 3u}) m.observed[f * 2 + 0] = 0;  // joint a: gap of 3 frames
+  for (std::size_t f : {1u, 2u, 3u}) m.observed[f * 2 + 0] = 0;   // joint a: gap of 3 frames
   for (std::size_t f = 0; f < 6; ++f) m.observed[f * 2 + 1] = 0;  // joint b: never observed
   const std::vector<std::size_t> d = ban::distance_to_observed(m);
   const std::vector<std::size_t> a = {d[0], d[2], d[4], d[6], d[8], d[10]};

@@ -154,7 +154,12 @@ TEST_CASE("--init fine-tunes from a model file: its weights and options, a fresh
   auto base = ban::load_checkpoint(dir + "/base.pt.train");
   // Four steps at lr 1e-12 from the base model's weights: the weights stay the base's, even
   // with another hidden size asked for (the model's options win), and the step count restarts.
-  ban::train(tiny(dir, "ft").max_steps(4).init(dir + "/base.pt.train").learning_rate(1e-12).hidden_size(24).rotate_probability(1.0));
+  ban::train(tiny(dir, "ft")
+                 .max_steps(4)
+                 .init(dir + "/base.pt.train")
+                 .learning_rate(1e-12)
+                 .hidden_size(24)
+                 .rotate_probability(1.0));
   auto ft = ban::load_checkpoint(dir + "/ft.pt.train");
   REQUIRE(ft.state->step == 4);
   REQUIRE(ft.info.options.hidden_size() == base.info.options.hidden_size());
@@ -163,8 +168,10 @@ TEST_CASE("--init fine-tunes from a model file: its weights and options, a fresh
     INFO(item.key());
     REQUIRE((item.value() - pb[item.key()]).abs().max().item<double>() < 1e-9);
   }
-  CHECK_THROWS_AS(ban::train(tiny(dir, "bad").max_steps(1).init(dir + "/base.pt.train").architecture("lstm")), ban::ArgumentError);
-  CHECK_THROWS_AS(ban::train(tiny(dir, "bad2").max_steps(1).init(dir + "/base.pt.train").window(48)), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::train(tiny(dir, "bad").max_steps(1).init(dir + "/base.pt.train").architecture("lstm")),
+                  ban::ArgumentError);
+  CHECK_THROWS_AS(ban::train(tiny(dir, "bad2").max_steps(1).init(dir + "/base.pt.train").window(48)),
+                  ban::ArgumentError);
 }
 
 TEST_CASE("rotation and extremity augmentation train, are stored, and cannot change on resume") {

@@ -65,8 +65,7 @@ void write_small_manifest(const std::string& dir) {
     std::vector<std::string> cells;
     std::stringstream ss(line);
     for (std::string c; std::getline(ss, c, '\t');) cells.push_back(c);
-    if (cells.size() != columns.size() ||
-        std::find(wanted.begin(), wanted.end(), cells[path_col]) == wanted.end()) {
+    if (cells.size() != columns.size() || std::find(wanted.begin(), wanted.end(), cells[path_col]) == wanted.end()) {
       continue;
     }
     cells[path_col] = cmu + "/" + cells[path_col];
@@ -153,18 +152,19 @@ TEST_CASE("ban train survives SIGKILL at any moment, also mid-checkpoint, and --
   const std::string dir = ban::test::scratch_dir("train_sigkill");
   write_small_manifest(dir);
   const std::string model = dir + "/m.pt", state = model + ".train", log = dir + "/log.jsonl";
-  const std::vector<std::string> base{"train", "--data", dir, "--out", model, "--preset", "tiny", "--window", "16",
-                                      "--stride", "8", "--batch", "4", "--val-every", "3", "--seed", "5",
-                                      "--checkpoint-seconds", "0", "--log", log};
+  const std::vector<std::string> base{"train", "--data",      dir,  "--out",    model, "--preset",
+                                      "tiny",  "--window",    "16", "--stride", "8",   "--batch",
+                                      "4",     "--val-every", "3",  "--seed",   "5",   "--checkpoint-seconds",
+                                      "0",     "--log",       log};
 
   enum class Kill { WhileWritingState, WhileWritingBest, AtRandom };
   const std::vector<Kill> plan{Kill::AtRandom,          Kill::WhileWritingState, Kill::AtRandom,
                                Kill::WhileWritingBest,  Kill::WhileWritingState, Kill::AtRandom,
                                Kill::WhileWritingState, Kill::AtRandom,          Kill::WhileWritingBest};
   std::mt19937 rng(20261214);
-  std::uniform_int_distribution<int> delay_ms(50, 4000);  // start-up (data, model) takes ~1 s of it
+  std::uniform_int_distribution<int> delay_ms(50, 4000);     // start-up (data, model) takes ~1 s of it
   std::uniform_int_distribution<int> warm_up_ms(500, 3000);  // before catching a write: let it train a few steps
-  std::uniform_int_distribution<int> step_us(0, 2000);        // between freezes
+  std::uniform_int_distribution<int> step_us(0, 2000);       // between freezes
   int64_t saved_step = -1;  // step in MODEL.pt.train after the last kill (-1: none yet)
   int frozen_mid_write = 0, mid_write_checks = 0, resumed_runs = 0, stale_temp_max = 0;
 
@@ -184,12 +184,14 @@ TEST_CASE("ban train survives SIGKILL at any moment, also mid-checkpoint, and --
 
     if (plan[round] == Kill::AtRandom) {
       const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(delay_ms(rng));
-      while (std::chrono::steady_clock::now() < until && !(gone = exited(pid, status))) std::this_thread::sleep_for(1ms);
+      while (std::chrono::steady_clock::now() < until && !(gone = exited(pid, status)))
+        std::this_thread::sleep_for(1ms);
     } else {
       const std::string target = plan[round] == Kill::WhileWritingState ? state : model;
       const std::string temp = target + ".tmp-" + std::to_string(pid);
       const auto warm_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(warm_up_ms(rng));
-      while (std::chrono::steady_clock::now() < warm_up && !(gone = exited(pid, status))) std::this_thread::sleep_for(1ms);
+      while (std::chrono::steady_clock::now() < warm_up && !(gone = exited(pid, status)))
+        std::this_thread::sleep_for(1ms);
       const auto give_up = std::chrono::steady_clock::now() + 20s;
       // Freeze it several times while the temp file exists (stepping through the write: open,
       // write, fsync, rename), check the file being replaced each time, kill at the last freeze.
@@ -298,7 +300,7 @@ TEST_CASE("ban train survives SIGKILL at any moment, also mid-checkpoint, and --
     REQUIRE(t.find(".train.tmp-") == std::string::npos);
   }
   WARN(plan.size() << " kills, " << frozen_mid_write << " of them while a checkpoint was half written ("
-                    << mid_write_checks << " freezes mid-write, the old file checked at each), "
-                    << resumed_runs << " resumed runs logged; resumed to step " << saved_step << " and trained to "
-                    << final_step << "; stale temp files left by killed writers (never read): up to " << stale_temp_max);
+                   << mid_write_checks << " freezes mid-write, the old file checked at each), " << resumed_runs
+                   << " resumed runs logged; resumed to step " << saved_step << " and trained to " << final_step
+                   << "; stale temp files left by killed writers (never read): up to " << stale_temp_max);
 }

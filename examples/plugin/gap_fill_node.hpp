@@ -15,9 +15,9 @@ namespace plugin {
 struct FillReport {
   std::string filler;
   std::size_t frames = 0;
-  std::size_t filled = 0;                 // (frame, joint) samples filled
-  std::vector<std::string> joints_filled; // joints that had at least one gap
-  bool skipped = false;                   // nothing was missing: the clip passed through
+  std::size_t filled = 0;                  // (frame, joint) samples filled
+  std::vector<std::string> joints_filled;  // joints that had at least one gap
+  bool skipped = false;                    // nothing was missing: the clip passed through
 };
 
 class GapFillNode {

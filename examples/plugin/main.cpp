@@ -17,8 +17,10 @@ int main(int argc, char** argv) {
   try {
     const std::string method = argc > 3 ? argv[3] : "ban";
     std::shared_ptr<const ban::GapFiller> filler;
-    if (method == "spline") filler = std::make_shared<ban::SplineFiller>();
-    else if (method == "linear") filler = std::make_shared<ban::LinearFiller>();
+    if (method == "spline")
+      filler = std::make_shared<ban::SplineFiller>();
+    else if (method == "linear")
+      filler = std::make_shared<ban::LinearFiller>();
     else {
       ban::RecoverOptions options;
       if (argc > 4) options.model_path = argv[4];

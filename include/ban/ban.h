@@ -53,8 +53,8 @@ BAN_C_API double ban_recoverer_fps(const ban_recoverer* recoverer);
  * Writes every entry to out_positions (same layout; observed entries are copied bit for bit)
  * and the number of filled (frame, joint) samples to *filled (may be NULL). */
 BAN_C_API ban_status ban_recover(ban_recoverer* recoverer, size_t frames, size_t joints, const char* const* joint_names,
-                       double fps, const double* positions, const unsigned char* observed, double* out_positions,
-                       size_t* filled);
+                                 double fps, const double* positions, const unsigned char* observed,
+                                 double* out_positions, size_t* filled);
 
 /* Reads a damaged CSV, recovers it and writes out_csv atomically (nothing on failure). fps 0:
  * the file's "# fps=" comment. */
@@ -62,7 +62,7 @@ BAN_C_API ban_status ban_recover_csv(ban_recoverer* recoverer, const char* in_cs
 
 /* Linear or spline interpolation ("linear" | "spline") of the same arrays, without a model. */
 BAN_C_API ban_status ban_interpolate(const char* method, size_t frames, size_t joints, const double* positions,
-                           const unsigned char* observed, double* out_positions);
+                                     const unsigned char* observed, double* out_positions);
 
 #ifdef __cplusplus
 }

@@ -26,9 +26,9 @@ struct BAN_API ConventionJoint {
 };
 
 struct BAN_API NamingConvention {
-  std::string name;         // e.g. "cmu-bvh"
-  std::string description;  // one line, from the file
-  std::string path;         // the file it was read from
+  std::string name;                       // e.g. "cmu-bvh"
+  std::string description;                // one line, from the file
+  std::string path;                       // the file it was read from
   std::vector<std::string> joints;        // its joints, in file order, each once
   std::vector<ConventionJoint> to_cmu31;  // its rows with a CMU-31 joint
 };
@@ -59,10 +59,10 @@ BAN_API std::vector<ConventionMatch> rank_conventions(const std::vector<std::str
 BAN_API std::string describe(const ConventionMatch& match);
 
 struct BAN_API BoneCheck {
-  std::size_t checked = 0;                // CMU-31 bones with both ends at the 'same' point
-  std::vector<std::string> disagreeing;   // bones (by end joint) off by more than 40 %
-  double metres_per_unit = 0.0;           // the clip's scale against the CMU body
-  bool passed() const;                    // >= 8 bones checked and >= 75 % of them agree
+  std::size_t checked = 0;               // CMU-31 bones with both ends at the 'same' point
+  std::vector<std::string> disagreeing;  // bones (by end joint) off by more than 40 %
+  double metres_per_unit = 0.0;          // the clip's scale against the CMU body
+  bool passed() const;                   // >= 8 bones checked and >= 75 % of them agree
   std::string summary() const;
 };
 

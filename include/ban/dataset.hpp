@@ -24,33 +24,33 @@
 namespace ban {
 
 struct BAN_API DatasetOptions {
-  TORCH_ARG(std::string, root);                               // folder holding manifest.tsv
+  TORCH_ARG(std::string, root);  // folder holding manifest.tsv
   // Manifest files (or folders: every manifest*.tsv in them) to read instead of
   // <root>/manifest.tsv, relative to root unless absolute; e.g. {"manifest.tsv",
   // "manifest-extra.tsv"} or {"."}. See ban::io::read_manifests.
   TORCH_ARG(std::vector<std::string>, manifests) = {};
-  TORCH_ARG(std::string, split) = "all";                      // "train", "val" or "all"
-  TORCH_ARG(std::vector<std::string>, activities) = {};       // empty = every activity
+  TORCH_ARG(std::string, split) = "all";                 // "train", "val" or "all"
+  TORCH_ARG(std::vector<std::string>, activities) = {};  // empty = every activity
   // The CMU bvh_samples duplicate AMC clips under other joint names, so only AMC by default.
   TORCH_ARG(std::vector<std::string>, formats) = {"amc"};
-  TORCH_ARG(double, fps) = 30.0;                              // model frame rate (ban::resample)
-  TORCH_ARG(Unit, unit) = Unit::File;                         // positions of Clip::motion
+  TORCH_ARG(double, fps) = 30.0;       // model frame rate (ban::resample)
+  TORCH_ARG(Unit, unit) = Unit::File;  // positions of Clip::motion
   TORCH_ARG(PreprocessOptions, preprocess) = {};
-  TORCH_ARG(std::size_t, max_clips) = 0;                      // 0 = all (after filtering)
+  TORCH_ARG(std::size_t, max_clips) = 0;  // 0 = all (after filtering)
 };
 
 // One preprocessed clip.
 struct BAN_API Clip {
   std::string name, activity, split, path;
-  Motion motion;         // resampled to options.fps, in options.unit: the ground truth
-  at::Tensor local;      // [F, J, 3] kFloat64 after (a) uniform height and (b) local frame
-  at::Tensor observed;   // [F, J] kBool
+  Motion motion;            // resampled to options.fps, in options.unit: the ground truth
+  at::Tensor local;         // [F, J, 3] kFloat64 after (a) uniform height and (b) local frame
+  at::Tensor observed;      // [F, J] kBool
   ClipTransform transform;  // Preprocessor::from_local(local, transform) gives motion's positions
 };
 
 // Resamples, converts units and runs (a) + (b). Throws DataError for an empty clip.
-BAN_API Clip prepare_clip(Motion motion, const DatasetOptions& options, std::string name = {}, std::string activity = {},
-                  std::string split = "train");
+BAN_API Clip prepare_clip(Motion motion, const DatasetOptions& options, std::string name = {},
+                          std::string activity = {}, std::string split = "train");
 
 // The manifests' entries of options.split / activities / formats, loaded with
 // ban::io::read_motion (AMC with the entry's ASF) and prepared. Every clip must have the same

@@ -20,16 +20,16 @@
 namespace ban {
 
 struct BAN_API EvalOptions {
-  std::string data_dir;          // folder with manifest.tsv (or holding cmu/manifest.tsv)
+  std::string data_dir;                // folder with manifest.tsv (or holding cmu/manifest.tsv)
   std::vector<std::string> manifests;  // instead of manifest.tsv: io::read_manifests(found data_dir, manifests)
   std::string split = "val";
   std::vector<std::string> protocols{"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2",
                                      "random:0.1",   "random:0.2", "random:0.3",   "random:0.4"};
   std::uint64_t seed = 1;
-  int repeats = 3;               // masks per (clip, protocol), each with its own seed
-  std::size_t max_clips = 0;     // 0 = every clip of the split
-  std::string out_dir;           // empty = no files
-  bool strips = true;            // skeleton strips for a few clips (long-gap 1 s)
+  int repeats = 3;            // masks per (clip, protocol), each with its own seed
+  std::size_t max_clips = 0;  // 0 = every clip of the split
+  std::string out_dir;        // empty = no files
+  bool strips = true;         // skeleton strips for a few clips (long-gap 1 s)
   // Stress test for poses the training data rarely has: every clip is turned by this many
   // degrees about the world x axis before damage (CMU is y-up: 90 = lying, 180 = upside down).
   double turn_degrees = 0.0;
@@ -60,8 +60,8 @@ struct BAN_API EvalResult {
 // train split of `data_dir` (in cm) when given, else each clip's own complete frames.
 // ArgumentError for an unknown name or a model file of another architecture than the name says.
 BAN_API std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path = {},
-                                       const std::string& data_dir = {}, const std::string& baseline_dir = {},
-                                       double boundary_blend_seconds = -1.0);
+                                               const std::string& data_dir = {}, const std::string& baseline_dir = {},
+                                               double boundary_blend_seconds = -1.0);
 // SR-L1 over the fully observed frames of the AMC clips of data_dir's train split, in cm.
 BAN_API SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& options = {});
 
@@ -70,7 +70,8 @@ BAN_API SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Op
 // (Recoverer::shipped_model_path). IoError when it does not exist.
 BAN_API std::string baseline_model_path(const std::string& name, const std::string& baseline_dir = {});
 // "all" = every method available (ban, lstm, fcnn only when their model files are found).
-BAN_API std::vector<std::string> available_methods(const std::string& model_path = {}, const std::string& baseline_dir = {});
+BAN_API std::vector<std::string> available_methods(const std::string& model_path = {},
+                                                   const std::string& baseline_dir = {});
 
 // The clip turned by `degrees` about the world x axis (y towards z), as EvalOptions::turn_degrees
 // does to every clip; NaN stays NaN.
@@ -78,12 +79,12 @@ BAN_API Motion turn_about_x(Motion motion, double degrees);
 
 // Runs the evaluation; `progress` (may be empty) is told each finished clip.
 BAN_API EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_ptr<GapFiller>>& methods,
-                    const std::function<void(const std::string&)>& progress = {});
+                            const std::function<void(const std::string&)>& progress = {});
 
-BAN_API std::string table1_markdown(const EvalResult& result);  // RMSE per activity x missing time
-BAN_API std::string table2_markdown(const EvalResult& result);  // bone-length error at random 40 %
-BAN_API std::string fig4_markdown(const EvalResult& result);    // RMSE against missing ratio
-BAN_API std::string extremity_markdown(const EvalResult& result);    // RMSE per activity x missing time, extremity joint
+BAN_API std::string table1_markdown(const EvalResult& result);     // RMSE per activity x missing time
+BAN_API std::string table2_markdown(const EvalResult& result);     // bone-length error at random 40 %
+BAN_API std::string fig4_markdown(const EvalResult& result);       // RMSE against missing ratio
+BAN_API std::string extremity_markdown(const EvalResult& result);  // RMSE per activity x missing time, extremity joint
 BAN_API std::string long_random_markdown(const EvalResult& result);  // RMSE against ratio, long random gaps
 BAN_API std::string to_csv(const EvalResult& result);
 BAN_API std::string to_json(const EvalResult& result);

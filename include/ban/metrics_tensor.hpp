@@ -17,10 +17,10 @@ namespace ban {
 // damaged input; truth_observed [..., J] (undefined = all observed). ArgumentError on a shape
 // mismatch; otherwise as MetricsAccumulator::add.
 BAN_API void add(MetricsAccumulator& acc, const at::Tensor& truth, const at::Tensor& recovered, const at::Tensor& mask,
-         const std::string& label = {}, const at::Tensor& truth_observed = {});
+                 const std::string& label = {}, const at::Tensor& truth_observed = {});
 
 // One clip or batch, the same definitions.
-BAN_API Scores score(const Skeleton& skeleton, const at::Tensor& truth, const at::Tensor& recovered, const at::Tensor& mask,
-             const at::Tensor& truth_observed = {});
+BAN_API Scores score(const Skeleton& skeleton, const at::Tensor& truth, const at::Tensor& recovered,
+                     const at::Tensor& mask, const at::Tensor& truth_observed = {});
 
 }  // namespace ban

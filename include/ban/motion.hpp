@@ -45,9 +45,7 @@ struct BAN_API Motion {
   int64_t first_frame = 0;
 
   std::size_t joints() const noexcept { return skeleton.size(); }
-  std::size_t frames() const noexcept {
-    return skeleton.empty() ? 0 : observed.size() / skeleton.size();
-  }
+  std::size_t frames() const noexcept { return skeleton.empty() ? 0 : observed.size() / skeleton.size(); }
   double* pose(std::size_t frame) { return positions.data() + frame * joints() * 3; }
   const double* pose(std::size_t frame) const { return positions.data() + frame * joints() * 3; }
   double& at(std::size_t frame, std::size_t joint, int axis) {
@@ -56,9 +54,7 @@ struct BAN_API Motion {
   double at(std::size_t frame, std::size_t joint, int axis) const {
     return positions[(frame * joints() + joint) * 3 + static_cast<std::size_t>(axis)];
   }
-  bool is_observed(std::size_t frame, std::size_t joint) const {
-    return observed[frame * joints() + joint] != 0;
-  }
+  bool is_observed(std::size_t frame, std::size_t joint) const { return observed[frame * joints() + joint] != 0; }
 
   // An all-observed (or all-missing) clip of `frames` frames with positions set to NaN.
   static Motion make(Skeleton skeleton, std::size_t frames, double fps, bool observed = true);

@@ -22,6 +22,6 @@ BAN_API at::Tensor observed_tensor(const Motion& motion);
 // mismatch and DataError (via Motion::validate) when an observed value is not finite.
 BAN_API Motion motion_from_tensors(const Motion& like, const at::Tensor& positions, const at::Tensor& observed);
 BAN_API Motion motion_from_tensors(Skeleton skeleton, double fps, const at::Tensor& positions,
-                           const at::Tensor& observed);
+                                   const at::Tensor& observed);
 
 }  // namespace ban

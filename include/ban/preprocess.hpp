@@ -28,7 +28,8 @@ namespace ban {
 // Mean bone length per clip over the (frame, bone) pairs whose two joints are both observed;
 // bones are skeleton.bones(). Returns [...] kFloat64. Throws DataError when a clip has no such
 // pair (or the skeleton has no bones).
-BAN_API at::Tensor average_bone_length(const at::Tensor& positions, const at::Tensor& observed, const Skeleton& skeleton);
+BAN_API at::Tensor average_bone_length(const at::Tensor& positions, const at::Tensor& observed,
+                                       const Skeleton& skeleton);
 
 // ---- (b) local reference frame -----------------------------------------------------------
 
@@ -63,8 +64,8 @@ struct BAN_API LocalFrame {
 //     angle linearly in time (held at the ends). If no frame of a clip has a usable shoulder
 //     pair, the hips (right − left hip) are used the same way; failing those, heading 0.
 // Throws SkeletonError when a configured joint name is not in the skeleton.
-BAN_API LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& observed, const Skeleton& skeleton,
-                                const LocalFrameOptions& options = {});
+BAN_API LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& observed,
+                                        const Skeleton& skeleton, const LocalFrameOptions& options = {});
 
 // World → local and back for every entry (exact inverses up to rounding).
 BAN_API at::Tensor to_local(const at::Tensor& positions, const LocalFrame& frame);

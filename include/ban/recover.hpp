@@ -45,10 +45,10 @@ struct BAN_API RecoverOptions {
 struct BAN_API RecoveryStats {
   std::size_t frames = 0;
   std::size_t joints = 0;
-  std::size_t filled = 0;       // (frame, joint) samples that were missing and are now filled
-  std::size_t windows = 0;      // model windows run
-  double seconds = 0.0;         // wall time of the recovery
-  std::vector<std::size_t> filled_per_joint;  // in the clip's joint order
+  std::size_t filled = 0;                        // (frame, joint) samples that were missing and are now filled
+  std::size_t windows = 0;                       // model windows run
+  double seconds = 0.0;                          // wall time of the recovery
+  std::vector<std::size_t> filled_per_joint;     // in the clip's joint order
   std::vector<std::string> interpolated_joints;  // unknown to the model, filled by spline
 };
 

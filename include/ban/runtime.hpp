@@ -19,14 +19,14 @@
 namespace ban {
 
 struct BAN_API RuntimeInfo {
-  std::string blas_library;   // file that serves sgemm_ in this process (resolved path)
-  std::string blas_config;    // openblas_get_config() when available
-  int blas_threads = -1;      // -1 when the BLAS does not report it
-  int torch_threads = 0;      // at::get_num_threads()
+  std::string blas_library;  // file that serves sgemm_ in this process (resolved path)
+  std::string blas_config;   // openblas_get_config() when available
+  int blas_threads = -1;     // -1 when the BLAS does not report it
+  int torch_threads = 0;     // at::get_num_threads()
   int torch_interop_threads = 0;
   int cores = 0;
   bool policy_applied = false;
-  std::string policy;         // a one-line description of what was set and why
+  std::string policy;  // a one-line description of what was set and why
 };
 
 // Applies the policy above once per process (later calls do nothing). Thread-safe.

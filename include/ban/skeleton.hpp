@@ -34,9 +34,7 @@ class BAN_API Skeleton {
   // Like find(), but throws SkeletonError naming the joint when it is absent.
   std::size_t index(std::string_view name) const;
 
-  bool operator==(const Skeleton& other) const {
-    return names_ == other.names_ && parents_ == other.parents_;
-  }
+  bool operator==(const Skeleton& other) const { return names_ == other.names_ && parents_ == other.parents_; }
   bool operator!=(const Skeleton& other) const { return !(*this == other); }
 
  private:

@@ -73,7 +73,8 @@ std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled, const 
 BoneConstraintFiller::BoneConstraintFiller(std::shared_ptr<const GapFiller> inner, BoneConstraintOptions options)
     : inner_(std::move(inner)), options_(options) {
   if (!inner_) throw ArgumentError("bone constraint: no filler");
-  if (!(options_.stiffness > 0.0 && options_.stiffness <= 1.0)) throw ArgumentError("bone constraint: stiffness must be in (0, 1]");
+  if (!(options_.stiffness > 0.0 && options_.stiffness <= 1.0))
+    throw ArgumentError("bone constraint: stiffness must be in (0, 1]");
 }
 
 Motion BoneConstraintFiller::fill(const Motion& damaged) const {

@@ -15,13 +15,15 @@ DefaultFiller::DefaultFiller(const DefaultFillOptions& options) {
   model_skeleton_ = ban->skeleton();
   members.emplace_back(ban, 0.034, 0.023, "ban");
   RecoverOptions lstm = options.ban;
-  lstm.model_path = options.lstm_model.empty() ? Recoverer::shipped_model_path("baselines/lstm-cmu31.pt") : options.lstm_model;
+  lstm.model_path =
+      options.lstm_model.empty() ? Recoverer::shipped_model_path("baselines/lstm-cmu31.pt") : options.lstm_model;
   members.emplace_back(std::make_shared<Recoverer>(lstm), 0.036, 0.012, "lstm");
   SrL1Options sr;
   sr.match_scale = true;
   const std::string dictionary =
       options.dictionary.empty() ? Recoverer::shipped_model_path("sr-l1-cmu31.json") : options.dictionary;
-  members.emplace_back(std::make_shared<SrL1Filler>(SrL1Filler::load_dictionary(dictionary, sr)), 0.028, 0.004, "sr-l1");
+  members.emplace_back(std::make_shared<SrL1Filler>(SrL1Filler::load_dictionary(dictionary, sr)), 0.028, 0.004,
+                       "sr-l1");
   members.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
   members.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
   members.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
@@ -38,7 +40,8 @@ DefaultFiller::DefaultFiller(const DefaultFillOptions& options) {
   classical_ = std::make_shared<EnsembleFiller>(std::move(classical), options.ensemble, "classical");
 }
 
-Motion DefaultFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds) const {
+Motion DefaultFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,
+                           std::vector<double>* member_seconds) const {
   if (!fits_model(damaged)) return classical_->fill(damaged, report, member_seconds);
   if (!damaged.skeleton.bones().empty()) return ensemble_->fill(damaged, report, member_seconds);
   Motion adopted = damaged;

@@ -42,7 +42,8 @@ class ProbePlanner {
         if (free(j, p - g, p + L + g)) return out = {j, static_cast<std::size_t>(p), length}, true;
       }
     } else {
-      for (std::ptrdiff_t p = static_cast<std::ptrdiff_t>(first + gap) + g; p + L + g <= static_cast<std::ptrdiff_t>(F_); ++p) {
+      for (std::ptrdiff_t p = static_cast<std::ptrdiff_t>(first + gap) + g;
+           p + L + g <= static_cast<std::ptrdiff_t>(F_); ++p) {
         if (free(j, p - g, p + L + g)) return out = {j, static_cast<std::size_t>(p), length}, true;
       }
     }
@@ -156,7 +157,8 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
     if (!m.filler) throw ArgumentError("ensemble: a member has no filler");
     if (!(m.prior_metres > 0.0 && std::isfinite(m.prior_metres) && m.prior_metres_per_second >= 0.0 &&
           std::isfinite(m.prior_metres_per_second))) {
-      throw ArgumentError("ensemble: member priors must be finite, positive at 0 s and not falling with the gap's length");
+      throw ArgumentError(
+          "ensemble: member priors must be finite, positive at 0 s and not falling with the gap's length");
     }
   }
   for (auto& m : members_)
@@ -170,7 +172,8 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
 
 Motion EnsembleFiller::fill(const Motion& damaged) const { return fill(damaged, nullptr); }
 
-std::vector<std::vector<Interval>> EnsembleFiller::plan_probes(const Motion& damaged, const std::vector<Interval>& gaps) const {
+std::vector<std::vector<Interval>> EnsembleFiller::plan_probes(const Motion& damaged,
+                                                               const std::vector<Interval>& gaps) const {
   ProbePlanner planner(damaged);
   std::vector<std::vector<Interval>> probes(gaps.size());
   const double min_guard = options_.min_guard_seconds * damaged.fps;
@@ -179,7 +182,8 @@ std::vector<std::vector<Interval>> EnsembleFiller::plan_probes(const Motion& dam
     for (std::size_t i = 0; i < gaps.size(); ++i) {
       const Interval& gap = gaps[i];
       if (gap.length >= damaged.frames()) continue;
-      const auto guard = static_cast<std::size_t>(std::ceil(std::max(min_guard, options_.guard_fraction * static_cast<double>(gap.length))));
+      const auto guard = static_cast<std::size_t>(
+          std::ceil(std::max(min_guard, options_.guard_fraction * static_cast<double>(gap.length))));
       // The gap's own length first, then halves down to min_probe_share of it.
       const double shortest = std::max(1.0, options_.min_probe_share * static_cast<double>(gap.length));
       Interval p;
@@ -219,7 +223,8 @@ EnsembleGap EnsembleFiller::gap_weights(const Interval& gap, const ProbeScore* s
   return g;
 }
 
-Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds) const {
+Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,
+                            std::vector<double>* member_seconds) const {
   damaged.validate();
   if (damaged.frames() == 0) throw DataError("the clip has no frames", damaged.source);
   if (damaged.observed_count() == 0) throw DataError("nothing to recover from: every value is missing", damaged.source);
@@ -236,7 +241,8 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
     const auto started = std::chrono::steady_clock::now();
     if (any_probe) probe_fills.push_back(checked_fill(members_[k], probed, damaged));
     if (!any_probe || !options_.single_pass) fills.push_back(checked_fill(members_[k], damaged, damaged));
-    if (member_seconds) (*member_seconds)[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (member_seconds)
+      (*member_seconds)[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }
   const std::vector<Motion>& used = any_probe && options_.single_pass ? probe_fills : fills;
 
@@ -253,12 +259,13 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
   Motion out = damaged;
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     const Interval& gap = gaps[i];
-    const bool own = gap_score[i].frames > 0 &&
-                     static_cast<double>(gap_score[i].frames) >= options_.min_probe_share * static_cast<double>(gap.length);
-    EnsembleGap g = own                                    ? gap_weights(gap, &gap_score[i], "probes", damaged.fps, metres)
-                    : joint_score[gap.joint].frames > 0 ? gap_weights(gap, &joint_score[gap.joint], "joint", damaged.fps, metres)
-                    : clip_score.frames > 0             ? gap_weights(gap, &clip_score, "clip", damaged.fps, metres)
-                                                        : gap_weights(gap, nullptr, "prior", damaged.fps, metres);
+    const bool own = gap_score[i].frames > 0 && static_cast<double>(gap_score[i].frames) >=
+                                                    options_.min_probe_share * static_cast<double>(gap.length);
+    EnsembleGap g = own ? gap_weights(gap, &gap_score[i], "probes", damaged.fps, metres)
+                    : joint_score[gap.joint].frames > 0
+                        ? gap_weights(gap, &joint_score[gap.joint], "joint", damaged.fps, metres)
+                    : clip_score.frames > 0 ? gap_weights(gap, &clip_score, "clip", damaged.fps, metres)
+                                            : gap_weights(gap, nullptr, "prior", damaged.fps, metres);
     blend_gap(gap, g.weights, used, out);
     if (report) report->push_back(std::move(g));
   }

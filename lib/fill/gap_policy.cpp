@@ -61,7 +61,8 @@ double gap_seconds(const Gap& gap, double fps) {
 
 bool is_long_gap(const Gap& gap, double fps, double max_gap_seconds) {
   if (std::isnan(max_gap_seconds) || max_gap_seconds < 0.0) {
-    throw ArgumentError("the maximum gap must be a non-negative number of seconds, got " + std::to_string(max_gap_seconds));
+    throw ArgumentError("the maximum gap must be a non-negative number of seconds, got " +
+                        std::to_string(max_gap_seconds));
   }
   return gap_seconds(gap, fps) > max_gap_seconds;
 }
@@ -97,7 +98,8 @@ std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Motion& fill
   return leave_open(damaged, filled, [&](const Gap& gap) { return is_long_gap(gap, damaged.fps, max_gap_seconds); });
 }
 
-std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion& filled, const std::vector<std::string>& joints) {
+std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion& filled,
+                                          const std::vector<std::string>& joints) {
   check_same_shape(damaged, filled, "leave_joints_open");
   std::vector<bool> open(damaged.joints(), false);
   for (const std::string& name : joints) open[damaged.skeleton.index(name)] = true;  // SkeletonError naming it

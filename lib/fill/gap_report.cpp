@@ -46,9 +46,11 @@ std::string csv_cell(const std::string& s) {
 
 }  // namespace
 
-std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fill, const std::vector<GapOutcome>& outcomes) {
+std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fill,
+                                     const std::vector<GapOutcome>& outcomes) {
   const std::vector<Gap> gaps = find_gaps(damaged);
-  if (!outcomes.empty() && outcomes.size() != gaps.size()) throw ArgumentError("gap report: outcomes do not match the clip's gaps");
+  if (!outcomes.empty() && outcomes.size() != gaps.size())
+    throw ArgumentError("gap report: outcomes do not match the clip's gaps");
   const auto by_gap = ensemble_gaps(fill);
   std::vector<GapReportRow> rows;
   for (std::size_t i = 0; i < gaps.size(); ++i) {
@@ -61,7 +63,8 @@ std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fi
     row.filled = outcomes.empty() || outcomes[i].filled;
     if (row.filled) {
       row.method = fill.used;
-      if (auto it = by_gap.find({g.joint, g.first}); it != by_gap.end()) describe_weights(*it->second, fill.member_names, row);
+      if (auto it = by_gap.find({g.joint, g.first}); it != by_gap.end())
+        describe_weights(*it->second, fill.member_names, row);
     }
     rows.push_back(std::move(row));
   }
@@ -74,21 +77,25 @@ void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damag
   if (ext == ".json") {
     nlohmann::json gaps = nlohmann::json::array();
     for (const GapReportRow& r : rows) {
-      nlohmann::json j{{"joint", r.joint},   {"first_frame", r.first}, {"frames", r.length},
-                       {"seconds", r.seconds}, {"filled", r.filled},    {"method", r.method}};
+      nlohmann::json j{{"joint", r.joint},     {"first_frame", r.first}, {"frames", r.length},
+                       {"seconds", r.seconds}, {"filled", r.filled},     {"method", r.method}};
       j["expected_rmse"] = std::isfinite(r.expected_rmse) ? nlohmann::json(r.expected_rmse) : nlohmann::json();
       if (!r.weights.empty()) j["weights"] = r.weights;
       gaps.push_back(std::move(j));
     }
-    const nlohmann::json doc{{"clip", damaged.source}, {"fps", damaged.fps}, {"units", to_string(damaged.unit)},
-                             {"frames", damaged.frames()}, {"gaps", gaps}};
+    const nlohmann::json doc{{"clip", damaged.source},
+                             {"fps", damaged.fps},
+                             {"units", to_string(damaged.unit)},
+                             {"frames", damaged.frames()},
+                             {"gaps", gaps}};
     text = doc.dump(2) + "\n";
   } else if (ext == ".csv") {
     text = "joint,first_frame,frames,seconds,filled,method,expected_rmse,weights\n";
     for (const GapReportRow& r : rows) {
-      text += fmt::format("{},{},{},{},{},{},{},{}\n", csv_cell(r.joint), r.first, r.length, r.seconds, r.filled ? 1 : 0,
-                          csv_cell(r.method), std::isfinite(r.expected_rmse) ? fmt::format("{}", r.expected_rmse) : "",
-                          csv_cell(r.weights));
+      text +=
+          fmt::format("{},{},{},{},{},{},{},{}\n", csv_cell(r.joint), r.first, r.length, r.seconds, r.filled ? 1 : 0,
+                      csv_cell(r.method), std::isfinite(r.expected_rmse) ? fmt::format("{}", r.expected_rmse) : "",
+                      csv_cell(r.weights));
     }
   } else {
     throw ArgumentError("a gap report is .json or .csv, not '" + ext + "'", path);

@@ -72,8 +72,14 @@ std::vector<double> interpolate_linear(const std::vector<double>& x, const std::
   std::vector<double> out(xs.size());
   for (std::size_t k = 0; k < xs.size(); ++k) {
     const double v = xs[k];
-    if (x.size() == 1 || v <= x.front()) { out[k] = y.front(); continue; }
-    if (v >= x.back()) { out[k] = y.back(); continue; }
+    if (x.size() == 1 || v <= x.front()) {
+      out[k] = y.front();
+      continue;
+    }
+    if (v >= x.back()) {
+      out[k] = y.back();
+      continue;
+    }
     const std::size_t i = segment(x, v);
     const double t = (v - x[i]) / (x[i + 1] - x[i]);
     out[k] = y[i] + t * (y[i + 1] - y[i]);
@@ -104,8 +110,14 @@ std::vector<double> interpolate_spline(const std::vector<double>& x, const std::
   const std::vector<double> M = not_a_knot_moments(x, y);
   for (std::size_t k = 0; k < xs.size(); ++k) {
     const double v = xs[k];
-    if (v <= x.front()) { out[k] = y.front(); continue; }
-    if (v >= x.back()) { out[k] = y.back(); continue; }
+    if (v <= x.front()) {
+      out[k] = y.front();
+      continue;
+    }
+    if (v >= x.back()) {
+      out[k] = y.back();
+      continue;
+    }
     const std::size_t i = segment(x, v);
     const double h = x[i + 1] - x[i];
     const double A = x[i + 1] - v, B = v - x[i];
@@ -184,7 +196,8 @@ Motion fill_per_joint(const Motion& damaged, const Interp& interp) {
   damaged.validate();
   const std::size_t F = damaged.frames(), J = damaged.joints();
   if (F == 0) throw DataError("clip has no frames", damaged.source);
-  if (damaged.observed_count() == 0) throw DataError("nothing to interpolate from: every value is missing", damaged.source);
+  if (damaged.observed_count() == 0)
+    throw DataError("nothing to interpolate from: every value is missing", damaged.source);
   Motion out = damaged;
   std::vector<bool> has(J, false);
   std::vector<double> x, y, xs;
@@ -206,7 +219,8 @@ Motion fill_per_joint(const Motion& damaged, const Interp& interp) {
   for (std::size_t j = 0; j < J; ++j) {
     if (has[j]) continue;
     int anc = damaged.skeleton.parent(j);
-    while (anc >= 0 && !has[static_cast<std::size_t>(anc)]) anc = damaged.skeleton.parent(static_cast<std::size_t>(anc));
+    while (anc >= 0 && !has[static_cast<std::size_t>(anc)])
+      anc = damaged.skeleton.parent(static_cast<std::size_t>(anc));
     for (std::size_t f = 0; f < F; ++f) {
       for (int a = 0; a < 3; ++a) {
         double v = 0.0;
@@ -215,7 +229,10 @@ Motion fill_per_joint(const Motion& damaged, const Interp& interp) {
         } else {
           std::size_t c = 0;
           for (std::size_t k = 0; k < J; ++k)
-            if (has[k]) { v += out.at(f, k, a); ++c; }
+            if (has[k]) {
+              v += out.at(f, k, a);
+              ++c;
+            }
           v /= static_cast<double>(c);
         }
         out.at(f, j, a) = v;
@@ -231,10 +248,10 @@ Motion fill_per_joint(const Motion& damaged, const Interp& interp) {
 Motion LinearFiller::fill(const Motion& damaged) const { return fill_per_joint(damaged, interpolate_linear); }
 Motion SplineFiller::fill(const Motion& damaged) const {
   const std::size_t context = options_.context;
-  return fill_per_joint(damaged, [context](const std::vector<double>& x, const std::vector<double>& y,
-                                           const std::vector<double>& xs) {
-    return interpolate_spline_local(x, y, xs, context);
-  });
+  return fill_per_joint(
+      damaged, [context](const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& xs) {
+        return interpolate_spline_local(x, y, xs, context);
+      });
 }
 
 }  // namespace ban

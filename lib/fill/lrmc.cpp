@@ -99,7 +99,8 @@ LrmcFiller::LrmcFiller(LrmcOptions options) : options_(options) {
   if (!(options_.tau_factor > 0.0) || !(options_.step_factor > 0.0) || !(options_.tolerance > 0.0) ||
       options_.max_iterations == 0)
     throw ArgumentError("LRMC tau_factor, step_factor, tolerance and max_iterations must be positive");
-  if (!(options_.mu_min_ratio > 0.0 && options_.mu_min_ratio <= 1.0) || !(options_.mu_decay > 0.0 && options_.mu_decay < 1.0))
+  if (!(options_.mu_min_ratio > 0.0 && options_.mu_min_ratio <= 1.0) ||
+      !(options_.mu_decay > 0.0 && options_.mu_decay < 1.0))
     throw ArgumentError("LRMC mu_min_ratio must be in (0, 1] and mu_decay in (0, 1)");
 }
 
@@ -116,7 +117,8 @@ Motion LrmcFiller::fill(const Motion& damaged) const {
     for (std::size_t f = 0; f < F; ++f)
       if (damaged.is_observed(f, j)) {
         ++count;
-        for (int a = 0; a < 3; ++a) mean(static_cast<Index>(3 * j + a)) += X(static_cast<Index>(f), static_cast<Index>(3 * j + a));
+        for (int a = 0; a < 3; ++a)
+          mean(static_cast<Index>(3 * j + a)) += X(static_cast<Index>(f), static_cast<Index>(3 * j + a));
       }
     if (count && options_.centre) mean.segment(static_cast<Index>(3 * j), 3) /= static_cast<double>(count);
   }
@@ -144,7 +146,8 @@ Motion LrmcFiller::fill(const Motion& damaged) const {
       }
     }
 
-  MatrixXd C = options_.solver == LrmcOptions::Solver::Svt ? svt_complete(M, Wt, options_) : apg_complete(M, Wt, options_);
+  MatrixXd C =
+      options_.solver == LrmcOptions::Solver::Svt ? svt_complete(M, Wt, options_) : apg_complete(M, Wt, options_);
 
   // An entry is determined when its row and its column both hold observed values.
   const Eigen::VectorXd row_obs = Wt.rowwise().sum(), col_obs = Wt.colwise().sum().transpose();

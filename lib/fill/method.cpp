@@ -17,15 +17,17 @@ struct Named {
   FillMethod method;
   const char* name;
 };
-constexpr Named kNames[] = {{FillMethod::Ensemble, "ensemble"}, {FillMethod::Ban, "ban"},       {FillMethod::Lstm, "lstm"},
-                            {FillMethod::Fcnn, "fcnn"},         {FillMethod::SrL1, "sr-l1"},    {FillMethod::Lrmc, "lrmc"},
-                            {FillMethod::Pca, "pca"},           {FillMethod::Spline, "spline"}, {FillMethod::Linear, "linear"}};
+constexpr Named kNames[] = {
+    {FillMethod::Ensemble, "ensemble"}, {FillMethod::Ban, "ban"},       {FillMethod::Lstm, "lstm"},
+    {FillMethod::Fcnn, "fcnn"},         {FillMethod::SrL1, "sr-l1"},    {FillMethod::Lrmc, "lrmc"},
+    {FillMethod::Pca, "pca"},           {FillMethod::Spline, "spline"}, {FillMethod::Linear, "linear"}};
 
 void check_spec(const MethodSpec& spec) {
   const bool network = is_network(spec.method), ensemble = spec.method == FillMethod::Ensemble;
   if (spec.recover.allow_unmatched_joints && !network) {
-    throw ArgumentError(std::string("allow_unmatched_joints works with the network methods only (ban, lstm, fcnn), not ") +
-                        to_string(spec.method));
+    throw ArgumentError(
+        std::string("allow_unmatched_joints works with the network methods only (ban, lstm, fcnn), not ") +
+        to_string(spec.method));
   }
   if (!spec.recover.model_path.empty() && !network && !ensemble) {
     throw ArgumentError(std::string("method '") + to_string(spec.method) + "' takes no model file");
@@ -36,7 +38,8 @@ void check_spec(const MethodSpec& spec) {
 // (no joint_map, no allow_unmatched_joints: then the caller said how to match); `note` says
 // how it was recognised, or why not.
 std::optional<ModelMap> mappable(const Motion& clip, const Skeleton& model, const MethodSpec& spec, std::string& note) {
-  if (clip.skeleton.names() == model.names() || !spec.recover.joint_map.empty() || spec.recover.allow_unmatched_joints) {
+  if (clip.skeleton.names() == model.names() || !spec.recover.joint_map.empty() ||
+      spec.recover.allow_unmatched_joints) {
     return std::nullopt;
   }
   std::string why;
@@ -59,7 +62,8 @@ std::string mapped_note(const ModelMap& map, const std::string& rest) {
 MethodFill fill_network(const Motion& damaged, const MethodSpec& spec) {
   RecoverOptions options = spec.recover;
   if (spec.method != FillMethod::Ban && options.model_path.empty()) {
-    options.model_path = Recoverer::shipped_model_path(std::string("baselines/") + to_string(spec.method) + "-cmu31.pt");
+    options.model_path =
+        Recoverer::shipped_model_path(std::string("baselines/") + to_string(spec.method) + "-cmu31.pt");
   }
   const Recoverer recoverer(options);
   MethodFill out;
@@ -90,7 +94,8 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
     const Motion rest = map->unmapped.empty() ? damaged : filler.classical().fill(damaged);
     out.motion = from_model_order(damaged, filler.fill(model_order, &out.gaps), *map, rest);
     out.used = "ensemble";
-    for (const auto& member : filler.ensemble().members()) out.member_names.push_back(member.name.empty() ? member.filler->name() : member.name);
+    for (const auto& member : filler.ensemble().members())
+      out.member_names.push_back(member.name.empty() ? member.filler->name() : member.name);
     out.mapping += mapped_note(*map, "the classical ensemble");
     out.mapped = true;
     return out;
@@ -126,10 +131,14 @@ Motion fill_classical(const Motion& damaged, const MethodSpec& spec) {
       out.skeleton = damaged.skeleton;
       return out;
     }
-    case FillMethod::Lrmc: return LrmcFiller().fill(damaged);
-    case FillMethod::Pca: return PcaFiller().fill(damaged);
-    case FillMethod::Linear: return LinearFiller().fill(damaged);
-    default: return SplineFiller().fill(damaged);
+    case FillMethod::Lrmc:
+      return LrmcFiller().fill(damaged);
+    case FillMethod::Pca:
+      return PcaFiller().fill(damaged);
+    case FillMethod::Linear:
+      return LinearFiller().fill(damaged);
+    default:
+      return SplineFiller().fill(damaged);
   }
 }
 

@@ -17,7 +17,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 struct Model {
-  VectorXd mean;  // in weighted, normalised coordinates
+  VectorXd mean;   // in weighted, normalised coordinates
   MatrixXd basis;  // D x k, orthonormal columns
 };
 
@@ -98,7 +98,8 @@ Motion PcaFiller::fill(const Motion& damaged) const {
   for (std::size_t f = 0; f < F; ++f)
     for (Index p = 0; p < Jm; ++p)
       for (Index q = p + 1; q < Jm; ++q) {
-        const double d = (Z.row(static_cast<Index>(f)).segment(3 * p, 3) - Z.row(static_cast<Index>(f)).segment(3 * q, 3)).norm();
+        const double d =
+            (Z.row(static_cast<Index>(f)).segment(3 * p, 3) - Z.row(static_cast<Index>(f)).segment(3 * q, 3)).norm();
         dist(p, q) += d;
         dist(q, p) += d;
       }
@@ -120,7 +121,8 @@ Motion PcaFiller::fill(const Motion& damaged) const {
       const double mean_d = dist.row(q).sum() / std::max<double>(1.0, static_cast<double>(Jm - 1));
       const double s = options_.weight_scale * (mean_d > 0.0 ? mean_d : 1.0);
       VectorXd w(D);
-      for (Index p = 0; p < Jm; ++p) w.segment(3 * p, 3).setConstant(std::exp(-dist(q, p) * dist(q, p) / (2.0 * s * s)));
+      for (Index p = 0; p < Jm; ++p)
+        w.segment(3 * p, 3).setConstant(std::exp(-dist(q, p) * dist(q, p) / (2.0 * s * s)));
       weights.push_back(w);
     }
   } else {
@@ -136,7 +138,8 @@ Motion PcaFiller::fill(const Motion& damaged) const {
     MatrixXd rows;
     if (from_complete) {
       rows.resize(static_cast<Index>(complete.size()), D);
-      for (std::size_t i = 0; i < complete.size(); ++i) rows.row(static_cast<Index>(i)) = Z.row(static_cast<Index>(complete[i]));
+      for (std::size_t i = 0; i < complete.size(); ++i)
+        rows.row(static_cast<Index>(i)) = Z.row(static_cast<Index>(complete[i]));
     } else {
       rows = Z;
     }
@@ -153,8 +156,8 @@ Motion PcaFiller::fill(const Motion& damaged) const {
       for (std::size_t f = 0; f < F; ++f) {
         const std::uint8_t* o = &obs[f * static_cast<std::size_t>(Jm)];
         // Joints this model fills in frame f: its target (weighted) or every missing one.
-        const bool any_target = options_.distance_weighting ? !o[static_cast<std::size_t>(targets[m])]
-                                                            : std::count(o, o + Jm, 0) > 0;
+        const bool any_target =
+            options_.distance_weighting ? !o[static_cast<std::size_t>(targets[m])] : std::count(o, o + Jm, 0) > 0;
         if (!any_target) continue;
         if (std::count(o, o + Jm, 1) == 0) continue;  // nothing to fit the frame to
         // Least-squares coefficients on the observed coordinates: (V_o^T V_o) c = V_o^T y_o,
@@ -163,7 +166,8 @@ Motion PcaFiller::fill(const Motion& damaged) const {
         VectorXd y = VectorXd::Zero(D);
         for (Index q = 0; q < Jm; ++q) {
           if (o[q]) {
-            for (int a = 0; a < 3; ++a) y(3 * q + a) = w(3 * q + a) * Z(static_cast<Index>(f), 3 * q + a) - model.mean(3 * q + a);
+            for (int a = 0; a < 3; ++a)
+              y(3 * q + a) = w(3 * q + a) * Z(static_cast<Index>(f), 3 * q + a) - model.mean(3 * q + a);
           } else {
             A.noalias() -= V.middleRows(3 * q, 3).transpose() * V.middleRows(3 * q, 3);
           }
@@ -191,9 +195,11 @@ Motion PcaFiller::fill(const Motion& damaged) const {
   for (std::size_t f = 0; f < F; ++f)
     for (Index q = 0; q < Jm; ++q) {
       const std::size_t j = cols[static_cast<std::size_t>(q)];
-      if (std::count(&obs[f * static_cast<std::size_t>(Jm)], &obs[f * static_cast<std::size_t>(Jm)] + Jm, 1) == 0) continue;
+      if (std::count(&obs[f * static_cast<std::size_t>(Jm)], &obs[f * static_cast<std::size_t>(Jm)] + Jm, 1) == 0)
+        continue;
       determined[f * J + j] = true;
-      for (int a = 0; a < 3; ++a) estimate(static_cast<Index>(f), static_cast<Index>(3 * j + a)) = P(static_cast<Index>(f), 3 * q + a);
+      for (int a = 0; a < 3; ++a)
+        estimate(static_cast<Index>(f), static_cast<Index>(3 * j + a)) = P(static_cast<Index>(f), 3 * q + a);
     }
   return fill_detail::assemble(damaged, estimate, determined);
 }

@@ -44,7 +44,10 @@ MatrixXd lasso(const MatrixXd& D, const MatrixXd& Y, const SrL1Options& o) {
     VectorXd u = D.transpose() * (D * v);
     const double n = u.norm();
     if (n == 0.0) break;
-    if (std::abs(n - L) <= 1e-6 * n) { L = n; break; }
+    if (std::abs(n - L) <= 1e-6 * n) {
+      L = n;
+      break;
+    }
     L = n;
     v = u / n;
   }
@@ -114,8 +117,7 @@ SrL1Filler::SrL1Filler(const std::vector<Motion>& training, SrL1Options options)
   turn_dictionary();
 }
 
-SrL1Filler::SrL1Filler(const std::vector<double>& poses, std::size_t joints, SrL1Options options)
-    : options_(options) {
+SrL1Filler::SrL1Filler(const std::vector<double>& poses, std::size_t joints, SrL1Options options) : options_(options) {
   check_options(options_);
   if (joints == 0 || poses.empty() || poses.size() % (3 * joints) != 0)
     throw ArgumentError("SR-L1 dictionary must be a non-empty (poses x 3 * joints) matrix");
@@ -158,7 +160,8 @@ static double mean_bone_length(const Motion& m) {
 
 // Per frame, the angle that turns the first observed (left, right) pair's horizontal right - left
 // vector onto +x (rotation about y); frames without one take the nearest frame's; 0 if none has.
-static std::vector<double> frame_headings(const Motion& m, const std::vector<std::pair<std::string, std::string>>& pairs) {
+static std::vector<double> frame_headings(const Motion& m,
+                                          const std::vector<std::pair<std::string, std::string>>& pairs) {
   std::vector<std::pair<std::size_t, std::size_t>> idx;
   for (const auto& [l, r] : pairs) {
     const auto a = m.skeleton.find(l), b = m.skeleton.find(r);
@@ -183,8 +186,10 @@ static std::vector<double> frame_headings(const Motion& m, const std::vector<std
     double last = 0.0;
     for (std::size_t k = 0; k < F; ++k) {
       const std::size_t f = pass == 0 ? k : F - 1 - k;
-      if (!std::isnan(h[f])) d = 0, last = h[f];
-      else if (d <= F) ++d;
+      if (!std::isnan(h[f]))
+        d = 0, last = h[f];
+      else if (d <= F)
+        ++d;
       if (d < dist[f]) dist[f] = d, out[f] = last;
     }
   }
@@ -288,7 +293,8 @@ Motion SrL1Filler::fill_as_is(const Motion& damaged) const {
       bool all = true;
       for (std::size_t j = 0; j < J && all; ++j) all = !has[j] || damaged.is_observed(f, j);
       if (!all) continue;
-      for (std::size_t c = 0; c < D; ++c) poses.push_back(has[c / 3] ? X(static_cast<Index>(f), static_cast<Index>(c)) : 0.0);
+      for (std::size_t c = 0; c < D; ++c)
+        poses.push_back(has[c / 3] ? X(static_cast<Index>(f), static_cast<Index>(c)) : 0.0);
     }
     if (poses.empty()) return fill_detail::assemble(damaged, estimate, determined);
     SrL1Filler self(poses, J, options_);
@@ -321,14 +327,15 @@ Motion SrL1Filler::fill_as_is(const Motion& damaged) const {
     MatrixXd Do(n_obs, dict.cols()), Y(n_obs, B);
     for (Index r = 0; r < n_obs; ++r) {
       Do.row(r) = dict.row(rows[static_cast<std::size_t>(r)]);
-      for (Index b = 0; b < B; ++b) Y(r, b) = X(static_cast<Index>(frames[static_cast<std::size_t>(b)]), rows[static_cast<std::size_t>(r)]);
+      for (Index b = 0; b < B; ++b)
+        Y(r, b) = X(static_cast<Index>(frames[static_cast<std::size_t>(b)]), rows[static_cast<std::size_t>(r)]);
     }
     // The translation is free: fit on axis-centred coordinates, then put the offset back.
     MatrixXd Dc = Do, Yc = Y;
     centre_axes(Dc);
     centre_axes(Yc);
     const MatrixXd A = lasso(Dc, Yc, options_);
-    const MatrixXd fitted = dict * A;  // D x B, every coordinate
+    const MatrixXd fitted = dict * A;        // D x B, every coordinate
     const MatrixXd offset_src = Y - Do * A;  // observed residual: its per-axis mean is the translation
     for (Index b = 0; b < B; ++b) {
       double t[3] = {0, 0, 0};
@@ -349,8 +356,8 @@ void SrL1Filler::save_dictionary(const std::string& path, const std::string& uni
     poses.push_back(std::vector<double>(dictionary_.begin() + static_cast<std::ptrdiff_t>(k * D),
                                         dictionary_.begin() + static_cast<std::ptrdiff_t>((k + 1) * D)));
   }
-  const nlohmann::json doc{{"format", "ban-pose-dictionary"}, {"version", 1}, {"unit", unit},
-                           {"joints", joint_names_}, {"poses", poses}};
+  const nlohmann::json doc{
+      {"format", "ban-pose-dictionary"}, {"version", 1}, {"unit", unit}, {"joints", joint_names_}, {"poses", poses}};
   write_file_atomic(path, doc.dump() + "\n");
 }
 
@@ -370,7 +377,8 @@ SrL1Filler SrL1Filler::load_dictionary(const std::string& path, SrL1Options opti
     std::vector<double> poses;
     for (const auto& row : doc.at("poses")) {
       const auto v = row.get<std::vector<double>>();
-      if (v.size() != 3 * names.size()) throw ParseError("pose dictionary: a pose does not have 3 values per joint", path);
+      if (v.size() != 3 * names.size())
+        throw ParseError("pose dictionary: a pose does not have 3 values per joint", path);
       poses.insert(poses.end(), v.begin(), v.end());
     }
     SrL1Filler filler(poses, names.size(), options);

@@ -14,8 +14,8 @@ namespace {
 
 using detail::LineCursor;
 using detail::Mat3;
-using detail::Vec3;
 using detail::quote;
+using detail::Vec3;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -90,7 +90,8 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
     if (!bone_has_direction) throw ParseError("bone " + quote(bone.name) + " has no direction", source_name, bone_line);
     if (!bone_has_length) throw ParseError("bone " + quote(bone.name) + " has no length", source_name, bone_line);
     for (const AsfBone& b : asf.bones) {
-      if (b.name == bone.name) throw ParseError("bone " + quote(bone.name) + " is defined twice", source_name, bone_line);
+      if (b.name == bone.name)
+        throw ParseError("bone " + quote(bone.name) + " is defined twice", source_name, bone_line);
     }
     if (asf.bones.size() + 1 >= detail::kMaxJoints) {
       throw LimitError("more than " + std::to_string(detail::kMaxJoints) + " joints", source_name, bone_line);
@@ -107,7 +108,10 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
       if (in_hierarchy) fail(cur, ":hierarchy block has no 'end'");
       detail::split_blanks(body, tok);
       const std::string key = detail::lower(tok[0]);
-      if (key == ":version") { section = Section::Version; continue; }
+      if (key == ":version") {
+        section = Section::Version;
+        continue;
+      }
       if (key == ":name") {
         section = Section::Name;
         if (tok.size() > 1) asf.name = detail::utf8_name(tok[1]);
@@ -118,11 +122,23 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
         // Values may follow on the same line (":units length 0.45").
         tok.erase(tok.begin());
         if (tok.empty()) continue;
-      } else if (key == ":documentation") { section = Section::Documentation; continue; }
-      else if (key == ":root") { section = Section::Root; seen_root = true; continue; }
-      else if (key == ":bonedata") { section = Section::BoneData; seen_bonedata = true; continue; }
-      else if (key == ":hierarchy") { section = Section::Hierarchy; seen_hierarchy = true; continue; }
-      else fail(cur, "unknown ASF section " + quote(tok[0]));
+      } else if (key == ":documentation") {
+        section = Section::Documentation;
+        continue;
+      } else if (key == ":root") {
+        section = Section::Root;
+        seen_root = true;
+        continue;
+      } else if (key == ":bonedata") {
+        section = Section::BoneData;
+        seen_bonedata = true;
+        continue;
+      } else if (key == ":hierarchy") {
+        section = Section::Hierarchy;
+        seen_hierarchy = true;
+        continue;
+      } else
+        fail(cur, "unknown ASF section " + quote(tok[0]));
     } else {
       detail::split_blanks(body, tok);
     }
@@ -146,9 +162,12 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
             have_units_length = true;
           } else if (key == "angle") {
             const std::string a = detail::lower(tok[i + 1]);
-            if (a == "deg" || a == "degree" || a == "degrees") asf.degrees = true;
-            else if (a == "rad" || a == "radian" || a == "radians") asf.degrees = false;
-            else fail(cur, "units angle must be deg or rad, got " + quote(tok[i + 1]));
+            if (a == "deg" || a == "degree" || a == "degrees")
+              asf.degrees = true;
+            else if (a == "rad" || a == "radian" || a == "radians")
+              asf.degrees = false;
+            else
+              fail(cur, "units angle must be deg or rad, got " + quote(tok[i + 1]));
           } else if (key == "mass") {
             number(cur, tok[i + 1], "units mass");
           } else {
@@ -216,7 +235,8 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
         } else if (key == "axis") {
           bone.axis = three_numbers(cur, tok, 1, "axis");
           std::array<int, 3> axes{};
-          if (tok.size() != 5 || !parse_axis_order(tok[4], axes)) fail(cur, "axis needs 3 angles and an order like XYZ");
+          if (tok.size() != 5 || !parse_axis_order(tok[4], axes))
+            fail(cur, "axis needs 3 angles and an order like XYZ");
           bone.axis_order.assign(tok[4].begin(), tok[4].end());
           for (char& c : bone.axis_order) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
         } else if (key == "dof") {
@@ -271,7 +291,8 @@ Asf parse_asf_buffer(std::string_view bytes, const std::string& source_name) {
   if (bytes.empty() || (!seen_root && !seen_bonedata && !seen_hierarchy)) {
     throw ParseError("empty or not an ASF file (no :root, :bonedata or :hierarchy)", source_name, last);
   }
-  if (in_bone) throw ParseError("bone block started on line " + std::to_string(bone_line) + " has no 'end'", source_name, last);
+  if (in_bone)
+    throw ParseError("bone block started on line " + std::to_string(bone_line) + " has no 'end'", source_name, last);
   if (in_hierarchy) throw ParseError(":hierarchy block has no 'end'", source_name, last);
   if (!seen_root) throw ParseError("ASF has no :root section", source_name, last);
   if (!seen_hierarchy) throw ParseError("ASF has no :hierarchy section", source_name, last);
@@ -376,7 +397,8 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
     if (c.size() != 2 || (c[0] != 't' && c[0] != 'r') || c[1] < 'x' || c[1] > 'z' || root_channels.size() >= 6) {
       throw ArgumentError("bad ASF root channel " + quote(ch), asf.source);
     }
-    root_channels.push_back((ch[0] == 't' || ch[0] == 'T' ? 0 : 3) + (std::tolower(static_cast<unsigned char>(ch[1])) - 'x'));
+    root_channels.push_back((ch[0] == 't' || ch[0] == 'T' ? 0 : 3) +
+                            (std::tolower(static_cast<unsigned char>(ch[1])) - 'x'));
   }
 
   const std::size_t nb = asf.bones.size();
@@ -387,7 +409,8 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
   for (std::size_t i = 0; i < nb; ++i) {
     const AsfBone& b = asf.bones[i];
     std::array<int, 3> axes{};
-    if (!parse_axis_order(b.axis_order, axes)) throw ArgumentError("bad axis order of bone " + quote(b.name), asf.source);
+    if (!parse_axis_order(b.axis_order, axes))
+      throw ArgumentError("bad axis order of bone " + quote(b.name), asf.source);
     plan[i].c = euler({b.axis[0] * asf_angle, b.axis[1] * asf_angle, b.axis[2] * asf_angle}, axes);
     plan[i].c_inv = detail::transpose(plan[i].c);
     plan[i].offset = {b.direction[0] * b.length, b.direction[1] * b.length, b.direction[2] * b.length};
@@ -525,13 +548,15 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
     for (std::string_view t = detail::next_token(rest); !t.empty(); t = detail::next_token(rest)) {
       if (n < want) {
         if (!detail::parse_double(t, v[n]) || !std::isfinite(v[n])) {
-          fail(cur, "value " + std::to_string(n + 1) + " of bone " + quote(first) + " is not a finite number: " + quote(t));
+          fail(cur,
+               "value " + std::to_string(n + 1) + " of bone " + quote(first) + " is not a finite number: " + quote(t));
         }
       }
       ++n;
     }
     if (n != want) {
-      fail(cur, "bone " + quote(first) + " has " + std::to_string(n) + " values, its dofs need " + std::to_string(want));
+      fail(cur,
+           "bone " + quote(first) + " has " + std::to_string(n) + " values, its dofs need " + std::to_string(want));
     }
     seen[s] = 1;
     if (s == 0 || want > 0) ++seen_count;

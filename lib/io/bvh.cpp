@@ -15,8 +15,8 @@ namespace {
 
 using detail::LineCursor;
 using detail::Mat3;
-using detail::Vec3;
 using detail::quote;
+using detail::Vec3;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -40,7 +40,8 @@ class TokenStream {
   }
   std::string_view expect(const char* what) {
     std::string_view tok;
-    if (!next(tok)) throw ParseError(std::string("unexpected end of file: expected ") + what, cur_.source(), cur_.line_number());
+    if (!next(tok))
+      throw ParseError(std::string("unexpected end of file: expected ") + what, cur_.source(), cur_.line_number());
     return tok;
   }
   double number(const char* what) {
@@ -65,7 +66,7 @@ class TokenStream {
 
 struct Node {
   std::string name;
-  int parent = -1;     // node index
+  int parent = -1;  // node index
   bool end_site = false;
   Vec3 offset{0, 0, 0};
   // Channels: 0..2 = X/Y/Z position, 3..5 = X/Y/Z rotation.
@@ -91,8 +92,10 @@ void extra_frame_lines(const BvhOptions& options, long frames, const std::string
   const ParseError warning("more frame lines than " + declared + ": read " + std::to_string(frames) +
                                " frames, ignored the lines from here on",
                            source, line);
-  if (options.warning) options.warning(warning);
-  else std::fprintf(stderr, "warning: %s\n", warning.what());
+  if (options.warning)
+    options.warning(warning);
+  else
+    std::fprintf(stderr, "warning: %s\n", warning.what());
 }
 
 Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const BvhOptions& options) {
@@ -110,7 +113,9 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
   bool saw_motion = false;
   while (ts.next(tok)) {
     if (detail::iequals(tok, "MOTION")) {
-      if (!open.empty()) ts.fail("MOTION inside an unclosed joint " + quote(nodes[static_cast<std::size_t>(open.back())].name) + " (unbalanced braces)");
+      if (!open.empty())
+        ts.fail("MOTION inside an unclosed joint " + quote(nodes[static_cast<std::size_t>(open.back())].name) +
+                " (unbalanced braces)");
       if (!ts.rest_of_line().empty()) ts.fail("unexpected text after MOTION");
       saw_motion = true;
       break;
@@ -125,8 +130,10 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
     }
     if (!is_root && !is_joint && !is_end) ts.fail("expected ROOT, JOINT, End Site, '}' or MOTION, got " + quote(tok));
     if (is_root && !open.empty()) ts.fail("ROOT inside another joint");
-    if ((is_joint || is_end) && open.empty()) ts.fail(std::string(is_joint ? "JOINT" : "End Site") + " outside any ROOT");
-    if (!open.empty() && nodes[static_cast<std::size_t>(open.back())].end_site) ts.fail("an End Site cannot have children");
+    if ((is_joint || is_end) && open.empty())
+      ts.fail(std::string(is_joint ? "JOINT" : "End Site") + " outside any ROOT");
+    if (!open.empty() && nodes[static_cast<std::size_t>(open.back())].end_site)
+      ts.fail("an End Site cannot have children");
     Node node;
     node.line = ts.line();
     node.parent = open.empty() ? -1 : open.back();
@@ -158,7 +165,8 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
     for (int a = 0; a < 3; ++a) node.offset[static_cast<std::size_t>(a)] = ts.number("OFFSET");
     if (!node.end_site) {
       key = ts.expect("CHANNELS");
-      if (!detail::iequals(key, "CHANNELS")) ts.fail("expected CHANNELS in " + quote(node.name) + ", got " + quote(key));
+      if (!detail::iequals(key, "CHANNELS"))
+        ts.fail("expected CHANNELS in " + quote(node.name) + ", got " + quote(key));
       long count = 0;
       std::string_view count_tok = ts.expect("a channel count");
       if (!detail::parse_long(count_tok, count) || count < 0 || count > 6) {
@@ -204,8 +212,10 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
     std::string_view rest = line;
     std::string_view key = detail::next_token(rest);
     std::string_view value = detail::trim(rest);
-    if (detail::iequals(key, "Frames") && !value.empty() && value.front() == ':') value = detail::trim(value.substr(1));
-    else if (!detail::iequals(key, "Frames:")) throw ParseError("expected 'Frames: N', got " + quote(line), source, cur.line_number());
+    if (detail::iequals(key, "Frames") && !value.empty() && value.front() == ':')
+      value = detail::trim(value.substr(1));
+    else if (!detail::iequals(key, "Frames:"))
+      throw ParseError("expected 'Frames: N', got " + quote(line), source, cur.line_number());
     if (!detail::parse_long(value, frames) || frames < 0) {
       throw ParseError("frame count must be a non-negative integer, got " + quote(value), source, cur.line_number());
     }
@@ -286,8 +296,8 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
       ++n;
     }
     if (n != total_channels) {
-      throw ParseError("frame has " + std::to_string(n) + " values, the hierarchy has " + std::to_string(total_channels) +
-                           " channels",
+      throw ParseError("frame has " + std::to_string(n) + " values, the hierarchy has " +
+                           std::to_string(total_channels) + " channels",
                        source, cur.line_number());
     }
     // Forward kinematics: local translation = OFFSET with any position channels replacing
@@ -302,8 +312,10 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
       for (std::size_t c = 0; c < nd.channels.size(); ++c) {
         const int code = nd.channels[c];
         const double v = values[nd.first_channel + c];
-        if (code < 3) t[static_cast<std::size_t>(code)] = v;
-        else r = r * detail::axis_rotation(code - 3, v * (kPi / 180.0));
+        if (code < 3)
+          t[static_cast<std::size_t>(code)] = v;
+        else
+          r = r * detail::axis_rotation(code - 3, v * (kPi / 180.0));
       }
       if (nd.parent < 0) {
         pos[i] = t;

@@ -75,7 +75,7 @@ Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const
 
   // Column layout, from the header.
   std::size_t columns = 0;
-  std::vector<int> column_joint;   // output joint per column (-1 for the frame column)
+  std::vector<int> column_joint;  // output joint per column (-1 for the frame column)
   std::vector<int> column_axis;
   std::size_t header_line = 0;
   std::size_t nj = 0;
@@ -113,9 +113,10 @@ Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const
       for (std::size_t c = 1; c < columns; ++c) {
         const std::string_view name = cells[c];
         const std::size_t us = name.rfind('_');
-        if (us == std::string_view::npos || us == 0 || us + 2 != name.size() || name[us + 1] < 'x' || name[us + 1] > 'z') {
-          throw ParseError("column " + std::to_string(c + 1) + " " + quote(name) + " is not <joint>_x, _y or _z", source,
-                           header_line);
+        if (us == std::string_view::npos || us == 0 || us + 2 != name.size() || name[us + 1] < 'x' ||
+            name[us + 1] > 'z') {
+          throw ParseError("column " + std::to_string(c + 1) + " " + quote(name) + " is not <joint>_x, _y or _z",
+                           source, header_line);
         }
         const std::string joint = detail::utf8_name(name.substr(0, us));
         auto [it, added] = joint_index.emplace(joint, csv_joints.size());
@@ -132,9 +133,9 @@ Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const
       for (std::size_t j = 0; j < csv_joints.size(); ++j) {
         for (int a = 0; a < 3; ++a) {
           if (have[j][static_cast<std::size_t>(a)] < 0) {
-            throw ParseError("joint " + quote(csv_joints[j]) + " has no _" + std::string(1, static_cast<char>('x' + a)) +
-                                 " column",
-                             source, header_line);
+            throw ParseError(
+                "joint " + quote(csv_joints[j]) + " has no _" + std::string(1, static_cast<char>('x' + a)) + " column",
+                source, header_line);
           }
         }
       }
@@ -176,9 +177,9 @@ Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const
     } else if (last_frame == std::numeric_limits<long>::max() || frame != last_frame + 1) {
       const std::string expected =
           last_frame == std::numeric_limits<long>::max() ? "none" : std::to_string(last_frame + 1);
-      throw ParseError("frame " + std::to_string(frame) + " where " + expected +
-                           " was expected (frames must be consecutive)",
-                       source, cur.line_number());
+      throw ParseError(
+          "frame " + std::to_string(frame) + " where " + expected + " was expected (frames must be consecutive)",
+          source, cur.line_number());
     }
     last_frame = frame;
     if (frames >= detail::kMaxFrames || (frames + 1) * nj > detail::kMaxFrameJointValues) {
@@ -211,7 +212,8 @@ Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const
                              " of its 3 values (a joint is missing only when all 3 cells are empty or nan)",
                          source, cur.line_number());
       }
-      for (int a = 0; a < 3; ++a) motion.positions[base + j * 3 + static_cast<std::size_t>(a)] = row_values[j * 3 + static_cast<std::size_t>(a)];
+      for (int a = 0; a < 3; ++a)
+        motion.positions[base + j * 3 + static_cast<std::size_t>(a)] = row_values[j * 3 + static_cast<std::size_t>(a)];
       motion.observed[frames * nj + j] = 1;
     }
     ++frames;

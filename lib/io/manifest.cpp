@@ -49,8 +49,8 @@ Manifest read_manifest_file(const std::string& path) {
   const fs::path folder = fs::path(path).parent_path();
   manifest.root = folder.empty() ? "." : folder.string();
 
-  static const char* const kRequired[] = {"path", "clip", "activity", "frames", "fps",
-                                          "joints", "split", "format", "subject", "skeleton"};
+  static const char* const kRequired[] = {"path",   "clip",  "activity", "frames",  "fps",
+                                          "joints", "split", "format",   "subject", "skeleton"};
   enum Col { Path, Clip, Activity, Frames, Fps, Joints, Split, Format, Subject, SkeletonCol, kCount };
   std::size_t col[kCount];
   std::size_t columns = 0;
@@ -110,7 +110,8 @@ Manifest read_manifest_file(const std::string& path) {
     if (e.format == "amc" && e.skeleton.empty()) fail("an amc entry needs a skeleton (ASF path)");
     manifest.entries.push_back(std::move(e));
   }
-  if (!have_header) throw ParseError("empty manifest (no header line)", path, std::max<std::size_t>(cur.line_number(), 1));
+  if (!have_header)
+    throw ParseError("empty manifest (no header line)", path, std::max<std::size_t>(cur.line_number(), 1));
   return manifest;
 }
 
@@ -209,9 +210,8 @@ Motion read_motion(const std::string& path, const LoadOptions& options) {
   } else if (ext == ".trc") {
     motion = read_trc(path);
   } else {
-    throw ArgumentError("unknown motion file type " + quote(p.extension().string()) +
-                            " (use .amc, .bvh, .csv, .c3d or .trc)",
-                        path);
+    throw ArgumentError(
+        "unknown motion file type " + quote(p.extension().string()) + " (use .amc, .bvh, .csv, .c3d or .trc)", path);
   }
   // Unit::File means "as the file has it" (a CSV may already be in cm).
   if (options.unit != Unit::File && options.unit != motion.unit) motion = convert_units(motion, options.unit);
@@ -231,9 +231,8 @@ void write_motion(const Motion& motion, const std::string& path, const WriteOpti
     co.rewrite_source = options.rewrite_source;
     write_c3d(motion, path, co);
   } else {
-    throw ArgumentError("unknown output file type " + quote(fs::path(path).extension().string()) +
-                            " (use .csv, .trc or .c3d)",
-                        path);
+    throw ArgumentError(
+        "unknown output file type " + quote(fs::path(path).extension().string()) + " (use .csv, .trc or .c3d)", path);
   }
 }
 

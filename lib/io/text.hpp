@@ -12,8 +12,8 @@
 namespace ban::io::detail {
 
 // Documented in docs/formats.md ("Limits").
-inline constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;        // 1 MiB
-inline constexpr std::size_t kMaxFileBytes = std::size_t{2} << 30;        // 2 GiB
+inline constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;  // 1 MiB
+inline constexpr std::size_t kMaxFileBytes = std::size_t{2} << 30;  // 2 GiB
 inline constexpr std::size_t kMaxJoints = 1024;
 inline constexpr std::size_t kMaxFrames = 10'000'000;
 inline constexpr std::size_t kMaxDepth = 256;

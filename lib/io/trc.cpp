@@ -22,8 +22,10 @@ using detail::quote;
 void split_cells(std::string_view line, std::vector<std::string_view>& out) {
   out.clear();
   char sep = 0;
-  if (line.find('\t') != std::string_view::npos) sep = '\t';
-  else if (line.find(',') != std::string_view::npos) sep = ',';
+  if (line.find('\t') != std::string_view::npos)
+    sep = '\t';
+  else if (line.find(',') != std::string_view::npos)
+    sep = ',';
   if (sep == 0) {
     detail::split_blanks(line, out);
     return;
@@ -39,11 +41,16 @@ bool is_nan_text(std::string_view cell) {
 
 bool trc_unit(std::string_view text, Unit& unit) {
   const std::string u = detail::lower(detail::trim(text));
-  if (u == "mm" || u == "millimeters" || u == "millimetres") unit = Unit::Millimetre;
-  else if (u == "cm" || u == "centimeters" || u == "centimetres") unit = Unit::Centimetre;
-  else if (u == "m" || u == "meters" || u == "metres") unit = Unit::Metre;
-  else if (u == "in" || u == "inch" || u == "inches") unit = Unit::Inch;
-  else return false;
+  if (u == "mm" || u == "millimeters" || u == "millimetres")
+    unit = Unit::Millimetre;
+  else if (u == "cm" || u == "centimeters" || u == "centimetres")
+    unit = Unit::Centimetre;
+  else if (u == "m" || u == "meters" || u == "metres")
+    unit = Unit::Metre;
+  else if (u == "in" || u == "inch" || u == "inches")
+    unit = Unit::Inch;
+  else
+    return false;
   return true;
 }
 
@@ -94,7 +101,8 @@ Motion parse_trc(std::string_view bytes, const std::string& source) {
   const bool have_camera = number("camerarate", camera_rate);
   if (!have_rate && !have_camera) fail("the header has no DataRate or CameraRate", keys_line);
   if (!have_rate) rate = camera_rate;
-  if (!(rate > 0.0) || rate > 1e9) fail("DataRate must be a positive number, got " + quote(header["datarate"]), values_line);
+  if (!(rate > 0.0) || rate > 1e9)
+    fail("DataRate must be a positive number, got " + quote(header["datarate"]), values_line);
   motion.fps = rate;
   double num_frames = -1.0, num_markers = -1.0;
   if (!number("numframes", num_frames)) fail("the header has no NumFrames", keys_line);
@@ -104,7 +112,8 @@ Motion parse_trc(std::string_view bytes, const std::string& source) {
              quote(header["numframes"]),
          values_line);
   }
-  if (num_markers < 0 || num_markers != std::floor(num_markers) || num_markers > static_cast<double>(detail::kMaxJoints)) {
+  if (num_markers < 0 || num_markers != std::floor(num_markers) ||
+      num_markers > static_cast<double>(detail::kMaxJoints)) {
     fail("NumMarkers must be a whole number up to " + std::to_string(detail::kMaxJoints) + ", got " +
              quote(header["nummarkers"]),
          values_line);
@@ -112,7 +121,8 @@ Motion parse_trc(std::string_view bytes, const std::string& source) {
   {
     auto it = header.find("units");
     if (it == header.end() || it->second.empty()) fail("the header has no Units", keys_line);
-    if (!trc_unit(it->second, motion.unit)) fail("unknown Units " + quote(it->second) + " (mm, cm, m or in)", values_line);
+    if (!trc_unit(it->second, motion.unit))
+      fail("unknown Units " + quote(it->second) + " (mm, cm, m or in)", values_line);
   }
   // Line 4: Frame# Time name - - name - - ...
   if (!cur.next(line)) fail("truncated header: no line of marker names", cur.line_number() + 1);
@@ -156,7 +166,8 @@ Motion parse_trc(std::string_view bytes, const std::string& source) {
     if (body.empty()) continue;
     const std::size_t ln = cur.line_number();
     split_cells(line, cells);
-    if (!axes_seen && frames == 0 && (cells.empty() || cells[0].empty() || std::isalpha(static_cast<unsigned char>(cells[0][0])))) {
+    if (!axes_seen && frames == 0 &&
+        (cells.empty() || cells[0].empty() || std::isalpha(static_cast<unsigned char>(cells[0][0])))) {
       // The X1 Y1 Z1 line (its first two cells are empty).
       axes_seen = true;
       continue;
@@ -165,7 +176,8 @@ Motion parse_trc(std::string_view bytes, const std::string& source) {
     std::size_t n = cells.size();
     while (n > expected && cells[n - 1].empty()) --n;
     if (n != expected) {
-      fail("row has " + std::to_string(n) + " cells, expected " + std::to_string(expected) + " (Frame#, Time and 3 per marker)",
+      fail("row has " + std::to_string(n) + " cells, expected " + std::to_string(expected) +
+               " (Frame#, Time and 3 per marker)",
            ln);
     }
     long frame_no = 0;
@@ -227,10 +239,18 @@ void write_trc(const Motion& input, std::ostream& out, const TrcWriteOptions& op
   }
   const char* units = nullptr;
   switch (motion.unit) {
-    case Unit::Millimetre: units = "mm"; break;
-    case Unit::Centimetre: units = "cm"; break;
-    case Unit::Metre: units = "m"; break;
-    case Unit::Inch: units = "in"; break;
+    case Unit::Millimetre:
+      units = "mm";
+      break;
+    case Unit::Centimetre:
+      units = "cm";
+      break;
+    case Unit::Metre:
+      units = "m";
+      break;
+    case Unit::Inch:
+      units = "in";
+      break;
     case Unit::File:
       throw DataError("a TRC file needs a length unit (mm, cm, m or in); convert the clip first", motion.source);
   }
@@ -244,8 +264,8 @@ void write_trc(const Motion& input, std::ostream& out, const TrcWriteOptions& op
     for (std::size_t f = 0; f < nf; ++f) {
       for (std::size_t j = 0; j < nm; ++j) {
         if (!motion.is_observed(f, j)) {
-          throw DataError("NaN-free TRC requested but marker " + quote(motion.skeleton.name(j)) + " is missing in frame " +
-                              std::to_string(f) + " (fill the gaps first)",
+          throw DataError("NaN-free TRC requested but marker " + quote(motion.skeleton.name(j)) +
+                              " is missing in frame " + std::to_string(f) + " (fill the gaps first)",
                           motion.source);
         }
       }
@@ -266,8 +286,8 @@ void write_trc(const Motion& input, std::ostream& out, const TrcWriteOptions& op
   text += sep;
   put(name);
   put("\n");
-  const char* keys[] = {"DataRate", "CameraRate", "NumFrames", "NumMarkers", "Units", "OrigDataRate",
-                        "OrigDataStartFrame", "OrigNumFrames"};
+  const char* keys[] = {"DataRate", "CameraRate",   "NumFrames",          "NumMarkers",
+                        "Units",    "OrigDataRate", "OrigDataStartFrame", "OrigNumFrames"};
   for (std::size_t i = 0; i < 8; ++i) {
     if (i) text += sep;
     put(keys[i]);

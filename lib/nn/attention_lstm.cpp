@@ -23,17 +23,22 @@ using torch::autograd::variable_list;
 
 const char* to_string(AttentionMode mode) noexcept {
   switch (mode) {
-    case AttentionMode::learned: return "learned";
-    case AttentionMode::uniform: return "uniform";
-    case AttentionMode::current_frame: return "current_frame";
+    case AttentionMode::learned:
+      return "learned";
+    case AttentionMode::uniform:
+      return "uniform";
+    case AttentionMode::current_frame:
+      return "current_frame";
   }
   return "?";
 }
 
 const char* to_string(InputFeeding feeding) noexcept {
   switch (feeding) {
-    case InputFeeding::attended: return "attended";
-    case InputFeeding::attended_and_current: return "attended_and_current";
+    case InputFeeding::attended:
+      return "attended";
+    case InputFeeding::attended_and_current:
+      return "attended_and_current";
   }
   return "?";
 }
@@ -54,9 +59,8 @@ namespace {
 
 void check_options(const AttentionLSTMOptions& o) {
   if (o.input_size() <= 0 || o.hidden_size() <= 0 || o.attention_size() <= 0)
-    throw ArgumentError("attention LSTM sizes must be positive (input " + std::to_string(o.input_size()) +
-                        ", hidden " + std::to_string(o.hidden_size()) + ", attention " +
-                        std::to_string(o.attention_size()) + ")");
+    throw ArgumentError("attention LSTM sizes must be positive (input " + std::to_string(o.input_size()) + ", hidden " +
+                        std::to_string(o.hidden_size()) + ", attention " + std::to_string(o.attention_size()) + ")");
 }
 
 void check_memory(const Tensor& memory, const AttentionLSTMOptions& o) {
@@ -265,8 +269,8 @@ void attend_backward(const AttendBackwardArgs<scalar_t>& p) {
 //   da_g = dc i (1 - g^2);  dc_carry = dc f.
 template <typename scalar_t>
 void lstm_pointwise_backward(const scalar_t* gates, const scalar_t* tanh_c, const scalar_t* c_prev,
-                             int64_t c_prev_stride, const scalar_t* dh_out, const scalar_t* dh_carry,
-                             scalar_t* dc, scalar_t* d_gates, int64_t rows, int64_t H) {
+                             int64_t c_prev_stride, const scalar_t* dh_out, const scalar_t* dh_carry, scalar_t* dc,
+                             scalar_t* d_gates, int64_t rows, int64_t H) {
   const int64_t G = 4 * H;
   for (int64_t r = 0; r < rows; ++r) {
     const scalar_t* g = gates + r * G;
@@ -287,14 +291,14 @@ void lstm_pointwise_backward(const scalar_t* gates, const scalar_t* tanh_c, cons
 }
 
 struct Recurrence {
-  Tensor rows;   // [S+1, D, B, M + 2H]  row k = [m~_k, h_{k-1}, c_{k-1}]
-  Tensor gates;  // [S, D, B, G]         activated i, f, g, o
-  Tensor tanh_c; // [S, D, B, H]         tanh(c_k), reused by the backward pass
-  Tensor q2;     // [S, D, B, A]         2 W [h_{k-1}; c_{k-1}]
-  Tensor eq;     // [S, D, B, A]         exp(-q2)
-  Tensor ek;     // [D, B, T, A]         exp(-keys2)
-  Tensor exact;  // [D, B] bool          rows with |keys2| > kExpLimit
-  Tensor alpha;  // [S, D, B, T]
+  Tensor rows;    // [S+1, D, B, M + 2H]  row k = [m~_k, h_{k-1}, c_{k-1}]
+  Tensor gates;   // [S, D, B, G]         activated i, f, g, o
+  Tensor tanh_c;  // [S, D, B, H]         tanh(c_k), reused by the backward pass
+  Tensor q2;      // [S, D, B, A]         2 W [h_{k-1}; c_{k-1}]
+  Tensor eq;      // [S, D, B, A]         exp(-q2)
+  Tensor ek;      // [D, B, T, A]         exp(-keys2)
+  Tensor exact;   // [D, B] bool          rows with |keys2| > kExpLimit
+  Tensor alpha;   // [S, D, B, T]
 };
 
 Recurrence run_recurrence(const Tensor& memory, const Tensor& keys2, const Tensor& current, const Tensor& w_rows_t,
@@ -326,10 +330,21 @@ Recurrence run_recurrence(const Tensor& memory, const Tensor& keys2, const Tenso
       at::neg_out(eq, q).exp_();
       Tensor alpha = r.alpha[k];
       AT_DISPATCH_FLOATING_TYPES(opts.dtype().toScalarType(), "ban_attend", [&] {
-        AttendArgs<scalar_t> p{r.ek.data_ptr<scalar_t>(), keys2.data_ptr<scalar_t>(), eq.data_ptr<scalar_t>(),
-                               q.data_ptr<scalar_t>(), v2.data_ptr<scalar_t>(), memory.data_ptr<scalar_t>(),
-                               r.exact.data_ptr<bool>(), alpha.data_ptr<scalar_t>(), row.data_ptr<scalar_t>(),
-                               D, B, T, A, M, W};
+        AttendArgs<scalar_t> p{r.ek.data_ptr<scalar_t>(),
+                               keys2.data_ptr<scalar_t>(),
+                               eq.data_ptr<scalar_t>(),
+                               q.data_ptr<scalar_t>(),
+                               v2.data_ptr<scalar_t>(),
+                               memory.data_ptr<scalar_t>(),
+                               r.exact.data_ptr<bool>(),
+                               alpha.data_ptr<scalar_t>(),
+                               row.data_ptr<scalar_t>(),
+                               D,
+                               B,
+                               T,
+                               A,
+                               M,
+                               W};
         attend(p);
       });
     }
@@ -408,13 +423,25 @@ class FusedAttentionLSTM : public torch::autograd::Function<FusedAttentionLSTM> 
         Tensor dq = d_q2[k];
         const Tensor eq = eq_all[k], q = q2_all[k], alpha = alpha_all[k];
         AT_DISPATCH_FLOATING_TYPES(opts.dtype().toScalarType(), "ban_attend_backward", [&] {
-          AttendBackwardArgs<scalar_t> p{d_rows.data_ptr<scalar_t>(), ek.data_ptr<scalar_t>(),
-                                         keys2.data_ptr<scalar_t>(), eq.data_ptr<scalar_t>(), q.data_ptr<scalar_t>(),
-                                         v2.data_ptr<scalar_t>(), memory.data_ptr<scalar_t>(),
-                                         alpha.data_ptr<scalar_t>(), exact.data_ptr<bool>(),
-                                         d_memory.data_ptr<scalar_t>(), d_keys2.data_ptr<scalar_t>(),
-                                         dq.data_ptr<scalar_t>(), d_v2_partial.data_ptr<scalar_t>(),
-                                         M + H, D, B, T, A, M};
+          AttendBackwardArgs<scalar_t> p{d_rows.data_ptr<scalar_t>(),
+                                         ek.data_ptr<scalar_t>(),
+                                         keys2.data_ptr<scalar_t>(),
+                                         eq.data_ptr<scalar_t>(),
+                                         q.data_ptr<scalar_t>(),
+                                         v2.data_ptr<scalar_t>(),
+                                         memory.data_ptr<scalar_t>(),
+                                         alpha.data_ptr<scalar_t>(),
+                                         exact.data_ptr<bool>(),
+                                         d_memory.data_ptr<scalar_t>(),
+                                         d_keys2.data_ptr<scalar_t>(),
+                                         dq.data_ptr<scalar_t>(),
+                                         d_v2_partial.data_ptr<scalar_t>(),
+                                         M + H,
+                                         D,
+                                         B,
+                                         T,
+                                         A,
+                                         M};
           attend_backward(p);
         });
         at::bmm_out(dhc, dq, w_query2);
@@ -424,7 +451,8 @@ class FusedAttentionLSTM : public torch::autograd::Function<FusedAttentionLSTM> 
     }
 
     // Weight gradients: one matmul over all steps each.
-    const Tensor inputs_by_dir = rows.slice(0, 0, S).narrow(3, 0, M + H).permute({1, 3, 0, 2}).reshape({D, M + H, S * B});
+    const Tensor inputs_by_dir =
+        rows.slice(0, 0, S).narrow(3, 0, M + H).permute({1, 3, 0, 2}).reshape({D, M + H, S * B});
     const Tensor d_gates_by_dir = d_gates.permute({1, 0, 2, 3}).reshape({D, S * B, G});
     Tensor d_w_rows_t = torch::bmm(inputs_by_dir, d_gates_by_dir);  // [D, M + H, G]
     Tensor d_w_query2_t, d_v2;
@@ -432,7 +460,7 @@ class FusedAttentionLSTM : public torch::autograd::Function<FusedAttentionLSTM> 
       const Tensor hc_by_dir = rows.slice(0, 0, S).narrow(3, M, 2 * H).permute({1, 3, 0, 2}).reshape({D, 2 * H, S * B});
       const Tensor dq_by_dir = d_q2.permute({1, 0, 2, 3}).reshape({D, S * B, A});
       d_w_query2_t = torch::bmm(hc_by_dir, dq_by_dir);  // [D, 2H, A]
-      d_v2 = d_v2_partial.sum(1);                        // [D, A]
+      d_v2 = d_v2_partial.sum(1);                       // [D, A]
     }
     return {d_memory, d_keys2, d_gates, d_w_rows_t, d_w_query2_t, d_v2, Tensor()};
   }
@@ -463,17 +491,17 @@ void AttentionLSTMCellImpl::reset() {
   weight_hh = register_parameter("weight_hh", uniform_init(torch::empty({4 * H, H}), bound));
   bias = register_parameter("bias", uniform_init(torch::empty({4 * H}), bound));
   attention_state = register_parameter("attention_state", uniform_init(torch::empty({A, 2 * H}), bound));
-  attention_input = register_parameter(
-      "attention_input", uniform_init(torch::empty({A, D}), 1.0 / std::sqrt(static_cast<double>(D))));
-  attention_vector = register_parameter(
-      "attention_vector", uniform_init(torch::empty({A}), 1.0 / std::sqrt(static_cast<double>(A))));
+  attention_input = register_parameter("attention_input",
+                                       uniform_init(torch::empty({A, D}), 1.0 / std::sqrt(static_cast<double>(D))));
+  attention_vector =
+      register_parameter("attention_vector", uniform_init(torch::empty({A}), 1.0 / std::sqrt(static_cast<double>(A))));
 }
 
 void AttentionLSTMCellImpl::pretty_print(std::ostream& stream) const {
   stream << "ban::nn::AttentionLSTMCell(input_size=" << options.input_size()
          << ", hidden_size=" << options.hidden_size() << ", attention_size=" << options.attention_size()
-         << ", input_feeding=" << to_string(options.input_feeding())
-         << ", attention=" << to_string(options.attention()) << ")";
+         << ", input_feeding=" << to_string(options.input_feeding()) << ", attention=" << to_string(options.attention())
+         << ")";
 }
 
 AttentionProjections AttentionLSTMCellImpl::project(const Tensor& memory) const {
@@ -493,10 +521,10 @@ std::tuple<Tensor, Tensor, Tensor> AttentionLSTMCellImpl::step(const AttentionPr
   Tensor attended, alpha;
   switch (options.attention()) {
     case AttentionMode::learned: {
-      const Tensor q = torch::matmul(torch::cat({h, c}, 1), attention_state.t());     // [B, A]
-      const Tensor z = torch::tanh(p.keys + q.unsqueeze(1));                            // [B, T, A]
-      alpha = torch::softmax(torch::matmul(z, attention_vector), 1);                    // [B, T]
-      attended = torch::bmm(alpha.unsqueeze(1), p.values).squeeze(1);                 // [B, 4H]
+      const Tensor q = torch::matmul(torch::cat({h, c}, 1), attention_state.t());  // [B, A]
+      const Tensor z = torch::tanh(p.keys + q.unsqueeze(1));                       // [B, T, A]
+      alpha = torch::softmax(torch::matmul(z, attention_vector), 1);               // [B, T]
+      attended = torch::bmm(alpha.unsqueeze(1), p.values).squeeze(1);              // [B, 4H]
       break;
     }
     case AttentionMode::uniform:
@@ -565,8 +593,8 @@ void BidirectionalAttentionLSTMImpl::reset() {
 void BidirectionalAttentionLSTMImpl::pretty_print(std::ostream& stream) const {
   stream << "ban::nn::BidirectionalAttentionLSTM(input_size=" << options.input_size()
          << ", hidden_size=" << options.hidden_size() << ", attention_size=" << options.attention_size()
-         << ", input_feeding=" << to_string(options.input_feeding())
-         << ", attention=" << to_string(options.attention()) << ")";
+         << ", input_feeding=" << to_string(options.input_feeding()) << ", attention=" << to_string(options.attention())
+         << ")";
 }
 
 void BidirectionalAttentionLSTMImpl::set_attention_mode(AttentionMode mode) {
@@ -600,8 +628,10 @@ AttentionLSTMOutput BidirectionalAttentionLSTMImpl::forward(const Tensor& memory
   // matmul over all frames. With learned attention the attended input is projected per step
   // instead (W_ih m~_t): projecting m_i first would make the per-step sum 4H wide, not M.
   std::vector<Tensor> weights;
-  if (learned) weights.insert(weights.end(), {cf.attention_input * 2.0, cb.attention_input * 2.0});
-  else weights.insert(weights.end(), {cf.weight_ih, cb.weight_ih});
+  if (learned)
+    weights.insert(weights.end(), {cf.attention_input * 2.0, cb.attention_input * 2.0});
+  else
+    weights.insert(weights.end(), {cf.weight_ih, cb.weight_ih});
   if (feed) weights.insert(weights.end(), {cf.weight_current, cb.weight_current});
   const Tensor projected = torch::matmul(memory.view({B * T, Din}), torch::cat(weights, 0).t());
   int64_t col = 0;
@@ -632,18 +662,19 @@ AttentionLSTMOutput BidirectionalAttentionLSTMImpl::forward(const Tensor& memory
 
   Tensor w_rows_t, w_query2_t, v2;
   if (learned) {
-    w_rows_t = torch::stack({torch::cat({cf.weight_ih.t(), cf.weight_hh.t()}, 0),
-                             torch::cat({cb.weight_ih.t(), cb.weight_hh.t()}, 0)}, 0);  // [2, M + H, G]
+    w_rows_t = torch::stack(
+        {torch::cat({cf.weight_ih.t(), cf.weight_hh.t()}, 0), torch::cat({cb.weight_ih.t(), cb.weight_hh.t()}, 0)},
+        0);                                                                                // [2, M + H, G]
     w_query2_t = torch::stack({cf.attention_state.t(), cb.attention_state.t()}, 0) * 2.0;  // [2, 2H, A]
-    v2 = torch::stack({cf.attention_vector, cb.attention_vector}, 0) * 2.0;              // [2, A]
+    v2 = torch::stack({cf.attention_vector, cb.attention_vector}, 0) * 2.0;                // [2, A]
   } else {
     w_rows_t = torch::stack({cf.weight_hh.t(), cb.weight_hh.t()}, 0);  // [2, H, G]
   }
 
   Tensor h_steps, alpha_steps;
   const int64_t M = learned ? Din : 0;
-  const bool needs_graph = torch::GradMode::is_enabled() &&
-                           (memory.requires_grad() || current.requires_grad() || w_rows_t.requires_grad());
+  const bool needs_graph =
+      torch::GradMode::is_enabled() && (memory.requires_grad() || current.requires_grad() || w_rows_t.requires_grad());
   if (needs_graph) {
     // Function::apply in LibTorch 1.13 cannot take undefined inputs: unused ones are empty.
     const Tensor none = torch::empty({0}, memory.options());
@@ -653,9 +684,9 @@ AttentionLSTMOutput BidirectionalAttentionLSTMImpl::forward(const Tensor& memory
     alpha_steps = learned ? outs[1] : Tensor();
   } else {
     torch::NoGradGuard no_grad;
-    Recurrence r = run_recurrence(memory, keys2, current, w_rows_t.contiguous(),
-                                  learned ? w_query2_t.contiguous() : Tensor(), learned ? v2.contiguous() : Tensor(),
-                                  learned);
+    Recurrence r =
+        run_recurrence(memory, keys2, current, w_rows_t.contiguous(), learned ? w_query2_t.contiguous() : Tensor(),
+                       learned ? v2.contiguous() : Tensor(), learned);
     h_steps = r.rows.slice(0, 1).narrow(3, M, H);
     alpha_steps = r.alpha;
   }

@@ -177,7 +177,8 @@ ModelOutput WindowFCNNImpl::forward_all(const Tensor& x_cor, const Tensor& mask)
   Tensor h = torch::stack(windows, 1).reshape({B * W, -1});  // [B * W, F * per_frame]
   for (const auto& layer : *hidden) {
     h = torch::tanh(layer->as<torch::nn::Linear>()->forward(h));
-    h = torch::nn::functional::dropout(h, torch::nn::functional::DropoutFuncOptions().p(o.dropout()).training(is_training()));
+    h = torch::nn::functional::dropout(
+        h, torch::nn::functional::DropoutFuncOptions().p(o.dropout()).training(is_training()));
   }
   const Tensor y = output(h).view({B, W, F, D});
   Tensor rec;

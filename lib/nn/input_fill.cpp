@@ -24,8 +24,7 @@ torch::Tensor linear_fill(const torch::Tensor& x, const torch::Tensor& mask) {
   const auto t = torch::arange(T, opts).view({1, T, 1}).expand_as(x);
   // Last observed frame at or before t (-1: none) and first at or after t (T: none).
   const auto prev = std::get<0>(torch::where(observed, t, torch::full_like(t, -1)).cummax(1));
-  const auto next =
-      std::get<0>(torch::where(observed, t, torch::full_like(t, T)).flip({1}).cummin(1)).flip({1});
+  const auto next = std::get<0>(torch::where(observed, t, torch::full_like(t, T)).flip({1}).cummin(1)).flip({1});
   const auto has_prev = prev.ge(0), has_next = next.lt(T);
   const auto prev_value = x.gather(1, prev.clamp_min(0));
   const auto next_value = x.gather(1, next.clamp_max(T - 1));

@@ -24,8 +24,8 @@ void ModelImpl::reset() {
   const auto& o = options;
   if (o.input_size() <= 0 || o.window() <= 0 || o.hidden_size() <= 0 || o.attention_size() <= 0)
     throw ArgumentError("ban::Model: sizes must be positive (input " + std::to_string(o.input_size()) + ", window " +
-                        std::to_string(o.window()) + ", hidden " + std::to_string(o.hidden_size()) +
-                        ", attention " + std::to_string(o.attention_size()) + ")");
+                        std::to_string(o.window()) + ", hidden " + std::to_string(o.hidden_size()) + ", attention " +
+                        std::to_string(o.attention_size()) + ")");
   if (!(o.dropout() >= 0.0 && o.dropout() < 1.0))
     throw ArgumentError("ban::Model: dropout must be in [0, 1), got " + std::to_string(o.dropout()));
   const int64_t encoder_in = o.mask_as_input() ? 2 * o.input_size() : o.input_size();
@@ -52,8 +52,8 @@ void ModelImpl::pretty_print(std::ostream& stream) const {
   stream << "ban::Model(input_size=" << o.input_size() << ", window=" << o.window()
          << ", hidden_size=" << o.hidden_size() << ", attention_size=" << o.attention_size()
          << ", dropout=" << o.dropout() << ", mask_as_input=" << (o.mask_as_input() ? "true" : "false")
-         << ", input_feeding=" << nn::to_string(o.input_feeding()) << ", input_fill=" << nn::to_string(o.input_fill()) << ", residual=" << (o.residual() ? "true" : "false") << ", attention=" << nn::to_string(o.attention())
-         << ")";
+         << ", input_feeding=" << nn::to_string(o.input_feeding()) << ", input_fill=" << nn::to_string(o.input_fill())
+         << ", residual=" << (o.residual() ? "true" : "false") << ", attention=" << nn::to_string(o.attention()) << ")";
 }
 
 void ModelImpl::set_attention_mode(nn::AttentionMode mode) {

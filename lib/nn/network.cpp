@@ -6,9 +6,12 @@ namespace ban {
 
 const char* to_string(Architecture architecture) noexcept {
   switch (architecture) {
-    case Architecture::lstm: return "lstm";
-    case Architecture::fcnn: return "fcnn";
-    case Architecture::ban: break;
+    case Architecture::lstm:
+      return "lstm";
+    case Architecture::fcnn:
+      return "fcnn";
+    case Architecture::ban:
+      break;
   }
   return "ban";
 }

@@ -23,11 +23,20 @@ std::string esc(const std::string& s) {
   std::string o;
   for (char c : s) {
     switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '&':
+        o += "&amp;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -80,7 +89,10 @@ std::string skeleton_strip(const std::vector<StripRow>& rows, const StripOptions
       }
     }
   }
-  if (!std::isfinite(ymin)) { ymin = 0; ymax = 1; }
+  if (!std::isfinite(ymin)) {
+    ymin = 0;
+    ymax = 1;
+  }
   const double cell = options.cell, label_w = 130, top = options.title.empty() ? 10 : 34;
   const double scale = 0.85 * cell / std::max(2 * extent, ymax - ymin);
   const double width = label_w + cell * static_cast<double>(frames.size()) + 10;
@@ -102,14 +114,17 @@ std::string skeleton_strip(const std::vector<StripRow>& rows, const StripOptions
       const std::size_t f = frames[c];
       const bool has_root = row.motion.is_observed(f, 0);
       const double cx = has_root ? row.motion.at(f, 0, 0) : 0;
-      auto X = [&](std::size_t j) { return label_w + cell * (static_cast<double>(c) + 0.5) + scale * (row.motion.at(f, j, 0) - cx); };
+      auto X = [&](std::size_t j) {
+        return label_w + cell * (static_cast<double>(c) + 0.5) + scale * (row.motion.at(f, j, 0) - cx);
+      };
       auto Y = [&](std::size_t j) { return y0 + cell * 0.925 - scale * (row.motion.at(f, j, 1) - ymin); };
       auto hl = [&](std::size_t j) { return !row.highlight.empty() && row.highlight[f * J + j]; };
       for (const auto& [p, ch] : row.motion.skeleton.bones()) {
         const auto pj = static_cast<std::size_t>(p), cj = static_cast<std::size_t>(ch);
         if (!row.motion.is_observed(f, pj) || !row.motion.is_observed(f, cj)) continue;
-        s << "<line x1=\"" << num(X(pj)) << "\" y1=\"" << num(Y(pj)) << "\" x2=\"" << num(X(cj)) << "\" y2=\"" << num(Y(cj))
-          << "\" stroke=\"" << (hl(pj) || hl(cj) ? kGreen : kBlue) << "\" stroke-width=\"2\" stroke-linecap=\"round\"/>\n";
+        s << "<line x1=\"" << num(X(pj)) << "\" y1=\"" << num(Y(pj)) << "\" x2=\"" << num(X(cj)) << "\" y2=\""
+          << num(Y(cj)) << "\" stroke=\"" << (hl(pj) || hl(cj) ? kGreen : kBlue)
+          << "\" stroke-width=\"2\" stroke-linecap=\"round\"/>\n";
       }
       for (std::size_t j = 0; j < J; ++j) {
         if (!row.motion.is_observed(f, j) || !hl(j)) continue;
@@ -132,7 +147,10 @@ std::string line_plot(const std::vector<Series>& series, const PlotOptions& o) {
       y1 = std::max(y1, sr.y[i]);
     }
   }
-  if (!std::isfinite(x0)) { x0 = 0; x1 = 1; }
+  if (!std::isfinite(x0)) {
+    x0 = 0;
+    x1 = 1;
+  }
   if (x1 <= x0) x1 = x0 + 1;
   if (y1 <= 0) y1 = 1;
   const double ystep = tick_step(y1, 5);
@@ -142,8 +160,10 @@ std::string line_plot(const std::vector<Series>& series, const PlotOptions& o) {
   auto py = [&](double y) { return H - B - y / y1 * (H - T - B); };
   std::ostringstream s;
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(W) << "\" height=\"" << num(H) << "\" viewBox=\"0 0 "
-    << num(W) << " " << num(H) << "\" font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  s << "<text x=\"" << num(W / 2) << "\" y=\"22\" font-size=\"15\" text-anchor=\"middle\">" << esc(o.title) << "</text>\n";
+    << num(W) << " " << num(H)
+    << "\" font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  s << "<text x=\"" << num(W / 2) << "\" y=\"22\" font-size=\"15\" text-anchor=\"middle\">" << esc(o.title)
+    << "</text>\n";
   for (double y = 0; y <= y1 + 1e-9; y += ystep) {
     s << "<line x1=\"" << num(L) << "\" y1=\"" << num(py(y)) << "\" x2=\"" << num(W - R) << "\" y2=\"" << num(py(y))
       << "\" stroke=\"#e0e0e0\"/>\n<text x=\"" << num(L - 6) << "\" y=\"" << num(py(y) + 4)
@@ -156,16 +176,17 @@ std::string line_plot(const std::vector<Series>& series, const PlotOptions& o) {
   for (double x : xs) {
     char b[32];
     std::snprintf(b, sizeof b, "%g", x);
-    s << "<text x=\"" << num(px(x)) << "\" y=\"" << num(H - B + 16) << "\" font-size=\"11\" text-anchor=\"middle\">" << b
-      << "</text>\n";
+    s << "<text x=\"" << num(px(x)) << "\" y=\"" << num(H - B + 16) << "\" font-size=\"11\" text-anchor=\"middle\">"
+      << b << "</text>\n";
   }
   s << "<line x1=\"" << num(L) << "\" y1=\"" << num(H - B) << "\" x2=\"" << num(W - R) << "\" y2=\"" << num(H - B)
     << "\" stroke=\"black\"/>\n<line x1=\"" << num(L) << "\" y1=\"" << num(T) << "\" x2=\"" << num(L) << "\" y2=\""
     << num(H - B) << "\" stroke=\"black\"/>\n";
   s << "<text x=\"" << num((L + W - R) / 2) << "\" y=\"" << num(H - 12) << "\" font-size=\"12\" text-anchor=\"middle\">"
     << esc(o.x_label) << "</text>\n";
-  s << "<text x=\"16\" y=\"" << num((T + H - B) / 2) << "\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 16 "
-    << num((T + H - B) / 2) << ")\">" << esc(o.y_label) << "</text>\n";
+  s << "<text x=\"16\" y=\"" << num((T + H - B) / 2)
+    << "\" font-size=\"12\" text-anchor=\"middle\" transform=\"rotate(-90 16 " << num((T + H - B) / 2) << ")\">"
+    << esc(o.y_label) << "</text>\n";
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& sr = series[k];
     const char* colour = kPalette[k % (sizeof kPalette / sizeof *kPalette)];
@@ -173,13 +194,14 @@ std::string line_plot(const std::vector<Series>& series, const PlotOptions& o) {
     for (std::size_t i = 0; i < sr.x.size(); ++i) {
       if (!std::isfinite(sr.y[i])) continue;
       pts += num(px(sr.x[i])) + "," + num(py(sr.y[i])) + " ";
-      s << "<circle cx=\"" << num(px(sr.x[i])) << "\" cy=\"" << num(py(sr.y[i])) << "\" r=\"3\" fill=\"" << colour << "\"/>\n";
+      s << "<circle cx=\"" << num(px(sr.x[i])) << "\" cy=\"" << num(py(sr.y[i])) << "\" r=\"3\" fill=\"" << colour
+        << "\"/>\n";
     }
     s << "<polyline points=\"" << pts << "\" fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n";
     const double ly = T + 10 + 18 * static_cast<double>(k);
-    s << "<line x1=\"" << num(W - R + 12) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(W - R + 32) << "\" y2=\"" << num(ly)
-      << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n<text x=\"" << num(W - R + 38) << "\" y=\"" << num(ly + 4)
-      << "\" font-size=\"12\">" << esc(sr.label) << "</text>\n";
+    s << "<line x1=\"" << num(W - R + 12) << "\" y1=\"" << num(ly) << "\" x2=\"" << num(W - R + 32) << "\" y2=\""
+      << num(ly) << "\" stroke=\"" << colour << "\" stroke-width=\"2\"/>\n<text x=\"" << num(W - R + 38) << "\" y=\""
+      << num(ly + 4) << "\" font-size=\"12\">" << esc(sr.label) << "</text>\n";
   }
   s << "</svg>\n";
   return s.str();

@@ -22,21 +22,22 @@ namespace fs = std::filesystem;
 
 std::atomic<const NetworkBackend*> g_backend{nullptr};
 
-
 const NetworkBackend* load_backend() {
   const std::string path = network_backend_path();
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
     const char* why = dlerror();
-    throw IoError(std::string("cannot load libban's network backend (libban_torch, LibTorch): ") + (why ? why : "unknown error") +
-                      "; install it next to libban_core or set BAN_BACKEND to its path",
+    throw IoError(std::string("cannot load libban's network backend (libban_torch, LibTorch): ") +
+                      (why ? why : "unknown error") + "; install it next to libban_core or set BAN_BACKEND to its path",
                   path);
   }
   using Entry = const NetworkBackend* (*)(int);
   auto entry = reinterpret_cast<Entry>(dlsym(handle, "ban_network_backend_v1"));
   if (!entry) throw IoError("the file is not libban's network backend (no ban_network_backend_v1)", path);
   const NetworkBackend* backend = entry(kNetworkBackendVersion);
-  if (!backend) throw IoError("the network backend does not speak interface version " + std::to_string(kNetworkBackendVersion), path);
+  if (!backend)
+    throw IoError("the network backend does not speak interface version " + std::to_string(kNetworkBackendVersion),
+                  path);
   return backend;  // the module stays loaded for the life of the process
 }
 

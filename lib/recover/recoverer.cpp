@@ -35,7 +35,6 @@ struct Recoverer::Impl {
 
 namespace {
 
-
 // Positions [F, J, 3] sampled at fractional frame positions (linear, clamped at the ends).
 std::vector<double> sample_frames(const std::vector<double>& x, std::size_t frames, std::size_t joints,
                                   const std::vector<double>& at) {
@@ -158,7 +157,8 @@ Recovery Recoverer::recover(const Motion& damaged) const {
   const NetworkInfo& info = impl_->model->info();
   check_clip(damaged);
   const JointMatch match = match_joints(damaged.skeleton, info.skeleton, impl_->options.joint_map, damaged.source);
-  if (!impl_->options.allow_unmatched_joints && !match.exact()) throw SkeletonError(mismatch_message(match), damaged.source);
+  if (!impl_->options.allow_unmatched_joints && !match.exact())
+    throw SkeletonError(mismatch_message(match), damaged.source);
 
   // The network's estimate of every sample, at the model's fps, then at the clip's.
   const Motion at_model = resample(in_model_order(damaged, info.skeleton, match), info.fps);

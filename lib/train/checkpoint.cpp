@@ -60,7 +60,9 @@ bool integer_in_range(const json& v, T& out) {
 template <class T>
 T field(const json& j, const char* key, const std::string& source) {
   if (!j.is_object() || !j.contains(key)) throw CheckpointError(std::string("model file lacks '") + key + "'", source);
-  const auto malformed = [&] { return CheckpointError(std::string("model file has a malformed '") + key + "'", source); };
+  const auto malformed = [&] {
+    return CheckpointError(std::string("model file has a malformed '") + key + "'", source);
+  };
   const json& v = j.at(key);
   if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
     T out{};
@@ -96,7 +98,8 @@ ModelOptions options_from(const json& j, const std::string& source) {
     throw CheckpointError(e.message(), source);
   }
   const auto positive = [&](int64_t v, const char* what) {
-    if (v <= 0 || v > (int64_t{1} << 20)) throw CheckpointError(std::string("model file has an invalid ") + what, source);
+    if (v <= 0 || v > (int64_t{1} << 20))
+      throw CheckpointError(std::string("model file has an invalid ") + what, source);
   };
   positive(o.input_size(), "input size");
   positive(o.window(), "window");
@@ -106,17 +109,25 @@ ModelOptions options_from(const json& j, const std::string& source) {
 }
 
 json lstm_json(const MaskedLSTMOptions& o, int64_t window) {
-  return json{{"input_size", o.input_size()},   {"window", window},
-              {"hidden_size", o.hidden_size()}, {"num_layers", o.num_layers()},
-              {"dropout", o.dropout()},         {"mask_as_input", o.mask_as_input()},
-              {"input_fill", nn::to_string(o.input_fill())}, {"residual", o.residual()}};
+  return json{{"input_size", o.input_size()},
+              {"window", window},
+              {"hidden_size", o.hidden_size()},
+              {"num_layers", o.num_layers()},
+              {"dropout", o.dropout()},
+              {"mask_as_input", o.mask_as_input()},
+              {"input_fill", nn::to_string(o.input_fill())},
+              {"residual", o.residual()}};
 }
 
 json fcnn_json(const WindowFCNNOptions& o, int64_t window) {
-  return json{{"input_size", o.input_size()},     {"window", window},
-              {"frames", o.frames()},             {"hidden_sizes", o.hidden_sizes()},
-              {"dropout", o.dropout()},           {"mask_as_input", o.mask_as_input()},
-              {"input_fill", nn::to_string(o.input_fill())}, {"residual", o.residual()}};
+  return json{{"input_size", o.input_size()},
+              {"window", window},
+              {"frames", o.frames()},
+              {"hidden_sizes", o.hidden_sizes()},
+              {"dropout", o.dropout()},
+              {"mask_as_input", o.mask_as_input()},
+              {"input_fill", nn::to_string(o.input_fill())},
+              {"residual", o.residual()}};
 }
 
 void check_size(int64_t v, const char* what, const std::string& source, int64_t max = int64_t{1} << 20) {
@@ -157,7 +168,8 @@ WindowFCNNOptions fcnn_from(const json& j, const std::string& source, int64_t& w
   WindowFCNNOptions o(field<int64_t>(j, "input_size", source));
   window = field<int64_t>(j, "window", source);
   const json hs = field<json>(j, "hidden_sizes", source);
-  if (!hs.is_array() || hs.empty() || hs.size() > 64) throw CheckpointError("model file has invalid hidden sizes", source);
+  if (!hs.is_array() || hs.empty() || hs.size() > 64)
+    throw CheckpointError("model file has invalid hidden sizes", source);
   std::vector<int64_t> hidden(hs.size());
   for (std::size_t i = 0; i < hs.size(); ++i) {
     if (!integer_in_range(hs[i], hidden[i])) throw CheckpointError("model file has invalid hidden sizes", source);
@@ -189,7 +201,8 @@ double min_weight_bytes(const ModelInfo& info) {
       for (std::size_t i = 1; i < hs.size(); ++i) n += static_cast<double>(hs[i - 1]) * static_cast<double>(hs[i]);
       return 4.0 * n;
     }
-    case Architecture::ban: break;
+    case Architecture::ban:
+      break;
   }
   // Each of the 4 attention-LSTM cells has weight_hh [4H, H] and attention_state [A, 2H]; the
   // output layer is [D, 2H].
@@ -222,7 +235,8 @@ PreprocessOptions preprocess_from(const json& j, const std::string& source) {
       .left_hip(field<std::string>(f, "left_hip", source))
       .right_hip(field<std::string>(f, "right_hip", source));
   p.frame(lf);
-  if (!(p.reference_bone_length() > 0)) throw CheckpointError("model file has an invalid reference bone length", source);
+  if (!(p.reference_bone_length() > 0))
+    throw CheckpointError("model file has an invalid reference bone length", source);
   return p;
 }
 
@@ -248,9 +262,12 @@ ModelOptions model_options_from_json(const std::string& text, const std::string&
 
 Network make_network(const ModelInfo& info) {
   switch (info.architecture) {
-    case Architecture::lstm: return MaskedLSTM(info.lstm);
-    case Architecture::fcnn: return WindowFCNN(info.fcnn);
-    case Architecture::ban: break;
+    case Architecture::lstm:
+      return MaskedLSTM(info.lstm);
+    case Architecture::fcnn:
+      return WindowFCNN(info.fcnn);
+    case Architecture::ban:
+      break;
   }
   return Model(info.options);
 }
@@ -259,7 +276,8 @@ void save_checkpoint(const std::string& path, const ModelInfo& info, Model& mode
   save_checkpoint(path, info, Network(model), state);
 }
 
-void save_checkpoint(const std::string& path, const ModelInfo& info, const Network& network, const TrainingState* state) {
+void save_checkpoint(const std::string& path, const ModelInfo& info, const Network& network,
+                     const TrainingState* state) {
   if (!network.defined()) throw ArgumentError("save_checkpoint: the network is undefined");
   if (network.architecture() != info.architecture) {
     throw ArgumentError(std::string("save_checkpoint: the network is '") + to_string(network.architecture()) +
@@ -314,7 +332,8 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
   } catch (const json::exception& e) {
     throw CheckpointError(std::string("model metadata is not valid JSON: ") + e.what(), source);
   }
-  if (field<std::string>(meta, "format", source) != kMetaFormat) throw CheckpointError("not a libban model (format field)", source);
+  if (field<std::string>(meta, "format", source) != kMetaFormat)
+    throw CheckpointError("not a libban model (format field)", source);
   const int meta_version = field<int>(meta, "version", source);
   if (meta_version != kMetaVersion) {
     throw CheckpointError("model metadata version " + std::to_string(meta_version) + " is not supported", source);
@@ -346,13 +365,15 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
   }
   const json sk = field<json>(meta, "skeleton", source);
   try {
-    info.skeleton = Skeleton(field<std::vector<std::string>>(sk, "names", source), field<std::vector<int>>(sk, "parents", source));
+    info.skeleton =
+        Skeleton(field<std::vector<std::string>>(sk, "names", source), field<std::vector<int>>(sk, "parents", source));
   } catch (const ArgumentError& e) {
     throw CheckpointError("model file has an invalid skeleton: " + e.message(), source);
   }
   info.fps = field<double>(meta, "fps", source);
   if (!(info.fps > 0) || info.fps > 100000) throw CheckpointError("model file has an invalid fps", source);
-  if (field<int64_t>(meta, "window", source) != info.options.window()) throw CheckpointError("model file's window disagrees with its options", source);
+  if (field<int64_t>(meta, "window", source) != info.options.window())
+    throw CheckpointError("model file's window disagrees with its options", source);
   info.preprocess = preprocess_from(field<json>(meta, "preprocess", source), source);
   try {
     info.normaliser = Normaliser::from_json(field<json>(meta, "normaliser", source).dump());
@@ -361,7 +382,8 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
   }
   info.training_json = field<json>(meta, "training", source).dump();
   const std::size_t J = info.skeleton.size();
-  if (J * 3 != static_cast<std::size_t>(info.options.input_size()) || static_cast<std::size_t>(info.normaliser.joints()) != J) {
+  if (J * 3 != static_cast<std::size_t>(info.options.input_size()) ||
+      static_cast<std::size_t>(info.normaliser.joints()) != J) {
     throw CheckpointError("model file is inconsistent: " + std::to_string(J) + " skeleton joints, " +
                               std::to_string(info.options.input_size()) + " model inputs, " +
                               std::to_string(info.normaliser.joints()) + " normaliser joints",
@@ -386,8 +408,8 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
   {
     const double min_bytes = min_weight_bytes(info);
     if (min_bytes > static_cast<double>(w.size())) {
-      throw CheckpointError("model weights (" + std::to_string(w.size()) + " bytes) are too small for the model options",
-                            source);
+      throw CheckpointError(
+          "model weights (" + std::to_string(w.size()) + " bytes) are too small for the model options", source);
     }
   }
   try {
@@ -416,7 +438,8 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
   } catch (const Error&) {
     throw;
   } catch (const c10::Error& e) {
-    throw CheckpointError(std::string("model weights do not match the model options: ") + e.what_without_backtrace(), source);
+    throw CheckpointError(std::string("model weights do not match the model options: ") + e.what_without_backtrace(),
+                          source);
   } catch (const std::exception& e) {
     // A damaged archive can also fail in TorchScript's type parser (torch::jit::ErrorReport,
     // not a c10::Error), e.g. "Unknown type name '__tnrch__...'".

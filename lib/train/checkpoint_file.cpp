@@ -24,7 +24,9 @@ class Reader {
   std::uint64_t get(int width, const char* what) {
     need(static_cast<std::size_t>(width), what);
     std::uint64_t v = 0;
-    for (int i = 0; i < width; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes_[pos_ + static_cast<std::size_t>(i)])) << (8 * i);
+    for (int i = 0; i < width; ++i)
+      v |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes_[pos_ + static_cast<std::size_t>(i)]))
+           << (8 * i);
     pos_ += static_cast<std::size_t>(width);
     return v;
   }
@@ -109,7 +111,8 @@ CheckpointSections parse_checkpoint(std::string_view bytes, const std::string& s
     throw CheckpointError("model file is corrupt or truncated (checksum mismatch)", source);
   }
   if (version != kCheckpointFormatVersion) {
-    throw CheckpointError("model file format version " + std::to_string(version) + " is not supported (this libban reads version " +
+    throw CheckpointError("model file format version " + std::to_string(version) +
+                              " is not supported (this libban reads version " +
                               std::to_string(kCheckpointFormatVersion) + ")",
                           source);
   }

@@ -47,8 +47,10 @@ std::string format_duration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--:--";
   const long s = std::lround(seconds);
   char buf[32];
-  if (s >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
-  else std::snprintf(buf, sizeof buf, "%02ld:%02ld", s / 60, s % 60);
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%02ld:%02ld", s / 60, s % 60);
   return buf;
 }
 
@@ -71,8 +73,11 @@ void ProgressLine::update(std::int64_t step, double loss, const std::string& ext
   if (total_steps_ > 0 && rate > 0) eta = static_cast<double>(total_steps_ - step) / rate;
   if (max_seconds_ > 0) eta = eta < 0 ? max_seconds_ - elapsed : std::min(eta, max_seconds_ - elapsed);
   char head[64];
-  if (total_steps_ > 0) std::snprintf(head, sizeof head, "step %lld/%lld", static_cast<long long>(step), static_cast<long long>(total_steps_));
-  else std::snprintf(head, sizeof head, "step %lld", static_cast<long long>(step));
+  if (total_steps_ > 0)
+    std::snprintf(head, sizeof head, "step %lld/%lld", static_cast<long long>(step),
+                  static_cast<long long>(total_steps_));
+  else
+    std::snprintf(head, sizeof head, "step %lld", static_cast<long long>(step));
   std::fprintf(stderr, "\r%s  loss %.5f  %s%s%.2f step/s  ETA %s\033[K", head, loss, extra.c_str(),
                extra.empty() ? "" : "  ", rate, format_duration(eta).c_str());
   std::fflush(stderr);

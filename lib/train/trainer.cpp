@@ -66,9 +66,12 @@ void preset_options(const TrainerOptions& o, int64_t inputs, ModelInfo& info) {
     if (o.dropout() >= 0) f.dropout(o.dropout());
     info.fcnn = f.mask_as_input(o.mask_as_input()).input_fill(fill).residual(o.residual());
   } else {
-    if (preset == "cpu") m = ModelOptions::cpu(inputs, o.window());
-    else if (preset == "paper") m = ModelOptions::paper(inputs, o.window());
-    else m = ModelOptions(inputs, o.window()).hidden_size(16).attention_size(16).dropout(0.0);
+    if (preset == "cpu")
+      m = ModelOptions::cpu(inputs, o.window());
+    else if (preset == "paper")
+      m = ModelOptions::paper(inputs, o.window());
+    else
+      m = ModelOptions(inputs, o.window()).hidden_size(16).attention_size(16).dropout(0.0);
     if (o.hidden_size() > 0) m.hidden_size(o.hidden_size());
     if (o.dropout() >= 0) m.dropout(o.dropout());
     m.input_feeding(nn::parse_input_feeding(o.input_feeding()));
@@ -80,22 +83,41 @@ void preset_options(const TrainerOptions& o, int64_t inputs, ModelInfo& info) {
 }
 
 json options_to_json(const TrainerOptions& o) {
-  return json{{"data_dir", o.data_dir()}, {"architecture", o.architecture()}, {"preset", o.preset()}, {"seed", o.seed()},
-              {"batch_size", o.batch_size()}, {"learning_rate", o.learning_rate()}, {"fps", o.fps()},
-              {"window", o.window()}, {"stride", o.stride()}, {"hidden_size", o.hidden_size()}, {"frames", o.frames()},
-              {"dropout", o.dropout()}, {"input_feeding", o.input_feeding()}, {"mask_as_input", o.mask_as_input()},
-              {"input_fill", o.input_fill()}, {"residual", o.residual()}, {"mirror", o.mirror()}, {"bone_weight", o.bone_weight()},
-              {"rotate_probability", o.rotate_probability()}, {"init", o.init()}, {"extremity_share", o.extremity_share()},
-              {"val_every", o.val_every()}, {"val_protocols", o.val_protocols()}, {"val_seed", o.val_seed()},
+  return json{{"data_dir", o.data_dir()},
+              {"architecture", o.architecture()},
+              {"preset", o.preset()},
+              {"seed", o.seed()},
+              {"batch_size", o.batch_size()},
+              {"learning_rate", o.learning_rate()},
+              {"fps", o.fps()},
+              {"window", o.window()},
+              {"stride", o.stride()},
+              {"hidden_size", o.hidden_size()},
+              {"frames", o.frames()},
+              {"dropout", o.dropout()},
+              {"input_feeding", o.input_feeding()},
+              {"mask_as_input", o.mask_as_input()},
+              {"input_fill", o.input_fill()},
+              {"residual", o.residual()},
+              {"mirror", o.mirror()},
+              {"bone_weight", o.bone_weight()},
+              {"rotate_probability", o.rotate_probability()},
+              {"init", o.init()},
+              {"extremity_share", o.extremity_share()},
+              {"val_every", o.val_every()},
+              {"val_protocols", o.val_protocols()},
+              {"val_seed", o.val_seed()},
               {"max_clips", o.max_clips()}};
 }
 
 // The options that must not change when a run is resumed.
 void check_resume_compatible(const json& stored, const json& now, const std::string& source) {
   // Keys absent from an older checkpoint's config (architecture, frames, dropout) are not compared.
-  for (const char* key : {"architecture", "preset", "seed", "batch_size", "fps", "window", "stride", "hidden_size", "frames", "dropout", "input_feeding",
-                          "mask_as_input", "input_fill", "residual", "mirror", "bone_weight", "val_protocols", "val_seed",
-                          "max_clips", "rotate_probability", "extremity_share"}) {
+  for (const char* key : {"architecture",   "preset",        "seed",        "batch_size", "fps",
+                          "window",         "stride",        "hidden_size", "frames",     "dropout",
+                          "input_feeding",  "mask_as_input", "input_fill",  "residual",   "mirror",
+                          "bone_weight",    "val_protocols", "val_seed",    "max_clips",  "rotate_probability",
+                          "extremity_share"}) {
     if (stored.contains(key) && stored[key] != now[key]) {
       throw ArgumentError(std::string("--resume with a different '") + key + "' (checkpoint: " + stored[key].dump() +
                               ", now: " + now[key].dump() + ")",
@@ -160,15 +182,17 @@ std::array<float, 9> random_rotation(std::uint64_t seed) {
   const double u1 = u(), u2 = 2 * M_PI * u(), u3 = 2 * M_PI * u();
   const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
   const double w = a * std::sin(u2), x = a * std::cos(u2), y = b * std::sin(u3), z = b * std::cos(u3);
-  return {static_cast<float>(1 - 2 * (y * y + z * z)), static_cast<float>(2 * (x * y - z * w)), static_cast<float>(2 * (x * z + y * w)),
-          static_cast<float>(2 * (x * y + z * w)), static_cast<float>(1 - 2 * (x * x + z * z)), static_cast<float>(2 * (y * z - x * w)),
-          static_cast<float>(2 * (x * z - y * w)), static_cast<float>(2 * (y * z + x * w)), static_cast<float>(1 - 2 * (x * x + y * y))};
+  return {static_cast<float>(1 - 2 * (y * y + z * z)), static_cast<float>(2 * (x * y - z * w)),
+          static_cast<float>(2 * (x * z + y * w)),     static_cast<float>(2 * (x * y + z * w)),
+          static_cast<float>(1 - 2 * (x * x + z * z)), static_cast<float>(2 * (y * z - x * w)),
+          static_cast<float>(2 * (x * z - y * w)),     static_cast<float>(2 * (y * z + x * w)),
+          static_cast<float>(1 - 2 * (x * x + y * y))};
 }
 
 struct ValSet {
   std::vector<std::string> names;
-  std::vector<Tensor> index;   // window indices per protocol
-  std::vector<Tensor> masks;   // [N, T, J] kept-mask per protocol
+  std::vector<Tensor> index;  // window indices per protocol
+  std::vector<Tensor> masks;  // [N, T, J] kept-mask per protocol
 };
 
 }  // namespace
@@ -187,7 +211,11 @@ TrainResult train(const TrainerOptions& o) {
 
   // ---- data --------------------------------------------------------------------------------
   DatasetOptions dopt;
-  dopt.root(io::find_manifest_dir(o.data_dir())).manifests(o.manifests()).fps(o.fps()).unit(Unit::Centimetre).max_clips(o.max_clips());
+  dopt.root(io::find_manifest_dir(o.data_dir()))
+      .manifests(o.manifests())
+      .fps(o.fps())
+      .unit(Unit::Centimetre)
+      .max_clips(o.max_clips());
   // Train and val are loaded separately so that max_clips limits each split.
   std::vector<Clip> clips = load_clips(DatasetOptions(dopt).split("train"));
   for (Clip& c : load_clips(DatasetOptions(dopt).split("val"))) clips.push_back(std::move(c));
@@ -221,8 +249,8 @@ TrainResult train(const TrainerOptions& o) {
     }
     if (loaded.info.fps != o.fps()) throw ArgumentError("--init model runs at another fps than --fps", o.init());
     if (architecture == Architecture::ban && loaded.info.options.window() != o.window()) {
-      throw ArgumentError("--init model has window " + std::to_string(loaded.info.options.window()) + ", not --window " +
-                              std::to_string(o.window()),
+      throw ArgumentError("--init model has window " + std::to_string(loaded.info.options.window()) +
+                              ", not --window " + std::to_string(o.window()),
                           o.init());
     }
     info = loaded.info;
@@ -291,7 +319,9 @@ TrainResult train(const TrainerOptions& o) {
   nn::BoneList bones;
   for (const auto& [p, c] : skeleton.bones()) bones.emplace_back(p, c);
 
-  auto expand3 = [&](const Tensor& m) { return m.unsqueeze(-1).expand({m.size(0), m.size(1), J, 3}).reshape({m.size(0), m.size(1), D}); };
+  auto expand3 = [&](const Tensor& m) {
+    return m.unsqueeze(-1).expand({m.size(0), m.size(1), J, 3}).reshape({m.size(0), m.size(1), D});
+  };
 
   // Mean RMSE (cm) per protocol on the fixed validation masks.
   auto validate = [&]() {
@@ -337,7 +367,9 @@ TrainResult train(const TrainerOptions& o) {
     log.write(json{{"type", "resume"}, {"step", state.step}, {"seconds", state.seconds}, {"from", state_path}}.dump());
   }
   if (!linear_val.empty()) {
-    log.write(json{{"type", "baseline"}, {"method", "linear (per window)"}, {"step", state.step}, {"rmse_cm", linear_val}}.dump());
+    log.write(
+        json{{"type", "baseline"}, {"method", "linear (per window)"}, {"step", state.step}, {"rmse_cm", linear_val}}
+            .dump());
   }
   install_stop_handlers();
   TrainResult result;
@@ -352,8 +384,11 @@ TrainResult train(const TrainerOptions& o) {
     std::ostringstream os;
     archive.save_to(os);
     state.optimizer = os.str();
-    info.training_json = json{{"steps", state.step}, {"seconds", state.seconds}, {"best_step", state.best_step},
-                              {"config", config}}.dump();
+    info.training_json = json{
+        {"steps", state.step},
+        {"seconds", state.seconds},
+        {"best_step", state.best_step},
+        {"config", config}}.dump();
     save_checkpoint(state_path, info, model, &state);
     last_checkpoint = Clock::now();
   };
@@ -375,14 +410,20 @@ TrainResult train(const TrainerOptions& o) {
       state.best_score = mean_rmse;
       state.best_step = state.step;
       ModelInfo best_info = info;
-      best_info.training_json = json{{"steps", state.step}, {"seconds", seconds_before + elapsed()},
-                                     {"val_rmse_cm", scores}, {"val_mean_rmse_cm", mean_rmse}, {"config", config},
-                                     {"data", "CMU train split of " + dopt.root()}}.dump();
+      best_info.training_json = json{{"steps", state.step},   {"seconds", seconds_before + elapsed()},
+                                     {"val_rmse_cm", scores}, {"val_mean_rmse_cm", mean_rmse},
+                                     {"config", config},      {"data", "CMU train split of " + dopt.root()}}
+                                    .dump();
       save_checkpoint(o.out(), best_info, model);
     }
     result.last_validation = scores;
-    log.write(json{{"type", "val"}, {"step", state.step}, {"rmse_cm", scores}, {"mean_rmse_cm", mean_rmse},
-                   {"best", best}, {"seconds", seconds_before + elapsed()}}.dump());
+    log.write(json{{"type", "val"},
+                   {"step", state.step},
+                   {"rmse_cm", scores},
+                   {"mean_rmse_cm", mean_rmse},
+                   {"best", best},
+                   {"seconds", seconds_before + elapsed()}}
+                  .dump());
   };
 
   ProgressLine progress(state.step, o.max_steps(), o.max_minutes() * 60.0, o.progress());
@@ -424,7 +465,8 @@ TrainResult train(const TrainerOptions& o) {
     std::vector<Tensor> rotations;
     for (int64_t b = 0; b < B; ++b) {
       const auto& w = train_windows.windows()[static_cast<std::size_t>(idx[static_cast<std::size_t>(b)])];
-      const std::uint64_t s = mix(o.seed() ^ 0x5EED, mix(static_cast<std::uint64_t>(state.step), static_cast<std::uint64_t>(b)));
+      const std::uint64_t s =
+          mix(o.seed() ^ 0x5EED, mix(static_cast<std::uint64_t>(state.step), static_cast<std::uint64_t>(b)));
       int64_t joint = -1;
       const double pick = static_cast<double>(mix(s, 0xE7) >> 11) * 0x1.0p-53;
       if (!extremities.empty() && pick < o.extremity_share()) {
@@ -468,17 +510,21 @@ TrainResult train(const TrainerOptions& o) {
     // Eq. 9; the bone term over the frames with every joint known, in the local frame.
     const Tensor full = obs.all(-1).view({-1});
     const bool any_full = o.bone_weight() > 0 && full.any().item<bool>();
-    const nn::Unnormalize to_local = [&](const Tensor& z) { return (z * norm_scale + mean).view({-1, J, 3}).index({full}).unsqueeze(0); };
-    const Tensor loss = nn::joint_loss(y, x, loss_mask, any_full ? bones : nn::BoneList{}, to_local,
-                                       nn::LossOptions().reconstruction_weight(1.0 - o.bone_weight()).bone_weight(o.bone_weight()))
-                            .total;
+    const nn::Unnormalize to_local = [&](const Tensor& z) {
+      return (z * norm_scale + mean).view({-1, J, 3}).index({full}).unsqueeze(0);
+    };
+    const Tensor loss =
+        nn::joint_loss(y, x, loss_mask, any_full ? bones : nn::BoneList{}, to_local,
+                       nn::LossOptions().reconstruction_weight(1.0 - o.bone_weight()).bone_weight(o.bone_weight()))
+            .total;
     optimizer.zero_grad();
     loss.backward();
     optimizer.step();
     ++state.step;
 
     const double l = loss.item<double>();
-    if (!std::isfinite(l)) throw DataError("training diverged: loss is not finite at step " + std::to_string(state.step));
+    if (!std::isfinite(l))
+      throw DataError("training diverged: loss is not finite at step " + std::to_string(state.step));
     loss_sum += l;
     ++loss_count;
     if (first_count < 10) {
@@ -489,8 +535,12 @@ TrainResult train(const TrainerOptions& o) {
     result.last_loss = std::accumulate(recent.begin(), recent.begin() + std::min<int64_t>(recent_count, 10), 0.0) /
                        static_cast<double>(std::min<int64_t>(recent_count, 10));
     if (state.step % o.log_every() == 0) {
-      log.write(json{{"type", "step"}, {"step", state.step}, {"loss", loss_sum / static_cast<double>(loss_count)},
-                     {"lr", o.learning_rate()}, {"seconds", seconds_before + elapsed()}}.dump());
+      log.write(json{{"type", "step"},
+                     {"step", state.step},
+                     {"loss", loss_sum / static_cast<double>(loss_count)},
+                     {"lr", o.learning_rate()},
+                     {"seconds", seconds_before + elapsed()}}
+                    .dump());
       loss_sum = 0;
       loss_count = 0;
     }
@@ -509,14 +559,19 @@ TrainResult train(const TrainerOptions& o) {
   }
   progress.finish();
   // Always leave a best model behind: validate once more unless this step was just validated.
-  if (!result.interrupted && (o.val_every() <= 0 || state.step % o.val_every() != 0 || !fs::exists(o.out()))) run_validation();
+  if (!result.interrupted && (o.val_every() <= 0 || state.step % o.val_every() != 0 || !fs::exists(o.out())))
+    run_validation();
   if (!fs::exists(o.out()) && val.names.empty()) {
     ModelInfo final_info = info;
-    final_info.training_json = json{{"steps", state.step}, {"config", config}, {"note", "no validation windows"}}.dump();
+    final_info.training_json =
+        json{{"steps", state.step}, {"config", config}, {"note", "no validation windows"}}.dump();
     save_checkpoint(o.out(), final_info, model);
   }
   save_state();
-  log.write(json{{"type", "end"}, {"step", state.step}, {"seconds", state.seconds}, {"interrupted", result.interrupted},
+  log.write(json{{"type", "end"},
+                 {"step", state.step},
+                 {"seconds", state.seconds},
+                 {"interrupted", result.interrupted},
                  {"best_mean_rmse_cm", std::isfinite(state.best_score) ? json(state.best_score) : json(nullptr)}}
                 .dump());
   result.step = state.step;

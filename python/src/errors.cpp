@@ -17,10 +17,14 @@ struct KindName {
 };
 
 constexpr KindName kKinds[] = {
-    {ban::ErrorKind::Parse, "ParseError", "parse"},          {ban::ErrorKind::Skeleton, "SkeletonError", "skeleton"},
-    {ban::ErrorKind::Argument, "ArgumentError", "argument"}, {ban::ErrorKind::Io, "IoError", "io"},
-    {ban::ErrorKind::Checkpoint, "CheckpointError", "checkpoint"}, {ban::ErrorKind::Limit, "LimitError", "limit"},
-    {ban::ErrorKind::Data, "DataError", "data"},             {ban::ErrorKind::Internal, "InternalError", "internal"},
+    {ban::ErrorKind::Parse, "ParseError", "parse"},
+    {ban::ErrorKind::Skeleton, "SkeletonError", "skeleton"},
+    {ban::ErrorKind::Argument, "ArgumentError", "argument"},
+    {ban::ErrorKind::Io, "IoError", "io"},
+    {ban::ErrorKind::Checkpoint, "CheckpointError", "checkpoint"},
+    {ban::ErrorKind::Limit, "LimitError", "limit"},
+    {ban::ErrorKind::Data, "DataError", "data"},
+    {ban::ErrorKind::Internal, "InternalError", "internal"},
 };
 
 const KindName& kind_name(ban::ErrorKind kind) {

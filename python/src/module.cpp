@@ -35,7 +35,8 @@ struct Recovery {
   std::string mapping;
 };
 
-ban::Motion read_clip(const std::string& path, const std::optional<std::string>& asf, const std::optional<double>& fps) {
+ban::Motion read_clip(const std::string& path, const std::optional<std::string>& asf,
+                      const std::optional<double>& fps) {
   ban::io::LoadOptions options;
   if (asf) options.asf = *asf;
   if (fps) {
@@ -59,7 +60,8 @@ double max_gap_of(const py::object& max_gap) {
   } catch (const py::error_already_set&) {
     throw ban::ArgumentError("max_gap must be None or a number of seconds");
   }
-  if (!(v > 0.0)) throw ban::ArgumentError("max_gap must be None (no limit) or positive seconds, got " + std::to_string(v));
+  if (!(v > 0.0))
+    throw ban::ArgumentError("max_gap must be None (no limit) or positive seconds, got " + std::to_string(v));
   return v;
 }
 
@@ -104,7 +106,8 @@ Recovery recover(const ban::Motion& damaged, const std::string& method, const st
   }
   const double limit = max_gap_of(max_gap);
   if (damaged.frames() == 0) throw ban::DataError("the clip has no frames", damaged.source);
-  if (damaged.observed_count() == 0) throw ban::DataError("every sample is missing: nothing to recover from", damaged.source);
+  if (damaged.observed_count() == 0)
+    throw ban::DataError("every sample is missing: nothing to recover from", damaged.source);
   MethodFill fill;
   std::vector<ban::GapOutcome> outcome;
   {

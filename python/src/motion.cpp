@@ -62,7 +62,8 @@ double fps_of(const py::object& fps) {
   } catch (const py::error_already_set&) {
     throw ban::ArgumentError("fps must be a number, got " + type_name(fps));
   }
-  if (!(v > 0.0) || !std::isfinite(v)) throw ban::ArgumentError("fps must be positive and finite, got " + std::to_string(v));
+  if (!(v > 0.0) || !std::isfinite(v))
+    throw ban::ArgumentError("fps must be positive and finite, got " + std::to_string(v));
   return v;
 }
 
@@ -150,26 +151,29 @@ void define_motion(py::module_& module) {
            "joints: names; fps > 0; units: mm, cm, m, in or file; parents: None or one index per joint "
            "(-1 = root, parents first), giving the bones; first_frame: the number of frame 0 in files "
            "written from it.")
-      .def_property_readonly("positions", [](const py::object& self) {
-        return positions_view(self.cast<const ban::Motion&>(), self);
-      }, "float64 [frames, joints, 3], NaN where missing (a read-only view: no copy)")
-      .def_property_readonly("observed", [](const py::object& self) {
-        return observed_view(self.cast<const ban::Motion&>(), self);
-      }, "bool [frames, joints], True where the sample is observed (a read-only view)")
+      .def_property_readonly(
+          "positions", [](const py::object& self) { return positions_view(self.cast<const ban::Motion&>(), self); },
+          "float64 [frames, joints, 3], NaN where missing (a read-only view: no copy)")
+      .def_property_readonly(
+          "observed", [](const py::object& self) { return observed_view(self.cast<const ban::Motion&>(), self); },
+          "bool [frames, joints], True where the sample is observed (a read-only view)")
       .def_property_readonly("joints", [](const ban::Motion& m) { return m.skeleton.names(); })
       .def_property_readonly("parents", [](const ban::Motion& m) { return m.skeleton.parents(); })
       .def_property_readonly("fps", [](const ban::Motion& m) { return m.fps; })
       .def_property_readonly("units", [](const ban::Motion& m) { return std::string(ban::to_string(m.unit)); })
-      .def_property_readonly("file_unit_metres", [](const ban::Motion& m) { return m.file_unit_metres; },
-                             "metres per file unit when units == 'file' and the size is known, else 0")
+      .def_property_readonly(
+          "file_unit_metres", [](const ban::Motion& m) { return m.file_unit_metres; },
+          "metres per file unit when units == 'file' and the size is known, else 0")
       .def_property_readonly("frames", &ban::Motion::frames)
       .def_property_readonly("first_frame", [](const ban::Motion& m) { return m.first_frame; })
       .def_property_readonly("source", [](const ban::Motion& m) { return m.source; })
-      .def_property_readonly("missing", [](const ban::Motion& m) { return m.observed.size() - m.observed_count(); },
-                             "the number of missing (frame, joint) samples")
-      .def("to_units", [](const ban::Motion& m, const std::string& units) {
-        return ban::convert_units(m, ban::parse_unit(units));
-      }, py::arg("units"), "A copy in other units (ArgumentError for 'file' clips of unknown size).")
+      .def_property_readonly(
+          "missing", [](const ban::Motion& m) { return m.observed.size() - m.observed_count(); },
+          "the number of missing (frame, joint) samples")
+      .def(
+          "to_units",
+          [](const ban::Motion& m, const std::string& units) { return ban::convert_units(m, ban::parse_unit(units)); },
+          py::arg("units"), "A copy in other units (ArgumentError for 'file' clips of unknown size).")
       .def("__len__", &ban::Motion::frames)
       .def("__copy__", [](const ban::Motion& m) { return ban::Motion(m); })
       .def("__deepcopy__", [](const ban::Motion& m, const py::object&) { return ban::Motion(m); })

@@ -47,7 +47,8 @@ inline std::string io_data(const std::string& name) { return source_dir() + "/te
 inline std::string malformed(const std::string& name) { return source_dir() + "/tests/data/malformed/" + name; }
 
 // A joint's position in one frame, to 1e-12.
-inline void require_at(const ban::Motion& m, std::size_t frame, const std::string& joint, double x, double y, double z) {
+inline void require_at(const ban::Motion& m, std::size_t frame, const std::string& joint, double x, double y,
+                       double z) {
   const std::size_t j = m.skeleton.index(joint);
   INFO("frame " << frame << " joint " << joint);
   CHECK(m.at(frame, j, 0) == Approx(x).margin(1e-12));

@@ -12,8 +12,8 @@ std::string data_dir() {
   const char* env = std::getenv("BAN_DATA_DIR");
   std::string dir = env && *env ? env : BAN_TEST_DEFAULT_DATA_DIR;
   if (!fs::exists(fs::path(dir) / "cmu" / "manifest.tsv")) {
-    FAIL("the shared mocap data was not found at '" << dir
-         << "' (no cmu/manifest.tsv); set BAN_DATA_DIR to the folder that holds cmu/ and bandai_namco/");
+    FAIL("the shared mocap data was not found at '"
+         << dir << "' (no cmu/manifest.tsv); set BAN_DATA_DIR to the folder that holds cmu/ and bandai_namco/");
   }
   return dir;
 }

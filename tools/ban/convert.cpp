@@ -7,7 +7,8 @@
 namespace ban::cli {
 
 void add_convert_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("convert", "Convert an AMC, BVH, CSV, C3D or TRC clip to positions as CSV, TRC or C3D (by the output extension)");
+  auto* cmd = app.add_subcommand(
+      "convert", "Convert an AMC, BVH, CSV, C3D or TRC clip to positions as CSV, TRC or C3D (by the output extension)");
   static std::string file, asf, units = "file", out;
   static double fps = 0.0;
   static bool nan_free = false, fresh = false;

@@ -14,7 +14,8 @@
 namespace ban::cli {
 
 void add_corrupt_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("corrupt", "Remove joints from a clip with a seeded damage protocol; missing cells become empty CSV cells");
+  auto* cmd = app.add_subcommand(
+      "corrupt", "Remove joints from a clip with a seeded damage protocol; missing cells become empty CSV cells");
   static std::string file, asf, protocol_text = "random", joint, out;
   static double ratio = 0.0, seconds = 0.0;
   static unsigned long long seed = 0;

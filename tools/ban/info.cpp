@@ -46,8 +46,9 @@ void add_info_command(CLI::App& app) {
       for (std::size_t j = 0; j < m.joints(); ++j) {
         std::size_t seen_j = 0;
         for (std::size_t f = 0; f < m.frames(); ++f) seen_j += m.is_observed(f, j);
-        fmt::print("  {:3d} {:<24} missing {:.1f} %\n", j, m.skeleton.name(j),
-                   m.frames() ? 100.0 * static_cast<double>(m.frames() - seen_j) / static_cast<double>(m.frames()) : 0.0);
+        fmt::print(
+            "  {:3d} {:<24} missing {:.1f} %\n", j, m.skeleton.name(j),
+            m.frames() ? 100.0 * static_cast<double>(m.frames() - seen_j) / static_cast<double>(m.frames()) : 0.0);
       }
       return;
     }
@@ -56,7 +57,8 @@ void add_info_command(CLI::App& app) {
     if (!ranked.empty()) fmt::print("naming:    {}\n", describe(ranked.front()));
     for (std::size_t j = 0; j < m.joints(); ++j) {
       const int p = m.skeleton.parent(j);
-      fmt::print("  {:3d} {:<16} parent {}\n", j, m.skeleton.name(j), p < 0 ? std::string("-") : m.skeleton.name(static_cast<std::size_t>(p)));
+      fmt::print("  {:3d} {:<16} parent {}\n", j, m.skeleton.name(j),
+                 p < 0 ? std::string("-") : m.skeleton.name(static_cast<std::size_t>(p)));
     }
   });
 }

@@ -39,10 +39,11 @@ void describe_model(const fs::path& path, const fs::path& root) {
   const json meta = json::parse(read_checkpoint_file(path.string()).at("meta", path.string()));
   const std::vector<std::string> joints = meta.at("skeleton").at("names").get<std::vector<std::string>>();
   const auto ranked = rank_conventions(joints);
-  const std::string naming = ranked.empty() ? "-" : (ranked.front().recognised() ? ranked.front().convention->name : "unrecognised");
+  const std::string naming =
+      ranked.empty() ? "-" : (ranked.front().recognised() ? ranked.front().convention->name : "unrecognised");
   fmt::print("{}\n", fs::relative(path, root).string());
-  fmt::print("  network:   {} ({} joints, {} naming), {:g} fps, window {}\n", text(meta, "architecture", "ban"), joints.size(),
-             naming, meta.value("fps", 0.0), meta.value("window", 0));
+  fmt::print("  network:   {} ({} joints, {} naming), {:g} fps, window {}\n", text(meta, "architecture", "ban"),
+             joints.size(), naming, meta.value("fps", 0.0), meta.value("window", 0));
   const json& t = meta.value("training", json::object());
   if (t.contains("steps")) {
     fmt::print("  training:  {} steps, {:.0f} min; validation mean RMSE {:.2f} cm\n", t.value("steps", 0),
@@ -52,7 +53,8 @@ void describe_model(const fs::path& path, const fs::path& root) {
   card.replace_extension(".card.json");
   if (fs::exists(card)) {
     const json c = json::parse(read_file(card.string()));
-    fmt::print("  data:      {}\n  licence:   {}\n  held out:  {}\n", text(c, "data"), text(c, "licence"), text(c, "held_out"));
+    fmt::print("  data:      {}\n  licence:   {}\n  held out:  {}\n", text(c, "data"), text(c, "licence"),
+               text(c, "held_out"));
   } else {
     fmt::print("  data:      {} (no card)\n", text(t, "data"));
   }
@@ -61,7 +63,8 @@ void describe_model(const fs::path& path, const fs::path& root) {
 }  // namespace
 
 void add_models_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("models", "List the installed models: network, skeleton, fps, training, data, licence, held-out headline");
+  auto* cmd = app.add_subcommand(
+      "models", "List the installed models: network, skeleton, fps, training, data, licence, held-out headline");
   auto dirs = std::make_shared<std::vector<std::string>>();
   cmd->add_option("--dir", *dirs, "also list the models in this folder (repeatable)");
   cmd->callback([dirs] {

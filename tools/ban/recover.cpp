@@ -29,7 +29,8 @@ std::string weight_summary(const MethodFill& r) {
     probed += g.source == "probes";
   }
   std::string s;
-  for (std::size_t k = 0; k < mean.size(); ++k) s += fmt::format("{}{} {:.2f}", k ? ", " : "", r.member_names[k], mean[k]);
+  for (std::size_t k = 0; k < mean.size(); ++k)
+    s += fmt::format("{}{} {:.2f}", k ? ", " : "", r.member_names[k], mean[k]);
   return fmt::format("{} gaps, {} weighted by their own probes; mean weights: {}", r.gaps.size(), probed, s);
 }
 
@@ -68,8 +69,8 @@ void print_open(const Motion& damaged, const std::vector<GapOutcome>& outcomes) 
   fmt::print("left open: {} gap{} (longer than --max-gap, or of joints not to fill)\n", open, open == 1 ? "" : "s");
   for (const auto& o : outcomes) {
     if (o.filled || ++shown > 10) continue;
-    fmt::print("  {} frames {}-{} ({:.2f} s)\n", damaged.skeleton.name(o.gap.joint), o.gap.first, o.gap.first + o.gap.length - 1,
-               static_cast<double>(o.gap.length) / damaged.fps);
+    fmt::print("  {} frames {}-{} ({:.2f} s)\n", damaged.skeleton.name(o.gap.joint), o.gap.first,
+               o.gap.first + o.gap.length - 1, static_cast<double>(o.gap.length) / damaged.fps);
   }
   if (open > 10) fmt::print("  ... and {} more (see --report)\n", open - 10);
 }
@@ -83,7 +84,9 @@ void check_report_path(const std::string& path) {
 }  // namespace
 
 void add_recover_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("recover", "Fill the missing cells of a clip (AMC, BVH, CSV, C3D or TRC) and write CSV, TRC or C3D (by the output extension)");
+  auto* cmd = app.add_subcommand("recover",
+                                 "Fill the missing cells of a clip (AMC, BVH, CSV, C3D or TRC) and write CSV, TRC or "
+                                 "C3D (by the output extension)");
   static std::string in, out, method = to_string(MethodSpec{}.method), model, joint_map, asf;
   static double fps = 0.0;
   static double blend = RecoverOptions{}.boundary_blend_seconds;
@@ -94,24 +97,30 @@ void add_recover_command(CLI::App& app) {
   cmd->add_option("DAMAGED", in, "clip with missing cells (CSV: empty or nan cells)")->required();
   cmd->add_option("-o,--output", out, "CSV to write (written atomically; nothing is written on error)")->required();
   cmd->add_option("--model", model, "model file (default: the shipped ban-cmu31.pt)");
-  auto* fps_option = cmd->add_option("--fps", fps, "frame rate (default: the file's '# fps=' comment; required if absent)");
+  auto* fps_option =
+      cmd->add_option("--fps", fps, "frame rate (default: the file's '# fps=' comment; required if absent)");
   cmd->add_option("--method", method,
                   "gap filler: " + fill_method_list() +
-                      "; ensemble (the default) is BAN, LSTM, SR-L1 and interpolation weighted per gap by probe gaps of the same clip")
+                      "; ensemble (the default) is BAN, LSTM, SR-L1 and interpolation weighted per gap by probe gaps "
+                      "of the same clip")
       ->capture_default_str();
-  cmd->add_option("--blend-seconds", blend,
-                  "near a gap's edge blend in the spline: its weight is exp(-d/S) at d s from the edge (0 = the network alone)")
+  cmd->add_option(
+         "--blend-seconds", blend,
+         "near a gap's edge blend in the spline: its weight is exp(-d/S) at d s from the edge (0 = the network alone)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 60.0));
   cmd->add_option("--joint-map", joint_map, "file of 'clip_joint model_joint' lines to rename joints");
   cmd->add_flag("--allow-unmatched-joints", allow_unmatched,
                 "interpolate clip joints the model does not know instead of failing");
   cmd->add_option("--asf", asf, "ASF skeleton when DAMAGED is an AMC file");
-  auto* max_gap_option = cmd->add_option("--max-gap", max_gap, "leave gaps longer than this many seconds missing (and list them)")
-                             ->check(CLI::PositiveNumber);
-  auto* only_option = cmd->add_option("--only", only, "fill only the gaps of these joints or markers (the others stay missing)");
+  auto* max_gap_option =
+      cmd->add_option("--max-gap", max_gap, "leave gaps longer than this many seconds missing (and list them)")
+          ->check(CLI::PositiveNumber);
+  auto* only_option =
+      cmd->add_option("--only", only, "fill only the gaps of these joints or markers (the others stay missing)");
   cmd->add_option("--exclude", exclude, "leave the gaps of these joints or markers missing")->excludes(only_option);
-  cmd->add_option("--report", report, "write one row per gap (joint, first frame, length, method, expected error) as .json or .csv");
+  cmd->add_option("--report", report,
+                  "write one row per gap (joint, first frame, length, method, expected error) as .json or .csv");
   cmd->add_option("--mask-out", mask_out, "write a CSV of frame x joint flags: 1 where a sample was filled");
   cmd->callback([fps_option, max_gap_option] {
     // A given --fps that is not a frame rate is an error, not "absent" (0, -30 and nan were ignored).
@@ -145,7 +154,8 @@ void add_recover_command(CLI::App& app) {
     r.motion.source = damaged.source;  // a C3D source is rewritten (header, analog data, observed samples kept)
     io::write_motion(r.motion, out);   // by the extension of `out`: .csv, .trc or .c3d
     const std::size_t filled = r.motion.observed_count() - damaged.observed_count();  // missing, unless left open
-    fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, filled, total, r.used, detail(r, spec.method), out);
+    fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, filled, total, r.used,
+               detail(r, spec.method), out);
     if (!r.mapping.empty()) fmt::print("joints: {}\n", r.mapping);
     print_open(damaged, outcomes);
     if (!report.empty()) {

@@ -37,7 +37,8 @@ std::string number(double v) { return std::isnan(v) ? std::string("n/a") : fmt::
 }  // namespace
 
 void add_score_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("score", "Score a recovered clip against the truth over the cells the damaged clip lacks");
+  auto* cmd =
+      app.add_subcommand("score", "Score a recovered clip against the truth over the cells the damaged clip lacks");
   static std::string truth_file, recovered_file, mask_file, skeleton_file;
   static bool json = false;
   cmd->add_option("TRUTH", truth_file, "complete clip (CSV)")->required();

@@ -29,7 +29,9 @@ void add_strip_command(CLI::App& app) {
     const Skeleton skeleton = skeleton_for_csv(skeleton_file, plain);
     auto load = [&](const std::string& path) {
       Motion m = io::read_csv(path, &skeleton);
-      if (m.frames() != plain.frames()) throw DataError("has " + std::to_string(m.frames()) + " frames, the truth " + std::to_string(plain.frames()), path);
+      if (m.frames() != plain.frames())
+        throw DataError("has " + std::to_string(m.frames()) + " frames, the truth " + std::to_string(plain.frames()),
+                        path);
       return m;
     };
     const Motion truth = load(truth_file);
@@ -56,7 +58,8 @@ void add_strip_command(CLI::App& app) {
     if (first < F && count > 0) {
       const std::size_t margin = (last - first) / 8 + 1;
       const std::size_t a = first > margin ? first - margin : 0, b = std::min(F - 1, last + margin);
-      for (std::size_t k = 0; k < count; ++k) options.frames.push_back(a + (count == 1 ? 0 : k * (b - a) / (count - 1)));
+      for (std::size_t k = 0; k < count; ++k)
+        options.frames.push_back(a + (count == 1 ? 0 : k * (b - a) / (count - 1)));
     }
     const std::string png = plot::write_svg(out, plot::skeleton_strip(strip, options));
     fmt::print("wrote {}{}\n", out, png.empty() ? std::string() : " and " + png);

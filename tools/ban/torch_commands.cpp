@@ -66,13 +66,15 @@ int run_torch_commands(const TorchCommand& command, int argc, char** argv) {
   if (path.empty()) {
     std::string list;
     for (const auto& t : tried) list += (list.empty() ? "" : ", ") + t;
-    throw IoError(std::string("'ban ") + command.name + "' needs the module ban-torch-commands (LibTorch), not found (looked at " +
-                  list + "); set BAN_TOOL_MODULE to its path");
+    throw IoError(std::string("'ban ") + command.name +
+                  "' needs the module ban-torch-commands (LibTorch), not found (looked at " + list +
+                  "); set BAN_TOOL_MODULE to its path");
   }
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
     const char* why = dlerror();
-    throw IoError(std::string("cannot load the module for 'ban ") + command.name + "': " + (why ? why : "unknown error"), path);
+    throw IoError(
+        std::string("cannot load the module for 'ban ") + command.name + "': " + (why ? why : "unknown error"), path);
   }
   using Entry = int (*)(int, char**);
   auto entry = reinterpret_cast<Entry>(dlsym(handle, "ban_torch_commands_main"));

@@ -38,6 +38,7 @@ class BAN_API BoneConstraintFiller : public GapFiller {
 
 // The constraint alone: `filled` is `damaged` after some fill (same shape); moves the samples
 // missing in `damaged`. Returns the number of (frame, bone) corrections made.
-BAN_API std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled, const BoneConstraintOptions& options = {});
+BAN_API std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled,
+                                           const BoneConstraintOptions& options = {});
 
 }  // namespace ban

@@ -47,7 +47,8 @@ class BAN_API DefaultFiller : public GapFiller {
   // the model's is filled with the model's skeleton, so SR-L1's scale match and the bone
   // constraint see its bones; the result keeps the clip's own skeleton.
   Motion fill(const Motion& damaged) const override { return fill(damaged, nullptr); }
-  Motion fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds = nullptr) const;
+  Motion fill(const Motion& damaged, std::vector<EnsembleGap>* report,
+              std::vector<double>* member_seconds = nullptr) const;
   const EnsembleFiller& ensemble() const noexcept { return *ensemble_; }
   const EnsembleFiller& classical() const noexcept { return *classical_; }
   // The networks' joints (the shipped BAN model's CMU-31 skeleton by default).

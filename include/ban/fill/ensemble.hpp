@@ -64,7 +64,8 @@ struct BAN_API EnsembleOptions {
 //   log expected = (n * log probe_rmse + n0 * log prior(L)) / (n + n0),
 // n the probe samples, n0 = EnsembleOptions::prior_seconds * fps.
 struct BAN_API EnsembleMember {
-  EnsembleMember(std::shared_ptr<const GapFiller> f, double metres = 0.03, double metres_per_second = 0.0, std::string n = {})
+  EnsembleMember(std::shared_ptr<const GapFiller> f, double metres = 0.03, double metres_per_second = 0.0,
+                 std::string n = {})
       : filler(std::move(f)), prior_metres(metres), prior_metres_per_second(metres_per_second), name(std::move(n)) {}
   std::shared_ptr<const GapFiller> filler;
   double prior_metres;             // > 0
@@ -93,7 +94,8 @@ class BAN_API EnsembleFiller : public GapFiller {
   Motion fill(const Motion& damaged) const override;
   // The fill and, per gap, the weights used; member_seconds (may be null) gets each member's
   // fill time.
-  Motion fill(const Motion& damaged, std::vector<EnsembleGap>* report, std::vector<double>* member_seconds = nullptr) const;
+  Motion fill(const Motion& damaged, std::vector<EnsembleGap>* report,
+              std::vector<double>* member_seconds = nullptr) const;
 
   const std::vector<EnsembleMember>& members() const noexcept { return members_; }
 

@@ -54,7 +54,8 @@ BAN_API std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Moti
 
 // The same for joints: every gap of the joints named in `joints` (SkeletonError for a name the
 // clip lacks) is left missing in `filled`, the rest bit for bit (`ban recover --only/--exclude`).
-BAN_API std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion& filled, const std::vector<std::string>& joints);
+BAN_API std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion& filled,
+                                                  const std::vector<std::string>& joints);
 // Two policies' outcomes of one clip together: a gap stays filled when both left it filled
 // (an empty list counts as "every gap filled").
 BAN_API std::vector<GapOutcome> both_filled(const std::vector<GapOutcome>& a, const std::vector<GapOutcome>& b);

@@ -14,17 +14,17 @@
 namespace ban {
 
 struct BAN_API GapReportRow {
-  std::string joint;        // the joint or marker
-  std::size_t first = 0;    // first missing frame (0-based)
-  std::size_t length = 0;   // frames
-  double seconds = 0.0;     // length / fps
-  bool filled = true;       // false: longer than the maximum gap, left missing
-  std::string method;       // what filled it ("ensemble", "ban", "spline", ...; empty when open)
+  std::string joint;       // the joint or marker
+  std::size_t first = 0;   // first missing frame (0-based)
+  std::size_t length = 0;  // frames
+  double seconds = 0.0;    // length / fps
+  bool filled = true;      // false: longer than the maximum gap, left missing
+  std::string method;      // what filled it ("ensemble", "ban", "spline", ...; empty when open)
   // The ensemble's expected RMSE of this gap (the members' expected errors at this gap length,
   // from their probes and priors, weighted by their weights), in the clip's units; NaN for other
   // methods, for an open gap, or a clip filled through a naming-convention map.
   double expected_rmse = std::numeric_limits<double>::quiet_NaN();
-  std::string weights;      // ensemble: "ban 0.21, lstm 0.30, ..."; empty otherwise
+  std::string weights;  // ensemble: "ban 0.21, lstm 0.30, ..."; empty otherwise
 };
 
 // One row per gap of `damaged`, in find_gaps order. `outcomes` says which stayed filled (empty =

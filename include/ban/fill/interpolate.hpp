@@ -49,12 +49,12 @@ class BAN_API SplineFiller : public GapFiller {
 
 // 1-D helpers on one series: knots x (strictly increasing) with values y, evaluated at xs.
 BAN_API std::vector<double> interpolate_linear(const std::vector<double>& x, const std::vector<double>& y,
-                                       const std::vector<double>& xs);
+                                               const std::vector<double>& xs);
 BAN_API std::vector<double> interpolate_spline(const std::vector<double>& x, const std::vector<double>& y,
-                                       const std::vector<double>& xs);
+                                               const std::vector<double>& xs);
 // The local spline fill of one series (see SplineOptions::context); xs outside the knots hold
 // the end value.
 BAN_API std::vector<double> interpolate_spline_local(const std::vector<double>& x, const std::vector<double>& y,
-                                             const std::vector<double>& xs, std::size_t context);
+                                                     const std::vector<double>& xs, std::size_t context);
 
 }  // namespace ban

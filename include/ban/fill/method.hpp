@@ -60,9 +60,9 @@ struct BAN_API MethodFill {
 // Fills every gap of `damaged` with spec.method. A clip whose joints are not the model's (and no
 // joint_map given) is mapped onto it when its naming convention is recognised and its bone
 // lengths fit (map_onto_model): the model fills the joints at the model's points, the others get
-// the classical ensemble (method ensemble) or the spline (network methods and sr-l1). ArgumentError for an option the method does not
-// take (a model file or allow_unmatched_joints for a classical method); otherwise whatever the
-// fillers throw (IoError / CheckpointError for model files, SkeletonError, DataError).
+// the classical ensemble (method ensemble) or the spline (network methods and sr-l1). ArgumentError for an option the
+// method does not take (a model file or allow_unmatched_joints for a classical method); otherwise whatever the fillers
+// throw (IoError / CheckpointError for model files, SkeletonError, DataError).
 BAN_API MethodFill fill_with(const Motion& damaged, const MethodSpec& spec);
 
 // `motion` with its joints renamed through `map` (clip name -> new name), same parents.

@@ -39,8 +39,10 @@ struct BAN_API SrL1Options {
   // turn back. Frames with no pair observed take the heading of the nearest frame that has one.
   // The dictionary then spends no atoms on facing directions. Off = poses as they are.
   bool heading = false;
-  std::vector<std::pair<std::string, std::string>> heading_pairs{
-      {"lclavicle", "rclavicle"}, {"lhipjoint", "rhipjoint"}, {"LeftShoulder", "RightShoulder"}, {"LeftUpLeg", "RightUpLeg"}};
+  std::vector<std::pair<std::string, std::string>> heading_pairs{{"lclavicle", "rclavicle"},
+                                                                 {"lhipjoint", "rhipjoint"},
+                                                                 {"LeftShoulder", "RightShoulder"},
+                                                                 {"LeftUpLeg", "RightUpLeg"}};
 };
 
 class BAN_API SrL1Filler : public GapFiller {

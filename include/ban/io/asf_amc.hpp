@@ -21,9 +21,9 @@ struct BAN_API AsfBone {
   double length = 0.0;                       // in file units
   std::array<double, 3> axis{0, 0, 0};
   std::string axis_order = "XYZ";
-  std::vector<std::string> dofs;             // subset of rx ry rz (lower case), in file order;
-                                             // tx ty tz l are refused (docs/formats.md)
-  std::string parent;                        // from :hierarchy
+  std::vector<std::string> dofs;  // subset of rx ry rz (lower case), in file order;
+                                  // tx ty tz l are refused (docs/formats.md)
+  std::string parent;             // from :hierarchy
 };
 
 struct BAN_API Asf {
@@ -53,6 +53,6 @@ BAN_API Asf parse_asf(std::istream& in, const std::string& source_name);
 // (Unit::File keeps the file's units). AMC carries no frame rate: `fps` is set as given.
 BAN_API Motion read_amc(const std::string& path, const Asf& asf, Unit unit = Unit::File, double fps = 120.0);
 BAN_API Motion parse_amc(std::istream& in, const std::string& source_name, const Asf& asf, Unit unit = Unit::File,
-                 double fps = 120.0);
+                         double fps = 120.0);
 
 }  // namespace ban::io

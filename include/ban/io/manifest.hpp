@@ -12,14 +12,14 @@
 namespace ban::io {
 
 struct BAN_API ManifestEntry {
-  std::string path;      // relative to the manifest's folder
+  std::string path;  // relative to the manifest's folder
   std::string clip;
   std::string activity;
   long frames = 0;
   double fps = 0.0;
   int joints = 0;
-  std::string split;     // "train" or "val"
-  std::string format;    // "amc" or "bvh"
+  std::string split;   // "train" or "val"
+  std::string format;  // "amc" or "bvh"
   std::string subject;
   std::string skeleton;  // ASF path relative to the manifest's folder (amc only)
   std::string manifest;  // the manifest file and line that list this entry (for messages)

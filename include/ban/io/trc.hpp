@@ -38,6 +38,7 @@ struct BAN_API TrcWriteOptions {
 // Values with enough digits to read back bit for bit; Time = frame index / fps; Frame# numbers
 // from motion.first_frame (1 when it is below 1). Writes atomically.
 BAN_API void write_trc(const Motion& motion, const std::string& path, const TrcWriteOptions& options = {});
-BAN_API void write_trc(const Motion& motion, std::ostream& out, const TrcWriteOptions& options = {}, const std::string& name = "");
+BAN_API void write_trc(const Motion& motion, std::ostream& out, const TrcWriteOptions& options = {},
+                       const std::string& name = "");
 
 }  // namespace ban::io

@@ -76,18 +76,17 @@ class BAN_API AttentionLSTMCellImpl : public torch::nn::Cloneable<AttentionLSTMC
 
   AttentionProjections project(const torch::Tensor& memory) const;
   // One step at frame t given the memory projections: returns (h_t, c_t, alpha_t [B, T]).
-  std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> step(const AttentionProjections& projections,
-                                                               int64_t t, const torch::Tensor& h,
-                                                               const torch::Tensor& c) const;
+  std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> step(const AttentionProjections& projections, int64_t t,
+                                                               const torch::Tensor& h, const torch::Tensor& c) const;
 
   AttentionLSTMOptions options;
-  torch::Tensor weight_ih;       // [4H, D]  on the attended input m~_t
-  torch::Tensor weight_current;  // [4H, D]  on the current entry m_t (input feeding only)
-  torch::Tensor weight_hh;       // [4H, H]
-  torch::Tensor bias;            // [4H]     (torch's b_ih + b_hh in one)
-  torch::Tensor attention_state; // W [A, 2H] on [h_{t-1}; c_{t-1}]
-  torch::Tensor attention_input; // U [A, D]  on m_i
-  torch::Tensor attention_vector;// v [A]
+  torch::Tensor weight_ih;         // [4H, D]  on the attended input m~_t
+  torch::Tensor weight_current;    // [4H, D]  on the current entry m_t (input feeding only)
+  torch::Tensor weight_hh;         // [4H, H]
+  torch::Tensor bias;              // [4H]     (torch's b_ih + b_hh in one)
+  torch::Tensor attention_state;   // W [A, 2H] on [h_{t-1}; c_{t-1}]
+  torch::Tensor attention_input;   // U [A, D]  on m_i
+  torch::Tensor attention_vector;  // v [A]
 };
 TORCH_MODULE(AttentionLSTMCell);
 

@@ -49,18 +49,19 @@ struct BAN_API LossTerms {
 // Eq. 7. composed, target, mask: same shape; mask non-zero = observed. With missing_entries and
 // no missing entry at all the loss is 0 (there is nothing to recover).
 BAN_API torch::Tensor reconstruction_loss(const torch::Tensor& composed, const torch::Tensor& target,
-                                  const torch::Tensor& mask, Normalization normalization = Normalization::missing_entries);
+                                          const torch::Tensor& mask,
+                                          Normalization normalization = Normalization::missing_entries);
 
 // Per-frame bone lengths: positions [..., J, 3] -> [..., bones].
 BAN_API torch::Tensor bone_lengths(const torch::Tensor& positions, const BoneList& bones, double epsilon = 1e-12);
 
 // Eq. 8 on positions [B, T, J, 3] (both un-normalised, same units).
-BAN_API torch::Tensor bone_length_loss(const torch::Tensor& recovered, const torch::Tensor& truth, const BoneList& bones,
-                               double epsilon = 1e-12);
+BAN_API torch::Tensor bone_length_loss(const torch::Tensor& recovered, const torch::Tensor& truth,
+                                       const BoneList& bones, double epsilon = 1e-12);
 
 // Eq. 9. composed/target/mask are model-space [B, T, D]; `unnormalize` maps them to positions
 // for the bone term (may be empty when bone_weight is 0). Throws ArgumentError on mismatch.
 BAN_API LossTerms joint_loss(const torch::Tensor& composed, const torch::Tensor& target, const torch::Tensor& mask,
-                     const BoneList& bones, const Unnormalize& unnormalize, const LossOptions& options = {});
+                             const BoneList& bones, const Unnormalize& unnormalize, const LossOptions& options = {});
 
 }  // namespace ban::nn

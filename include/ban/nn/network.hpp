@@ -28,10 +28,10 @@ BAN_API Architecture parse_architecture(const std::string& text);   // ArgumentE
 
 class BAN_API Network {
  public:
-  Network() = default;  // undefined (defined() is false)
-  Network(Model model);        // NOLINT(google-explicit-constructor): a Network is any of these
-  Network(MaskedLSTM model);   // NOLINT(google-explicit-constructor)
-  Network(WindowFCNN model);   // NOLINT(google-explicit-constructor)
+  Network() = default;        // undefined (defined() is false)
+  Network(Model model);       // NOLINT(google-explicit-constructor): a Network is any of these
+  Network(MaskedLSTM model);  // NOLINT(google-explicit-constructor)
+  Network(WindowFCNN model);  // NOLINT(google-explicit-constructor)
 
   bool defined() const noexcept { return module_ != nullptr; }
   Architecture architecture() const noexcept { return architecture_; }

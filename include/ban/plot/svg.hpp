@@ -23,7 +23,7 @@ struct BAN_API StripRow {
 struct BAN_API StripOptions {
   std::vector<std::size_t> frames;  // frames to draw; empty = `count` evenly spaced frames
   std::size_t count = 8;
-  double cell = 120.0;               // pixels per pose
+  double cell = 120.0;  // pixels per pose
   std::string title;
 };
 

@@ -35,7 +35,7 @@ struct BAN_API ModelInfo {
   double fps = 30.0;  // the model's frame rate (clips are resampled to it)
   PreprocessOptions preprocess;
   Normaliser normaliser;
-  std::string library_version;  // filled in by save_checkpoint
+  std::string library_version;       // filled in by save_checkpoint
   std::string training_json = "{}";  // free-form JSON object: data, steps, wall time, val RMSE
 };
 
@@ -45,16 +45,16 @@ struct BAN_API TrainingState {
   double seconds = 0.0;  // training wall time so far
   double best_score = std::numeric_limits<double>::infinity();
   int64_t best_step = -1;
-  std::string optimizer;        // serialized optimizer state (a torch archive)
+  std::string optimizer;           // serialized optimizer state (a torch archive)
   std::string config_json = "{}";  // the trainer options the run started with
 };
 
 // Writes atomically (temp file + rename). `state` adds the optimizer and trainer sections.
 // The network's architecture must be info.architecture (ArgumentError otherwise).
 BAN_API void save_checkpoint(const std::string& path, const ModelInfo& info, const Network& network,
-                     const TrainingState* state = nullptr);
+                             const TrainingState* state = nullptr);
 BAN_API void save_checkpoint(const std::string& path, const ModelInfo& info, Model& model,
-                     const TrainingState* state = nullptr);
+                             const TrainingState* state = nullptr);
 
 // A freshly initialised network of info.architecture with info's options.
 BAN_API Network make_network(const ModelInfo& info);
@@ -71,7 +71,7 @@ struct BAN_API LoadedModel {
 BAN_API LoadedModel load_checkpoint(const std::string& path, const Skeleton* expected = nullptr);
 // The same from bytes already in memory (`source` names them in errors).
 BAN_API LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& source,
-                                  const Skeleton* expected = nullptr);
+                                          const Skeleton* expected = nullptr);
 
 // Model options <-> JSON text (used by the checkpoint; exposed for tools).
 BAN_API std::string model_options_to_json(const ModelOptions& options);

@@ -1,5 +1,5 @@
-// Training BAN (or a learned baseline, TrainerOptions::architecture) on a mocap manifest: Adam, windows in batches, damage masks drawn on the fly
-// from a mix of the paper's protocols, validation RMSE on the val split with fixed seeded
+// Training BAN (or a learned baseline, TrainerOptions::architecture) on a mocap manifest: Adam, windows in batches,
+// damage masks drawn on the fly from a mix of the paper's protocols, validation RMSE on the val split with fixed seeded
 // masks, best-model keeping, JSONL log, progress line, and crash-safe resumable checkpoints.
 //
 // Files: `out` is the best model so far (by mean validation RMSE; inference-ready, no optimizer
@@ -23,15 +23,15 @@
 namespace ban {
 
 struct BAN_API TrainerOptions {
-  TORCH_ARG(std::string, data_dir);       // folder with manifest.tsv (or holding cmu/manifest.tsv)
+  TORCH_ARG(std::string, data_dir);                     // folder with manifest.tsv (or holding cmu/manifest.tsv)
   TORCH_ARG(std::vector<std::string>, manifests) = {};  // instead of manifest.tsv: DatasetOptions::manifests
-  TORCH_ARG(std::string, out);            // model file (best by validation)
-  TORCH_ARG(std::string, architecture) = "ban";  // "ban" | "lstm" | "fcnn" (ban/nn/network.hpp)
-  TORCH_ARG(std::string, preset) = "cpu";  // "cpu" | "paper" | "tiny" (tests), per architecture
-  TORCH_ARG(int64_t, max_steps) = 0;      // 0 = no step limit
-  TORCH_ARG(double, max_minutes) = 0;     // 0 = no time limit (this invocation's wall time)
-  TORCH_ARG(std::string, log_path);       // JSONL log; empty = none
-  TORCH_ARG(bool, resume) = false;        // continue from out + ".train"
+  TORCH_ARG(std::string, out);                          // model file (best by validation)
+  TORCH_ARG(std::string, architecture) = "ban";         // "ban" | "lstm" | "fcnn" (ban/nn/network.hpp)
+  TORCH_ARG(std::string, preset) = "cpu";               // "cpu" | "paper" | "tiny" (tests), per architecture
+  TORCH_ARG(int64_t, max_steps) = 0;                    // 0 = no step limit
+  TORCH_ARG(double, max_minutes) = 0;                   // 0 = no time limit (this invocation's wall time)
+  TORCH_ARG(std::string, log_path);                     // JSONL log; empty = none
+  TORCH_ARG(bool, resume) = false;                      // continue from out + ".train"
   // Fine-tuning: start from this model file's weights, architecture, options and normaliser
   // (a fresh optimizer, step 0, fresh best-model tracking); preset, hidden size and dropout
   // are then the model's. Empty = a fresh model. Ignored on resume (the state file has it).
@@ -39,17 +39,17 @@ struct BAN_API TrainerOptions {
   TORCH_ARG(uint64_t, seed) = 1;
   TORCH_ARG(int64_t, batch_size) = 32;
   TORCH_ARG(double, learning_rate) = 1e-3;
-  TORCH_ARG(double, fps) = 30.0;          // model frame rate
-  TORCH_ARG(int64_t, window) = 128;       // T frames (4.3 s at 30 fps: room for 2 s gaps)
+  TORCH_ARG(double, fps) = 30.0;     // model frame rate
+  TORCH_ARG(int64_t, window) = 128;  // T frames (4.3 s at 30 fps: room for 2 s gaps)
   TORCH_ARG(int64_t, stride) = 16;
-  TORCH_ARG(int64_t, hidden_size) = 0;    // 0 = the preset's (fcnn: every hidden layer)
-  TORCH_ARG(double, dropout) = -1;        // < 0 = the preset's (BAN: the paper's 0.4)
-  TORCH_ARG(int64_t, frames) = 0;         // fcnn: frames per network window; 0 = the preset's
+  TORCH_ARG(int64_t, hidden_size) = 0;                             // 0 = the preset's (fcnn: every hidden layer)
+  TORCH_ARG(double, dropout) = -1;                                 // < 0 = the preset's (BAN: the paper's 0.4)
+  TORCH_ARG(int64_t, frames) = 0;                                  // fcnn: frames per network window; 0 = the preset's
   TORCH_ARG(std::string, input_feeding) = "attended_and_current";  // or "attended" (paper, literal)
   TORCH_ARG(bool, mask_as_input) = true;
-  TORCH_ARG(std::string, input_fill) = "linear";       // or "zeros" (the paper)
-  TORCH_ARG(bool, residual) = true;       // missing entries = filled input + network output
-  TORCH_ARG(bool, mirror) = true;         // left/right mirrored copies as augmentation
+  TORCH_ARG(std::string, input_fill) = "linear";  // or "zeros" (the paper)
+  TORCH_ARG(bool, residual) = true;               // missing entries = filled input + network output
+  TORCH_ARG(bool, mirror) = true;                 // left/right mirrored copies as augmentation
   // Probability that a training window is turned by one random rotation (uniform on SO(3), so
   // upside-down and lying poses too) about the root, in the local frame; 0 = off.
   TORCH_ARG(double, rotate_probability) = 0.0;
@@ -60,22 +60,22 @@ struct BAN_API TrainerOptions {
   TORCH_ARG(int64_t, val_every) = 250;    // steps between validations
   TORCH_ARG(int64_t, log_every) = 10;
   TORCH_ARG(double, checkpoint_seconds) = 120;
-  TORCH_ARG(std::vector<std::string>, val_protocols) =
-      std::vector<std::string>{"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2", "random:0.4"};
+  TORCH_ARG(std::vector<std::string>, val_protocols) = std::vector<std::string>{
+      "long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2", "random:0.4"};
   TORCH_ARG(uint64_t, val_seed) = 20260101;
   TORCH_ARG(std::size_t, max_clips) = 0;  // 0 = all (tests use a few)
   TORCH_ARG(bool, progress) = true;       // progress line on a terminal
 };
 
 struct BAN_API TrainResult {
-  int64_t step = 0;            // steps done in total (including resumed ones)
-  double seconds = 0;          // training wall time in total
-  double best_score = 0;       // best mean validation RMSE (cm)
+  int64_t step = 0;       // steps done in total (including resumed ones)
+  double seconds = 0;     // training wall time in total
+  double best_score = 0;  // best mean validation RMSE (cm)
   int64_t best_step = -1;
   std::map<std::string, double> last_validation;  // protocol -> RMSE (cm)
-  double last_loss = 0;        // mean training loss of this invocation's last 10 steps
-  double first_loss = 0;       // ... and of its first 10 steps
-  bool interrupted = false;    // stopped by SIGINT/SIGTERM
+  double last_loss = 0;                           // mean training loss of this invocation's last 10 steps
+  double first_loss = 0;                          // ... and of its first 10 steps
+  bool interrupted = false;                       // stopped by SIGINT/SIGTERM
 };
 
 // Throws ban::Error on bad options or data; returns after max_steps / max_minutes / a signal.

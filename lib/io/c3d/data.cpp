@@ -10,15 +10,16 @@ namespace ban::io::c3d {
 Data Data::parse(std::string_view bytes, const DataLayout& layout, const std::string& source) {
   const std::size_t fb = layout.frame_bytes();
   if (layout.start > bytes.size()) {
-    throw ParseError("at byte " + std::to_string(layout.start) + ": the data section starts past the end of the file (" +
-                         std::to_string(bytes.size()) + " bytes)",
+    throw ParseError("at byte " + std::to_string(layout.start) +
+                         ": the data section starts past the end of the file (" + std::to_string(bytes.size()) +
+                         " bytes)",
                      source);
   }
   if (fb != 0 && layout.frames > (bytes.size() - layout.start) / fb) {
     const std::size_t whole = (bytes.size() - layout.start) / fb;
     throw ParseError("at byte " + std::to_string(layout.start + whole * fb) + ": the file ends inside frame " +
-                         std::to_string(whole + 1) + " of " + std::to_string(layout.frames) + " (truncated: " +
-                         std::to_string(bytes.size()) + " bytes, the data needs " +
+                         std::to_string(whole + 1) + " of " + std::to_string(layout.frames) +
+                         " (truncated: " + std::to_string(bytes.size()) + " bytes, the data needs " +
                          std::to_string(layout.start + layout.frames * fb) + ")",
                      source);
   }
@@ -43,7 +44,9 @@ Data Data::parse(std::string_view bytes, const DataLayout& layout, const std::st
         std::int16_t word = -1;
         if (std::isfinite(w)) {
           const float t = std::trunc(w);
-          word = t < -32768.0f ? std::int16_t{-32768} : t > 32767.0f ? std::int16_t{32767} : static_cast<std::int16_t>(t);
+          word = t < -32768.0f  ? std::int16_t{-32768}
+                 : t > 32767.0f ? std::int16_t{32767}
+                                : static_cast<std::int16_t>(t);
         }
         d.residual_word[f * np + j] = word;
         p += 16;
@@ -83,7 +86,8 @@ void Data::encode_point(const DataLayout& layout, unsigned char* out, const floa
     if (!missing) {
       const double q = std::nearbyint(static_cast<double>(xyz[a]) / static_cast<double>(scale));
       if (!(scale > 0.0f) || !(std::fabs(q) <= 32767.0)) {
-        throw DataError("coordinate " + std::to_string(xyz[a]) + " does not fit the file's 16-bit integer storage at POINT:SCALE " +
+        throw DataError("coordinate " + std::to_string(xyz[a]) +
+                            " does not fit the file's 16-bit integer storage at POINT:SCALE " +
                             std::to_string(layout.scale),
                         source);
       }

@@ -53,11 +53,16 @@ std::string first_string(const Parameters& ps, const char* group, const char* na
 
 bool to_unit(std::string_view units, Unit& unit) {
   const std::string u = detail::lower(detail::trim(units));
-  if (u == "mm" || u == "millimeters" || u == "millimetres") unit = Unit::Millimetre;
-  else if (u == "cm") unit = Unit::Centimetre;
-  else if (u == "m" || u == "meters" || u == "metres") unit = Unit::Metre;
-  else if (u == "in" || u == "inch" || u == "inches") unit = Unit::Inch;
-  else return false;
+  if (u == "mm" || u == "millimeters" || u == "millimetres")
+    unit = Unit::Millimetre;
+  else if (u == "cm")
+    unit = Unit::Centimetre;
+  else if (u == "m" || u == "meters" || u == "metres")
+    unit = Unit::Metre;
+  else if (u == "in" || u == "inch" || u == "inches")
+    unit = Unit::Inch;
+  else
+    return false;
   return true;
 }
 
@@ -86,7 +91,8 @@ File File::parse(std::string_view bytes, const std::string& source) {
   File file;
   file.source = source;
   if (bytes.size() < Header::kBytes) {
-    fail(bytes.size(), "the file ends inside the 512-byte C3D header (" + std::to_string(bytes.size()) + " bytes)", source);
+    fail(bytes.size(), "the file ends inside the 512-byte C3D header (" + std::to_string(bytes.size()) + " bytes)",
+         source);
   }
   const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
   if (b[1] != 0x50) {
@@ -94,7 +100,9 @@ File File::parse(std::string_view bytes, const std::string& source) {
     std::snprintf(buf, sizeof buf, "0x%02x", b[1]);
     fail(1, std::string("not a C3D file (header key ") + buf + ", expected 0x50)", source);
   }
-  if (b[0] < 2) fail(0, "the parameter section is said to start in block " + std::to_string(b[0]) + " (the header is block 1)", source);
+  if (b[0] < 2)
+    fail(0, "the parameter section is said to start in block " + std::to_string(b[0]) + " (the header is block 1)",
+         source);
   const std::size_t pstart = (static_cast<std::size_t>(b[0]) - 1) * 512;
   file.parameters = Parameters::parse(bytes, pstart, source);
   const Parameters& ps = file.parameters;
@@ -106,8 +114,9 @@ File File::parse(std::string_view bytes, const std::string& source) {
   std::size_t points = h.points, at = 0;
   std::size_t used = 0;
   if (count_of(ps, "POINT", "USED", used, at) && used != points) {
-    fail(at, "POINT:USED says " + std::to_string(used) + " points per frame, the header (byte 2) says " +
-                 std::to_string(points),
+    fail(at,
+         "POINT:USED says " + std::to_string(used) + " points per frame, the header (byte 2) says " +
+             std::to_string(points),
          source);
   }
   // Storage: the sign of POINT:SCALE (the header's when absent).
@@ -120,15 +129,17 @@ File File::parse(std::string_view bytes, const std::string& source) {
   std::size_t data_block = h.data_start;
   std::size_t ds = 0;
   if (count_of(ps, "POINT", "DATA_START", ds, at) && ds != data_block) {
-    fail(at, "POINT:DATA_START says block " + std::to_string(ds) + ", the header (byte 16) says block " +
-                 std::to_string(data_block),
+    fail(at,
+         "POINT:DATA_START says block " + std::to_string(ds) + ", the header (byte 16) says block " +
+             std::to_string(data_block),
          source);
   }
   if (data_block < 2) fail(16, "the data section is said to start in block " + std::to_string(data_block), source);
   const std::size_t dstart = (data_block - 1) * 512;
   if (data_block <= b[0]) {
-    fail(16, "the data section (block " + std::to_string(data_block) + ") starts at or before the parameter section (block " +
-                 std::to_string(b[0]) + ")",
+    fail(16,
+         "the data section (block " + std::to_string(data_block) +
+             ") starts at or before the parameter section (block " + std::to_string(b[0]) + ")",
          source);
   }
   // Frames: header words 4 and 5, or TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD past 65,535.
@@ -139,7 +150,8 @@ File File::parse(std::string_view bytes, const std::string& source) {
     last = tl;
   }
   if (last + 1 < first) {
-    fail(8, "the last frame (" + std::to_string(last) + ") comes before the first (" + std::to_string(first) + ")", source);
+    fail(8, "the last frame (" + std::to_string(last) + ") comes before the first (" + std::to_string(first) + ")",
+         source);
   }
   const std::size_t frames = static_cast<std::size_t>(last - first + 1);
   if (frames > detail::kMaxFrames) {
@@ -225,9 +237,10 @@ bool matches(const File& file, const Motion& motion) {
 
 std::string rewrite(const File& file, const Motion& input) {
   if (!matches(file, input)) {
-    throw DataError("cannot rewrite " + file.source + ": the clip has " + std::to_string(input.joints()) + " points and " +
-                        std::to_string(input.frames()) + " frames, the file " + std::to_string(file.labels.size()) +
-                        " points and " + std::to_string(file.data.layout.frames) + " frames (or other labels)",
+    throw DataError("cannot rewrite " + file.source + ": the clip has " + std::to_string(input.joints()) +
+                        " points and " + std::to_string(input.frames()) + " frames, the file " +
+                        std::to_string(file.labels.size()) + " points and " + std::to_string(file.data.layout.frames) +
+                        " frames (or other labels)",
                     input.source);
   }
   Unit unit = Unit::File;
@@ -316,11 +329,21 @@ std::string encode(const Motion& input) {
   const Processor pr = Processor::Intel;
   const char* units = "";
   switch (motion->unit) {
-    case Unit::Millimetre: units = "mm"; break;
-    case Unit::Centimetre: units = "cm"; break;
-    case Unit::Metre: units = "m"; break;
-    case Unit::Inch: units = "in"; break;
-    case Unit::File: units = ""; break;
+    case Unit::Millimetre:
+      units = "mm";
+      break;
+    case Unit::Centimetre:
+      units = "cm";
+      break;
+    case Unit::Metre:
+      units = "m";
+      break;
+    case Unit::Inch:
+      units = "in";
+      break;
+    case Unit::File:
+      units = "";
+      break;
   }
   auto u16 = [](long long v) { return static_cast<std::int16_t>(static_cast<std::uint16_t>(v & 0xffff)); };
   Parameters ps;
@@ -331,8 +354,8 @@ std::string encode(const Motion& input) {
   ps.set("POINT", Parameter::make_floats("SCALE", {scale}, pr, true, "Negative: float storage"));
   ps.set("POINT", Parameter::make_floats("RATE", {static_cast<float>(motion->fps)}, pr, true, "Frame rate (Hz)"));
   ps.set("POINT", Parameter::make_ints("DATA_START", {0}, pr, true, "First block of the data section"));
-  ps.set("POINT", Parameter::make_ints("FRAMES", {u16(std::min<long long>(static_cast<long long>(nf), 65535))}, pr, true,
-                                       "Number of frames"));
+  ps.set("POINT", Parameter::make_ints("FRAMES", {u16(std::min<long long>(static_cast<long long>(nf), 65535))}, pr,
+                                       true, "Number of frames"));
   ps.set("POINT", Parameter::make_strings("UNITS", {units}, 2, "Units of the coordinates"));
   const std::vector<std::string>& names = motion->skeleton.names();
   for (std::size_t k = 0; k * 255 < std::max<std::size_t>(np, 1); ++k) {

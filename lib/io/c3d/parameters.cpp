@@ -37,9 +37,12 @@ std::size_t Parameter::count() const noexcept {
 double Parameter::number(Processor proc, std::size_t i) const noexcept {
   switch (type) {
     case DataType::Char:
-    case DataType::Byte: return data[i];
-    case DataType::Int16: return get_i16(proc, data.data() + 2 * i);
-    case DataType::Float: return get_f32(proc, data.data() + 4 * i);
+    case DataType::Byte:
+      return data[i];
+    case DataType::Int16:
+      return get_i16(proc, data.data() + 2 * i);
+    case DataType::Float:
+      return get_f32(proc, data.data() + 4 * i);
   }
   return 0.0;
 }
@@ -181,12 +184,14 @@ Parameters Parameters::parse(std::string_view bytes, std::size_t start, const st
     const auto id = static_cast<std::int8_t>(b[pos + 1]);
     if (name_len_signed == 0 || id == 0) break;
     const bool locked = name_len_signed < 0;
-    const std::size_t name_len = static_cast<std::size_t>(locked ? -static_cast<int>(name_len_signed) : name_len_signed);
+    const std::size_t name_len =
+        static_cast<std::size_t>(locked ? -static_cast<int>(name_len_signed) : name_len_signed);
     pos += 2;
     auto need = [&](std::size_t n, const char* what) {
       if (size - pos < n) {
-        fail(pos, std::string("the parameter section ends inside ") + what + " of the record at byte " +
-                      std::to_string(record) + " (the file has " + std::to_string(size) + " bytes)",
+        fail(pos,
+             std::string("the parameter section ends inside ") + what + " of the record at byte " +
+                 std::to_string(record) + " (the file has " + std::to_string(size) + " bytes)",
              source);
       }
     };
@@ -226,15 +231,17 @@ Parameters Parameters::parse(std::string_view bytes, std::size_t start, const st
       need(2, "the type and dimensions");
       const auto type = static_cast<std::int8_t>(b[pos]);
       if (type != -1 && type != 1 && type != 2 && type != 4) {
-        fail(pos, "parameter " + detail::quote(p.name) + " has unknown data type " + std::to_string(type) +
-                      " (-1, 1, 2 or 4)",
+        fail(pos,
+             "parameter " + detail::quote(p.name) + " has unknown data type " + std::to_string(type) +
+                 " (-1, 1, 2 or 4)",
              source);
       }
       p.type = static_cast<DataType>(type);
       const std::size_t ndims = b[pos + 1];
       pos += 2;
       if (ndims > 7) {
-        fail(pos - 1, "parameter " + detail::quote(p.name) + " has " + std::to_string(ndims) + " dimensions (7 at most)",
+        fail(pos - 1,
+             "parameter " + detail::quote(p.name) + " has " + std::to_string(ndims) + " dimensions (7 at most)",
              source);
       }
       need(ndims, "the dimensions");
@@ -266,16 +273,20 @@ Parameters Parameters::parse(std::string_view bytes, std::size_t start, const st
       const Parameter* last = (id > 0 && !params.empty()) ? &params.back() : nullptr;
       const std::size_t minimum = last ? last->data_offset + last->data.size() : offset_at + 2;
       if (next_pos < minimum) {
-        fail(offset_at, "the offset to the next parameter record (" + std::to_string(next) +
-                            ") points into this record, which ends at byte " + std::to_string(end_of_record),
+        fail(offset_at,
+             "the offset to the next parameter record (" + std::to_string(next) +
+                 ") points into this record, which ends at byte " + std::to_string(end_of_record),
              source);
       }
-      if (last) params.back().description.clear();
-      else out.groups.back().description.clear();
+      if (last)
+        params.back().description.clear();
+      else
+        out.groups.back().description.clear();
     }
     if (next_pos > size) {
-      fail(offset_at, "the offset to the next parameter record (" + std::to_string(next) + ") points past the end of the file (" +
-                          std::to_string(size) + " bytes)",
+      fail(offset_at,
+           "the offset to the next parameter record (" + std::to_string(next) + ") points past the end of the file (" +
+               std::to_string(size) + " bytes)",
            source);
     }
     pos = next_pos;
@@ -284,8 +295,9 @@ Parameters Parameters::parse(std::string_view bytes, std::size_t start, const st
   for (Parameter& p : params) {
     auto it = group_index.find(p.group_id);
     if (it == group_index.end()) {
-      fail(p.offset, "parameter " + detail::quote(p.name) + " belongs to group id " + std::to_string(p.group_id) +
-                         ", which is not defined",
+      fail(p.offset,
+           "parameter " + detail::quote(p.name) + " belongs to group id " + std::to_string(p.group_id) +
+               ", which is not defined",
            source);
     }
     Group& g = out.groups[it->second];
@@ -302,9 +314,7 @@ Parameters Parameters::parse(std::string_view bytes, std::size_t start, const st
 std::string Parameters::encode() {
   std::string out(4, '\0');
   const Processor pr = processor;
-  auto put16 = [&](std::size_t at, std::int16_t v) {
-    put_i16(pr, reinterpret_cast<unsigned char*>(&out[at]), v);
-  };
+  auto put16 = [&](std::size_t at, std::int16_t v) { put_i16(pr, reinterpret_cast<unsigned char*>(&out[at]), v); };
   auto record = [&](const std::string& name, int signed_id, bool locked, const std::vector<unsigned char>& body,
                     bool last) {
     const std::size_t n = std::min<std::size_t>(name.size(), 127);

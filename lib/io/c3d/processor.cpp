@@ -6,9 +6,12 @@ namespace ban::io::c3d {
 
 const char* to_string(Processor p) noexcept {
   switch (p) {
-    case Processor::Intel: return "Intel";
-    case Processor::Dec: return "DEC";
-    case Processor::Mips: return "MIPS";
+    case Processor::Intel:
+      return "Intel";
+    case Processor::Dec:
+      return "DEC";
+    case Processor::Mips:
+      return "MIPS";
   }
   return "?";
 }

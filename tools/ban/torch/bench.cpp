@@ -52,8 +52,10 @@ double median_seconds(int warmup, int steps, const std::function<void()>& body) 
 // The fused baseline: what BAN would cost if its recurrences were cuDNN-style fused LSTMs.
 struct FusedBaselineImpl : torch::nn::Module {
   FusedBaselineImpl(int64_t input, int64_t hidden, double dropout) {
-    encoder = register_module("encoder", torch::nn::LSTM(torch::nn::LSTMOptions(input, hidden).bidirectional(true).batch_first(true)));
-    decoder = register_module("decoder", torch::nn::LSTM(torch::nn::LSTMOptions(2 * hidden, hidden).bidirectional(true).batch_first(true)));
+    encoder = register_module(
+        "encoder", torch::nn::LSTM(torch::nn::LSTMOptions(input, hidden).bidirectional(true).batch_first(true)));
+    decoder = register_module(
+        "decoder", torch::nn::LSTM(torch::nn::LSTMOptions(2 * hidden, hidden).bidirectional(true).batch_first(true)));
     drop1 = register_module("drop1", torch::nn::Dropout(dropout));
     drop2 = register_module("drop2", torch::nn::Dropout(dropout));
     output = register_module("output", torch::nn::Linear(2 * hidden, input));
@@ -70,9 +72,9 @@ struct FusedBaselineImpl : torch::nn::Module {
 TORCH_MODULE(FusedBaseline);
 
 template <typename Net>
-std::pair<double, double> time_network(Net& net, const torch::Tensor& x, const torch::Tensor& mask,
-                                       const torch::Tensor& target, const BenchSettings& s,
-                                       const std::function<torch::Tensor(Net&, const torch::Tensor&, const torch::Tensor&)>& fwd) {
+std::pair<double, double> time_network(
+    Net& net, const torch::Tensor& x, const torch::Tensor& mask, const torch::Tensor& target, const BenchSettings& s,
+    const std::function<torch::Tensor(Net&, const torch::Tensor&, const torch::Tensor&)>& fwd) {
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(1e-3));
   net->train();
   const double train = median_seconds(s.warmup, s.steps, [&] {
@@ -90,8 +92,8 @@ std::pair<double, double> time_network(Net& net, const torch::Tensor& x, const t
 }
 
 void run_preset(const std::string& name, const BenchSettings& s) {
-  ban::ModelOptions options = name == "paper" ? ban::ModelOptions::paper(s.input, s.window)
-                                              : ban::ModelOptions::cpu(s.input, s.window);
+  ban::ModelOptions options =
+      name == "paper" ? ban::ModelOptions::paper(s.input, s.window) : ban::ModelOptions::cpu(s.input, s.window);
   options.input_feeding(ban::nn::parse_input_feeding(s.feeding)).mask_as_input(s.mask_as_input);
   torch::manual_seed(0);
   ban::Model model(options);
@@ -116,7 +118,9 @@ void run_preset(const std::string& name, const BenchSettings& s) {
              ban_infer / base_infer);
   if (s.reference) {
     std::function<torch::Tensor(ban::Model&, const torch::Tensor&, const torch::Tensor&)> ref_fwd =
-        [](ban::Model& m, const torch::Tensor& a, const torch::Tensor& b) { return m->forward_reference(a, b).composed; };
+        [](ban::Model& m, const torch::Tensor& a, const torch::Tensor& b) {
+          return m->forward_reference(a, b).composed;
+        };
     const auto [ref_train, ref_infer] = time_network(model, x, mask, target, s, ref_fwd);
     fmt::print("  {:<28} {:>8.3f} s {:>10.3f} s {:>7.2f}\n", "autograd reference, training", ref_train, base_train,
                ref_train / base_train);
@@ -129,10 +133,12 @@ void run_preset(const std::string& name, const BenchSettings& s) {
 
 void add_bench_command(CLI::App& app) {
   auto settings = std::make_shared<BenchSettings>();
-  auto* cmd = app.add_subcommand("bench", "Time BAN training/inference steps against a fused torch LSTM of the same size");
+  auto* cmd =
+      app.add_subcommand("bench", "Time BAN training/inference steps against a fused torch LSTM of the same size");
   cmd->add_option("--preset", settings->preset, "Model preset")->check(CLI::IsMember({"cpu", "paper", "both"}));
   cmd->add_option("--batch", settings->batch, "Batch size")->check(CLI::Range(1, 4096));
-  cmd->add_option("--window", settings->window, "Frames per sequence (also the attention size)")->check(CLI::Range(2, 4096));
+  cmd->add_option("--window", settings->window, "Frames per sequence (also the attention size)")
+      ->check(CLI::Range(2, 4096));
   cmd->add_option("--input", settings->input, "Features per frame")->check(CLI::Range(1, 4096));
   cmd->add_option("--steps", settings->steps, "Timed steps (median reported)")->check(CLI::Range(1, 10000));
   cmd->add_option("--warmup", settings->warmup, "Untimed warm-up steps")->check(CLI::Range(0, 1000));

@@ -84,7 +84,8 @@ Motion tiled(const Motion& source, std::size_t frames) {
 void damage(Motion& m, double missing, unsigned seed) {
   std::mt19937 rng(seed);
   const std::size_t J = m.joints(), block = 60;
-  const std::size_t k = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(missing * static_cast<double>(J))));
+  const std::size_t k =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(missing * static_cast<double>(J))));
   std::vector<std::size_t> joints(J);
   for (std::size_t b = 0; b < m.frames(); b += block) {
     std::iota(joints.begin(), joints.end(), std::size_t{0});
@@ -101,7 +102,8 @@ void damage(Motion& m, double missing, unsigned seed) {
 void run(const BenchRecoverSettings& s) {
   if (s.frames == 0) throw ArgumentError("bench-recover: --frames must be positive");
   if (!(s.missing > 0.0 && s.missing < 1.0)) throw ArgumentError("bench-recover: --missing must be in (0, 1)");
-  if (s.method != "ensemble" && s.method != "ban") throw ArgumentError("bench-recover: --method must be ensemble or ban");
+  if (s.method != "ensemble" && s.method != "ban")
+    throw ArgumentError("bench-recover: --method must be ensemble or ban");
   RecoverOptions options;
   options.model_path = s.model;
   const double rss_before_model = peak_rss_mib();
@@ -142,7 +144,8 @@ void run(const BenchRecoverSettings& s) {
       if (r == s.repeats) {
         std::string parts;
         for (std::size_t k = 0; k < member_seconds.size(); ++k)
-          parts += fmt::format("{}{} {:.2f} s", k ? ", " : "", ensemble->ensemble().members()[k].name, member_seconds[k]);
+          parts +=
+              fmt::format("{}{} {:.2f} s", k ? ", " : "", ensemble->ensemble().members()[k].name, member_seconds[k]);
         fmt::print("members (last run): {}\n", parts);
       }
       filled = 0;
@@ -159,7 +162,8 @@ void run(const BenchRecoverSettings& s) {
   std::sort(seconds.begin(), seconds.end());
   const double median = seconds[seconds.size() / 2];
   fmt::print("recover ({}): {} {}, {} samples filled; median {:.3f} s over {} runs (min {:.3f}, max {:.3f})\n",
-             s.method, windows, ensemble ? "gaps" : "windows", filled, median, seconds.size(), seconds.front(), seconds.back());
+             s.method, windows, ensemble ? "gaps" : "windows", filled, median, seconds.size(), seconds.front(),
+             seconds.back());
   fmt::print("throughput: {:.0f} frames/s\n", static_cast<double>(clip.frames()) / median);
   fmt::print("peak resident memory: {:.0f} MiB (process start to model loaded: {:.0f} -> {:.0f} MiB)\n", peak_rss_mib(),
              rss_before_model, rss_model);
@@ -172,7 +176,9 @@ void add_bench_recover_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("bench-recover", "Time recovery of a long damaged clip (frames/s, peak memory)");
   cmd->add_option("--model", s->model, "model file (default: the shipped ban-cmu31.pt)");
   cmd->add_option("--clip", s->clip, "a real clip to tile to --frames (default: a synthetic clip)");
-  cmd->add_option("--frames", s->frames, "clip length in frames")->capture_default_str()->check(CLI::Range(1, 10000000));
+  cmd->add_option("--frames", s->frames, "clip length in frames")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
   cmd->add_option("--fps", s->fps, "frame rate of the synthetic clip (or of a clip without one)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 10000.0));
@@ -181,7 +187,8 @@ void add_bench_recover_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--seed", s->seed, "seed of the damage")->capture_default_str();
-  cmd->add_option("--method", s->method, "ensemble (the default fill) or ban (the network with its blend)")->capture_default_str();
+  cmd->add_option("--method", s->method, "ensemble (the default fill) or ban (the network with its blend)")
+      ->capture_default_str();
   cmd->callback([s] { run(*s); });
 }
 

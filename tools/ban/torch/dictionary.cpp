@@ -10,12 +10,15 @@
 namespace ban::cli {
 
 void add_dictionary_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("dictionary", "Build SR-L1's pose dictionary from a manifest's train split and save it");
+  auto* cmd =
+      app.add_subcommand("dictionary", "Build SR-L1's pose dictionary from a manifest's train split and save it");
   static std::string data, out;
   static std::size_t atoms = SrL1Options{}.max_atoms;
   cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
   cmd->add_option("--out", out, "JSON file to write (atomically)")->required();
-  cmd->add_option("--atoms", atoms, "poses kept (evenly spaced over the training frames)")->capture_default_str()->check(CLI::Range(1, 1000000));
+  cmd->add_option("--atoms", atoms, "poses kept (evenly spaced over the training frames)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   cmd->callback([] {
     SrL1Options o;
     o.max_atoms = atoms;

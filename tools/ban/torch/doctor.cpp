@@ -57,7 +57,8 @@ void run_bench() {
   const double att = median_seconds(20, [&] {
     for (int i = 0; i < 16; ++i) (void)torch::softmax(torch::bmm(q, k), -1);
   });
-  fmt::print("batched attention:   {:.1f} ms (16 x bmm [{}x{}x{}] x [{}x{}] + softmax)\n", att * 1e3, 2 * B, T, H, H, T);
+  fmt::print("batched attention:   {:.1f} ms (16 x bmm [{}x{}x{}] x [{}x{}] + softmax)\n", att * 1e3, 2 * B, T, H, H,
+             T);
 }
 
 }  // namespace
@@ -73,8 +74,8 @@ void add_doctor_command(CLI::App& app) {
     fmt::print("cores online:        {}\n", info.cores);
     fmt::print("sgemm served by:     {}\n", info.blas_library);
     if (!info.blas_config.empty()) fmt::print("BLAS config:         {}\n", info.blas_config);
-    fmt::print("BLAS threads:        {}\n", info.blas_threads < 0 ? std::string("(not reported)")
-                                                                  : std::to_string(info.blas_threads));
+    fmt::print("BLAS threads:        {}\n",
+               info.blas_threads < 0 ? std::string("(not reported)") : std::to_string(info.blas_threads));
     fmt::print("torch threads:       {} intra-op, {} inter-op\n", info.torch_threads, info.torch_interop_threads);
     fmt::print("thread policy:       {}\n", info.policy);
     const bool reference = info.blas_library.find("/blas/") != std::string::npos;
@@ -82,13 +83,15 @@ void add_doctor_command(CLI::App& app) {
     if (reference) {
       fmt::print("warning: the netlib reference BLAS is selected (4-26x slower); install libopenblas0-openmp\n");
     } else if (pthread) {
-      fmt::print("warning: OpenBLAS pthread build: its threads compete with torch's OpenMP pool; "
-                 "prefer libopenblas0-openmp\n");
+      fmt::print(
+          "warning: OpenBLAS pthread build: its threads compete with torch's OpenMP pool; "
+          "prefer libopenblas0-openmp\n");
     }
     const std::string data = ban::io::default_data_dir();
     const bool has_data = std::filesystem::exists(std::filesystem::path(data) / "cmu" / "manifest.tsv");
     if (bench) run_bench();
-    fmt::print("data folder:         {} ({})\n", data, has_data ? "cmu/manifest.tsv found" : "not found; set BAN_DATA_DIR");
+    fmt::print("data folder:         {} ({})\n", data,
+               has_data ? "cmu/manifest.tsv found" : "not found; set BAN_DATA_DIR");
   });
 }
 

@@ -31,13 +31,18 @@ void add_eval_command(CLI::App& app) {
   static bool quick = false;
   static double blend = -1.0, turn = 0.0;
   cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
-  cmd->add_option("--manifest", manifests, "manifest file (or folder: its manifest*.tsv) to read instead of manifest.tsv, "
-                  "relative to the data folder; repeatable, e.g. --manifest manifest.tsv --manifest manifest-extra.tsv");
+  cmd->add_option(
+      "--manifest", manifests,
+      "manifest file (or folder: its manifest*.tsv) to read instead of manifest.tsv, "
+      "relative to the data folder; repeatable, e.g. --manifest manifest.tsv --manifest manifest-extra.tsv");
   cmd->add_option("--split", split, "train or val")->capture_default_str();
-  cmd->add_option("--methods", methods, "all, or a comma list of ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn")->capture_default_str();
-  cmd->add_option("--protocols", protocols,
-                  "comma list: long-gap (0.5, 1, 1.5, 2 s), random (10-40 %), extremity (knee/ankle/elbow/wrist, 0.5-2 s), "
-                  "long-random (10-40 %, long stretches), hard (extremity + long-random), or explicit forms like long-gap:1.5")
+  cmd->add_option("--methods", methods,
+                  "all, or a comma list of ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn")
+      ->capture_default_str();
+  cmd->add_option(
+         "--protocols", protocols,
+         "comma list: long-gap (0.5, 1, 1.5, 2 s), random (10-40 %), extremity (knee/ankle/elbow/wrist, 0.5-2 s), "
+         "long-random (10-40 %, long stretches), hard (extremity + long-random), or explicit forms like long-gap:1.5")
       ->capture_default_str();
   cmd->add_option("--seed", seed, "seed of the damage masks")->capture_default_str();
   cmd->add_option("--repeats", repeats, "masks per clip and protocol")->capture_default_str();
@@ -65,13 +70,17 @@ void add_eval_command(CLI::App& app) {
     o.turn_degrees = turn;
     o.protocols.clear();
     for (const auto& p : split_list(protocols)) {
-      if (p == "long-gap") for (const char* s : {"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2"}) o.protocols.push_back(s);
-      else if (p == "random") for (const char* s : {"random:0.1", "random:0.2", "random:0.3", "random:0.4"}) o.protocols.push_back(s);
+      if (p == "long-gap")
+        for (const char* s : {"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2"}) o.protocols.push_back(s);
+      else if (p == "random")
+        for (const char* s : {"random:0.1", "random:0.2", "random:0.3", "random:0.4"}) o.protocols.push_back(s);
       else if (p == "extremity" || p == "hard")
         for (const char* s : {"extremity:0.5", "extremity:1", "extremity:1.5", "extremity:2"}) o.protocols.push_back(s);
       if (p == "long-random" || p == "hard")
-        for (const char* s : {"long-random:0.1", "long-random:0.2", "long-random:0.3", "long-random:0.4"}) o.protocols.push_back(s);
-      if (p != "long-gap" && p != "random" && p != "extremity" && p != "long-random" && p != "hard") o.protocols.push_back(p);
+        for (const char* s : {"long-random:0.1", "long-random:0.2", "long-random:0.3", "long-random:0.4"})
+          o.protocols.push_back(s);
+      if (p != "long-gap" && p != "random" && p != "extremity" && p != "long-random" && p != "hard")
+        o.protocols.push_back(p);
     }
     std::vector<std::string> names = methods == "all" ? available_methods(model, baselines) : split_list(methods);
     std::vector<std::shared_ptr<GapFiller>> fillers;

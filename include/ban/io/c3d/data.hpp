@@ -14,12 +14,12 @@
 namespace ban::io::c3d {
 
 struct BAN_API DataLayout {
-  std::size_t start = 0;       // byte offset of the first frame
+  std::size_t start = 0;  // byte offset of the first frame
   std::size_t frames = 0;
   std::size_t points = 0;
-  std::size_t analog = 0;      // analog values per frame
+  std::size_t analog = 0;  // analog values per frame
   bool is_float = true;
-  float scale = -1.0f;         // POINT:SCALE (its magnitude scales integer coordinates and residuals)
+  float scale = -1.0f;  // POINT:SCALE (its magnitude scales integer coordinates and residuals)
   Processor processor = Processor::Intel;
   bool analog_unsigned = false;  // ANALOG:FORMAT "UNSIGNED" (integer storage)
 
@@ -43,9 +43,7 @@ struct BAN_API Data {
   // get physical units).
   std::vector<float> analog;
 
-  bool valid(std::size_t frame, std::size_t point) const {
-    return residual_word[frame * layout.points + point] >= 0;
-  }
+  bool valid(std::size_t frame, std::size_t point) const { return residual_word[frame * layout.points + point] >= 0; }
   float residual(std::size_t frame, std::size_t point) const {
     const std::int16_t w = residual_word[frame * layout.points + point];
     return w < 0 ? -1.0f : static_cast<float>(w & 0xff) * (layout.scale < 0 ? -layout.scale : layout.scale);

@@ -26,8 +26,8 @@ struct BAN_API Parameter {
   std::vector<std::uint8_t> dimensions;  // empty: a scalar
   std::vector<unsigned char> data;       // raw bytes in the file's processor encoding
   std::string description;
-  std::size_t offset = 0;                // where the parameter's record starts in the file (0: built)
-  std::size_t data_offset = 0;           // where its data starts in the file (0: built)
+  std::size_t offset = 0;       // where the parameter's record starts in the file (0: built)
+  std::size_t data_offset = 0;  // where its data starts in the file (0: built)
 
   // Number of elements (product of the dimensions; 1 for a scalar).
   std::size_t count() const noexcept;
@@ -42,8 +42,8 @@ struct BAN_API Parameter {
   // Builders (numbers encoded for `proc`); at most 255 values (ArgumentError).
   static Parameter make_ints(std::string name, const std::vector<std::int16_t>& values, Processor proc,
                              bool scalar = true, std::string description = {});
-  static Parameter make_floats(std::string name, const std::vector<float>& values, Processor proc,
-                               bool scalar = true, std::string description = {});
+  static Parameter make_floats(std::string name, const std::vector<float>& values, Processor proc, bool scalar = true,
+                               std::string description = {});
   // Strings padded with blanks to the longest (at least `min_length`, at most 255).
   static Parameter make_strings(std::string name, const std::vector<std::string>& values, std::size_t min_length = 1,
                                 std::string description = {});
