@@ -291,8 +291,8 @@ TEST_CASE("the trainer trains each baseline; the recoverer fills a real clip wit
     const ban::TrainResult r = ban::train(ban::TrainerOptions()
                                               .data_dir(ban::test::cmu_dir())
                                               .out(out)
-                                              .architecture(arch)
-                                              .preset("tiny")
+                                              .architecture(ban::parse_architecture(arch))
+                                              .preset(ban::Preset::tiny)
                                               .window(32)
                                               .batch_size(4)
                                               .max_clips(3)
@@ -306,19 +306,20 @@ TEST_CASE("the trainer trains each baseline; the recoverer fills a real clip wit
     REQUIRE(ban::to_string(loaded.info.architecture) == std::string(arch));
     REQUIRE(loaded.info.options.window() == 32);
     // Resuming with another architecture is refused.
-    REQUIRE_THROWS_AS(ban::train(ban::TrainerOptions()
-                                     .data_dir(ban::test::cmu_dir())
-                                     .out(out)
-                                     .architecture(std::string(arch) == "lstm" ? "fcnn" : "lstm")
-                                     .preset("tiny")
-                                     .window(32)
-                                     .batch_size(4)
-                                     .max_clips(3)
-                                     .max_steps(6)
-                                     .progress(false)
-                                     .val_protocols({"long-gap:0.5"})
-                                     .resume(true)),
-                      ban::ArgumentError);
+    REQUIRE_THROWS_AS(
+        ban::train(ban::TrainerOptions()
+                       .data_dir(ban::test::cmu_dir())
+                       .out(out)
+                       .architecture(std::string(arch) == "lstm" ? ban::Architecture::fcnn : ban::Architecture::lstm)
+                       .preset(ban::Preset::tiny)
+                       .window(32)
+                       .batch_size(4)
+                       .max_clips(3)
+                       .max_steps(6)
+                       .progress(false)
+                       .val_protocols({"long-gap:0.5"})
+                       .resume(true)),
+        ban::ArgumentError);
 
     ban::RecoverOptions ro;
     ro.model_path = out;

@@ -46,35 +46,33 @@ std::uint64_t mix(std::uint64_t a, std::uint64_t b) {  // splitmix64 of a combin
 
 // The network options of o.architecture() and o.preset() for `inputs` features per frame.
 void preset_options(const TrainerOptions& o, int64_t inputs, ModelInfo& info) {
-  const std::string& preset = o.preset();
-  if (preset != "cpu" && preset != "paper" && preset != "tiny")
-    throw ArgumentError("unknown preset '" + preset + "' (use cpu, paper or tiny)");
-  info.architecture = parse_architecture(o.architecture());
-  const auto fill = nn::parse_input_fill(o.input_fill());
+  const Preset preset = o.preset();
+  info.architecture = o.architecture();
+  const nn::InputFill fill = o.input_fill();
   ModelOptions m(inputs, o.window());
   if (info.architecture == Architecture::lstm) {
-    MaskedLSTMOptions l = preset == "paper" ? MaskedLSTMOptions::paper(inputs) : MaskedLSTMOptions::cpu(inputs);
-    if (preset == "tiny") l.hidden_size(16).num_layers(1).dropout(0.0);
+    MaskedLSTMOptions l = preset == Preset::paper ? MaskedLSTMOptions::paper(inputs) : MaskedLSTMOptions::cpu(inputs);
+    if (preset == Preset::tiny) l.hidden_size(16).num_layers(1).dropout(0.0);
     if (o.hidden_size() > 0) l.hidden_size(o.hidden_size());
     if (o.dropout() >= 0) l.dropout(o.dropout());
     info.lstm = l.mask_as_input(o.mask_as_input()).input_fill(fill).residual(o.residual());
   } else if (info.architecture == Architecture::fcnn) {
-    WindowFCNNOptions f = preset == "paper" ? WindowFCNNOptions::paper(inputs) : WindowFCNNOptions::cpu(inputs);
-    if (preset == "tiny") f.frames(16).hidden_sizes({32}).dropout(0.0);
+    WindowFCNNOptions f = preset == Preset::paper ? WindowFCNNOptions::paper(inputs) : WindowFCNNOptions::cpu(inputs);
+    if (preset == Preset::tiny) f.frames(16).hidden_sizes({32}).dropout(0.0);
     if (o.frames() > 0) f.frames(o.frames());
     if (o.hidden_size() > 0) f.hidden_sizes(std::vector<int64_t>(f.hidden_sizes().size(), o.hidden_size()));
     if (o.dropout() >= 0) f.dropout(o.dropout());
     info.fcnn = f.mask_as_input(o.mask_as_input()).input_fill(fill).residual(o.residual());
   } else {
-    if (preset == "cpu")
+    if (preset == Preset::cpu)
       m = ModelOptions::cpu(inputs, o.window());
-    else if (preset == "paper")
+    else if (preset == Preset::paper)
       m = ModelOptions::paper(inputs, o.window());
     else
       m = ModelOptions(inputs, o.window()).hidden_size(16).attention_size(16).dropout(0.0);
     if (o.hidden_size() > 0) m.hidden_size(o.hidden_size());
     if (o.dropout() >= 0) m.dropout(o.dropout());
-    m.input_feeding(nn::parse_input_feeding(o.input_feeding()));
+    m.input_feeding(o.input_feeding());
     m.mask_as_input(o.mask_as_input());
     m.input_fill(fill);
     m.residual(o.residual());
@@ -84,8 +82,8 @@ void preset_options(const TrainerOptions& o, int64_t inputs, ModelInfo& info) {
 
 json options_to_json(const TrainerOptions& o) {
   return json{{"data_dir", o.data_dir()},
-              {"architecture", o.architecture()},
-              {"preset", o.preset()},
+              {"architecture", to_string(o.architecture())},
+              {"preset", to_string(o.preset())},
               {"seed", o.seed()},
               {"batch_size", o.batch_size()},
               {"learning_rate", o.learning_rate()},
@@ -95,9 +93,9 @@ json options_to_json(const TrainerOptions& o) {
               {"hidden_size", o.hidden_size()},
               {"frames", o.frames()},
               {"dropout", o.dropout()},
-              {"input_feeding", o.input_feeding()},
+              {"input_feeding", nn::to_string(o.input_feeding())},
               {"mask_as_input", o.mask_as_input()},
-              {"input_fill", o.input_fill()},
+              {"input_fill", nn::to_string(o.input_fill())},
               {"residual", o.residual()},
               {"mirror", o.mirror()},
               {"bone_weight", o.bone_weight()},
@@ -197,6 +195,24 @@ struct ValSet {
 
 }  // namespace
 
+const char* to_string(Preset preset) noexcept {
+  switch (preset) {
+    case Preset::paper:
+      return "paper";
+    case Preset::tiny:
+      return "tiny";
+    case Preset::cpu:
+      break;
+  }
+  return "cpu";
+}
+
+Preset parse_preset(const std::string& text) {
+  for (Preset p : {Preset::cpu, Preset::paper, Preset::tiny})
+    if (text == to_string(p)) return p;
+  throw ArgumentError("unknown preset '" + text + "' (use cpu, paper or tiny)");
+}
+
 TrainResult train(const TrainerOptions& o) {
   apply_thread_policy();
   if (o.out().empty()) throw ArgumentError("train: --out is required");
@@ -204,8 +220,7 @@ TrainResult train(const TrainerOptions& o) {
     throw ArgumentError("train: batch size, window, stride, fps and learning rate must be positive");
   }
   if (o.bone_weight() < 0 || o.bone_weight() >= 1) throw ArgumentError("train: bone weight must be in [0, 1)");
-  (void)nn::parse_input_fill(o.input_fill());  // validate before loading data
-  const Architecture architecture = parse_architecture(o.architecture());
+  const Architecture architecture = o.architecture();
   const std::string state_path = o.out() + ".train";
   const json config = options_to_json(o);
 

@@ -16,6 +16,7 @@
 #pragma once
 
 #include "ban/export.hpp"
+#include "ban/nn/kinds.hpp"
 
 #include <torch/arg.h>
 #include <torch/nn/cloneable.h>
@@ -30,22 +31,7 @@
 
 namespace ban::nn {
 
-// What the attention does. `learned` is BAN. The other two exist for tests and ablations:
-// `uniform` fixes alpha_t^i = 1/T; `current_frame` fixes alpha_t = one-hot(t), which makes the
-// cell a plain LSTM on m_t (parity with torch::nn::LSTM).
-enum class AttentionMode { learned, uniform, current_frame };
-
-// What the LSTM step receives. The paper (eq. 1-2) feeds only the attended input m~_t
-// (`attended`); `attended_and_current` also feeds the current memory entry m_t, i.e. the input
-// is [m~_t; m_t] (input feeding).
-enum class InputFeeding { attended, attended_and_current };
-
-BAN_API const char* to_string(AttentionMode mode) noexcept;
-BAN_API const char* to_string(InputFeeding feeding) noexcept;
-// Parse the names above ("learned", "uniform", "current_frame"; "attended",
-// "attended_and_current"); throw ArgumentError otherwise.
-BAN_API AttentionMode parse_attention_mode(const std::string& text);
-BAN_API InputFeeding parse_input_feeding(const std::string& text);
+// AttentionMode and InputFeeding (with to_string / parse) are in ban/nn/kinds.hpp.
 
 struct BAN_API AttentionLSTMOptions {
   AttentionLSTMOptions(int64_t input_size, int64_t hidden_size, int64_t attention_size)

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "ban/export.hpp"
+#include "ban/nn/kinds.hpp"
 
 #include <torch/types.h>
 
@@ -12,10 +13,7 @@
 
 namespace ban::nn {
 
-enum class InputFill { zeros, linear };
-
-BAN_API const char* to_string(InputFill fill) noexcept;
-BAN_API InputFill parse_input_fill(const std::string& text);  // "zeros" | "linear"; ArgumentError otherwise
+// InputFill (with to_string / parse_input_fill) is in ban/nn/kinds.hpp.
 
 // x, mask: [B, T, D] (mask non-zero = observed). Returns x where observed; at missing entries,
 // per (b, d) the linear interpolation in t between the nearest observed frames, the nearest

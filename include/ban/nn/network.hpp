@@ -17,14 +17,12 @@
 #include <string>
 
 #include "ban/nn/baselines.hpp"
+#include "ban/nn/kinds.hpp"
 #include "ban/nn/model.hpp"
 
 namespace ban {
 
-enum class Architecture { ban, lstm, fcnn };
-
-BAN_API const char* to_string(Architecture architecture) noexcept;  // "ban" | "lstm" | "fcnn"
-BAN_API Architecture parse_architecture(const std::string& text);   // ArgumentError for anything else
+// Architecture (with to_string / parse_architecture) is in ban/nn/kinds.hpp.
 
 class BAN_API Network {
  public:

@@ -14,6 +14,8 @@
 
 #include <torch/arg.h>
 
+#include "ban/nn/kinds.hpp"
+
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -22,16 +24,22 @@
 
 namespace ban {
 
+// The network sizes a run starts from, per architecture: `cpu` (BAN: hidden 128, the shipped
+// models), `paper` (the paper's sizes) or `tiny` (tests).
+enum class Preset { cpu, paper, tiny };
+BAN_API const char* to_string(Preset preset) noexcept;  // "cpu" | "paper" | "tiny"
+BAN_API Preset parse_preset(const std::string& text);   // ArgumentError for anything else
+
 struct BAN_API TrainerOptions {
-  TORCH_ARG(std::string, data_dir);                     // folder with manifest.tsv (or holding cmu/manifest.tsv)
-  TORCH_ARG(std::vector<std::string>, manifests) = {};  // instead of manifest.tsv: DatasetOptions::manifests
-  TORCH_ARG(std::string, out);                          // model file (best by validation)
-  TORCH_ARG(std::string, architecture) = "ban";         // "ban" | "lstm" | "fcnn" (ban/nn/network.hpp)
-  TORCH_ARG(std::string, preset) = "cpu";               // "cpu" | "paper" | "tiny" (tests), per architecture
-  TORCH_ARG(int64_t, max_steps) = 0;                    // 0 = no step limit
-  TORCH_ARG(double, max_minutes) = 0;                   // 0 = no time limit (this invocation's wall time)
-  TORCH_ARG(std::string, log_path);                     // JSONL log; empty = none
-  TORCH_ARG(bool, resume) = false;                      // continue from out + ".train"
+  TORCH_ARG(std::string, data_dir);                           // folder with manifest.tsv (or holding cmu/manifest.tsv)
+  TORCH_ARG(std::vector<std::string>, manifests) = {};        // instead of manifest.tsv: DatasetOptions::manifests
+  TORCH_ARG(std::string, out);                                // model file (best by validation)
+  TORCH_ARG(Architecture, architecture) = Architecture::ban;  // BAN or a learned baseline
+  TORCH_ARG(Preset, preset) = Preset::cpu;
+  TORCH_ARG(int64_t, max_steps) = 0;   // 0 = no step limit
+  TORCH_ARG(double, max_minutes) = 0;  // 0 = no time limit (this invocation's wall time)
+  TORCH_ARG(std::string, log_path);    // JSONL log; empty = none
+  TORCH_ARG(bool, resume) = false;     // continue from out + ".train"
   // Fine-tuning: start from this model file's weights, architecture, options and normaliser
   // (a fresh optimizer, step 0, fresh best-model tracking); preset, hidden size and dropout
   // are then the model's. Empty = a fresh model. Ignored on resume (the state file has it).
@@ -42,14 +50,14 @@ struct BAN_API TrainerOptions {
   TORCH_ARG(double, fps) = 30.0;     // model frame rate
   TORCH_ARG(int64_t, window) = 128;  // T frames (4.3 s at 30 fps: room for 2 s gaps)
   TORCH_ARG(int64_t, stride) = 16;
-  TORCH_ARG(int64_t, hidden_size) = 0;                             // 0 = the preset's (fcnn: every hidden layer)
-  TORCH_ARG(double, dropout) = -1;                                 // < 0 = the preset's (BAN: the paper's 0.4)
-  TORCH_ARG(int64_t, frames) = 0;                                  // fcnn: frames per network window; 0 = the preset's
-  TORCH_ARG(std::string, input_feeding) = "attended_and_current";  // or "attended" (paper, literal)
+  TORCH_ARG(int64_t, hidden_size) = 0;  // 0 = the preset's (fcnn: every hidden layer)
+  TORCH_ARG(double, dropout) = -1;      // < 0 = the preset's (BAN: the paper's 0.4)
+  TORCH_ARG(int64_t, frames) = 0;       // fcnn: frames per network window; 0 = the preset's
+  TORCH_ARG(nn::InputFeeding, input_feeding) = nn::InputFeeding::attended_and_current;  // attended: the paper
   TORCH_ARG(bool, mask_as_input) = true;
-  TORCH_ARG(std::string, input_fill) = "linear";  // or "zeros" (the paper)
-  TORCH_ARG(bool, residual) = true;               // missing entries = filled input + network output
-  TORCH_ARG(bool, mirror) = true;                 // left/right mirrored copies as augmentation
+  TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::linear;  // zeros: the paper
+  TORCH_ARG(bool, residual) = true;                              // missing entries = filled input + network output
+  TORCH_ARG(bool, mirror) = true;                                // left/right mirrored copies as augmentation
   // Probability that a training window is turned by one random rotation (uniform on SO(3), so
   // upside-down and lying poses too) about the root, in the local frame; 0 = off.
   TORCH_ARG(double, rotate_probability) = 0.0;

@@ -1,6 +1,11 @@
 // `ban train --data DIR --out MODEL.pt [--architecture ban|lstm|fcnn] [--preset cpu|paper]
-//            [--max-steps N] [--max-minutes M] [--log LOG.jsonl] [--resume]`
+//            [--max-steps N] [--max-minutes M] [--log LOG.jsonl] [--resume] ...`
+// Every option is bound to a field of one ban::TrainerOptions, so the defaults shown are the
+// library's (no second copy here); enums are parsed by their to_string names.
 #include <fmt/core.h>
+
+#include <map>
+#include <memory>
 
 #include "ban/train/progress.hpp"
 #include "ban/train/trainer.hpp"
@@ -8,98 +13,90 @@
 
 namespace ban::cli {
 
+namespace {
+
+// name -> value for every value of an enum, by its to_string.
+template <typename E>
+std::map<std::string, E> names_of(std::initializer_list<E> values) {
+  std::map<std::string, E> out;
+  for (E v : values) out.emplace(to_string(v), v);
+  return out;
+}
+
+template <typename E>
+void add_enum(CLI::App* cmd, const std::string& flag, E& field, std::initializer_list<E> values,
+              const std::string& what) {
+  using ban::to_string;
+  using nn::to_string;
+  std::string names;
+  for (E v : values) names += (names.empty() ? "" : "|") + std::string(to_string(v));
+  cmd->add_option(flag, field, what + " (default: " + to_string(field) + ")")
+      ->transform(CLI::CheckedTransformer(names_of(values)).description(""))
+      ->option_text(names);
+}
+
+}  // namespace
+
 void add_train_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("train", "Train a BAN model (or a learned baseline) on a mocap manifest (resumable)");
-  static TrainerOptions o;
-  static std::string init, data, out, architecture = "ban", preset = "cpu", log, feeding = "attended_and_current",
-                                      fill = "linear";
-  static int64_t max_steps = 0, batch = 32, window = 128, stride = 16, hidden = 0, frames = 0, val_every = 250;
-  static double max_minutes = 0, fps = 30, lr = 1e-3, checkpoint_seconds = 120, dropout = -1, rotate = 0,
-                extremity = -1;
-  static uint64_t seed = 1;
-  static bool resume = false, no_mirror = false, no_mask_input = false, no_residual = false;
-  cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
-  static std::vector<std::string> manifests;
-  cmd->add_option(
-      "--manifest", manifests,
-      "manifest file (or folder: its manifest*.tsv) to read instead of manifest.tsv, "
-      "relative to the data folder; repeatable, e.g. --manifest manifest.tsv --manifest manifest-extra.tsv");
-  cmd->add_option("--out", out, "model file to write (best by validation); MODEL.pt.train is the resumable state")
+  auto o = std::make_shared<TrainerOptions>();
+  cmd->add_option("--data", o->data_dir(), "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
+  cmd->add_option("--manifest", o->manifests(),
+                  "manifest file (or folder: its manifest*.tsv) to read instead of manifest.tsv, relative to the data "
+                  "folder; repeatable, e.g. --manifest manifest.tsv --manifest manifest-extra.tsv");
+  cmd->add_option("--out", o->out(), "model file to write (best by validation); MODEL.pt.train is the resumable state")
       ->required();
-  cmd->add_option(
-         "--architecture", architecture,
-         "ban, or a learned baseline: lstm (masked bidirectional LSTM), fcnn (window FCNN); see docs/baselines.md")
-      ->capture_default_str();
-  cmd->add_option("--preset", preset, "cpu or paper")->capture_default_str();
-  cmd->add_option("--max-steps", max_steps, "stop after this many steps in total (0 = no limit)");
-  cmd->add_option("--max-minutes", max_minutes, "stop after this many minutes of this run (0 = no limit)");
-  cmd->add_option("--log", log, "JSONL log (appended)");
-  cmd->add_flag("--resume", resume, "continue from MODEL.pt.train");
-  cmd->add_option("--init", init,
+  add_enum(cmd, "--architecture", o->architecture(), {Architecture::ban, Architecture::lstm, Architecture::fcnn},
+           "ban, or a learned baseline: lstm (masked bidirectional LSTM), fcnn (window FCNN); see docs/baselines.md");
+  add_enum(cmd, "--preset", o->preset(), {Preset::cpu, Preset::paper, Preset::tiny},
+           "network sizes: cpu, paper or tiny");
+  cmd->add_option("--max-steps", o->max_steps(), "stop after this many steps in total (0 = no limit)");
+  cmd->add_option("--max-minutes", o->max_minutes(), "stop after this many minutes of this run (0 = no limit)");
+  cmd->add_option("--log", o->log_path(), "JSONL log (appended)");
+  cmd->add_flag("--resume", o->resume(), "continue from MODEL.pt.train");
+  cmd->add_option("--init", o->init(),
                   "fine-tune: start from this model file's weights and options (fresh optimizer and step count)");
-  cmd->add_option("--seed", seed, "seed for batches, masks and dropout")->capture_default_str();
-  cmd->add_option("--batch", batch, "windows per batch")->capture_default_str();
-  cmd->add_option("--lr", lr, "Adam learning rate")->capture_default_str();
-  cmd->add_option("--fps", fps, "model frame rate")->capture_default_str();
-  cmd->add_option("--window", window, "window length T in frames")->capture_default_str();
-  cmd->add_option("--stride", stride, "stride between training windows")->capture_default_str();
-  cmd->add_option("--hidden", hidden, "hidden units per direction (fcnn: per hidden layer; 0 = the preset's)");
-  cmd->add_option("--dropout", dropout, "dropout probability (default: the preset's; BAN 0.4 as in the paper)")
+  cmd->add_option("--seed", o->seed(), "seed for batches, masks and dropout")->capture_default_str();
+  cmd->add_option("--batch", o->batch_size(), "windows per batch")->capture_default_str();
+  cmd->add_option("--lr", o->learning_rate(), "Adam learning rate")->capture_default_str();
+  cmd->add_option("--fps", o->fps(), "model frame rate")->capture_default_str();
+  cmd->add_option("--window", o->window(), "window length T in frames")->capture_default_str();
+  cmd->add_option("--stride", o->stride(), "stride between training windows")->capture_default_str();
+  cmd->add_option("--hidden", o->hidden_size(),
+                  "hidden units per direction (fcnn: per hidden layer; 0 = the preset's)");
+  cmd->add_option("--dropout", o->dropout(), "dropout probability (default: the preset's; BAN 0.4 as in the paper)")
       ->check(CLI::Range(0.0, 0.95));
-  cmd->add_option("--frames", frames, "fcnn: frames per network window (0 = the preset's, 64)");
-  cmd->add_option("--input-feeding", feeding, "attended (paper) or attended_and_current")->capture_default_str();
-  cmd->add_option("--input-fill", fill, "what the network sees at missing entries: linear or zeros (paper)")
-      ->capture_default_str();
-  cmd->add_option("--rotate", rotate,
+  cmd->add_option("--frames", o->frames(), "fcnn: frames per network window (0 = the preset's, 64)");
+  add_enum(cmd, "--input-feeding", o->input_feeding(),
+           {nn::InputFeeding::attended, nn::InputFeeding::attended_and_current},
+           "attended (the paper) or attended_and_current");
+  add_enum(cmd, "--input-fill", o->input_fill(), {nn::InputFill::linear, nn::InputFill::zeros},
+           "what the network sees at missing entries: linear or zeros (the paper)");
+  cmd->add_option("--rotate", o->rotate_probability(),
                   "probability that a training window is turned by a random 3-D rotation (upside down too)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  cmd->add_option("--extremity-share", extremity,
+  cmd->add_option("--extremity-share", o->extremity_share(),
                   "share of one-joint training gaps on knees, ankles, elbows and wrists (negative = any joint alike)")
       ->check(CLI::Range(-1.0, 1.0))
       ->capture_default_str();
-  cmd->add_flag("--no-mirror", no_mirror, "no left/right mirroring augmentation");
-  cmd->add_flag("--no-mask-input", no_mask_input, "do not feed the mask as input channels");
-  cmd->add_flag("--no-residual", no_residual, "reconstruct missing entries from the network alone (the paper)");
-  cmd->add_option("--val-every", val_every, "steps between validations")->capture_default_str();
-  cmd->add_option("--checkpoint-seconds", checkpoint_seconds, "seconds between resumable checkpoints")
+  cmd->add_flag_callback(
+      "--no-mirror", [o] { o->mirror(false); }, "no left/right mirroring augmentation");
+  cmd->add_flag_callback(
+      "--no-mask-input", [o] { o->mask_as_input(false); }, "do not feed the mask as input channels");
+  cmd->add_flag_callback(
+      "--no-residual", [o] { o->residual(false); }, "reconstruct missing entries from the network alone (the paper)");
+  cmd->add_option("--val-every", o->val_every(), "steps between validations")->capture_default_str();
+  cmd->add_option("--checkpoint-seconds", o->checkpoint_seconds(), "seconds between resumable checkpoints")
       ->capture_default_str();
-  cmd->callback([] {
-    o.data_dir(data)
-        .out(out)
-        .architecture(architecture)
-        .preset(preset)
-        .max_steps(max_steps)
-        .max_minutes(max_minutes)
-        .log_path(log)
-        .resume(resume)
-        .init(init)
-        .seed(seed)
-        .batch_size(batch)
-        .learning_rate(lr)
-        .fps(fps)
-        .window(window)
-        .stride(stride)
-        .hidden_size(hidden)
-        .dropout(dropout)
-        .frames(frames)
-        .input_feeding(feeding)
-        .input_fill(fill)
-        .mirror(!no_mirror)
-        .rotate_probability(rotate)
-        .extremity_share(extremity)
-        .mask_as_input(!no_mask_input)
-        .residual(!no_residual)
-        .val_every(val_every)
-        .checkpoint_seconds(checkpoint_seconds);
-    o.manifests(manifests);
-    const TrainResult r = train(o);
+  cmd->callback([o] {
+    const TrainResult r = train(*o);
     std::string val;
     for (const auto& [k, v] : r.last_validation) val += fmt::format(" {}={:.2f}", k, v);
     fmt::print("{} at step {} after {}; best mean val RMSE {:.3f} cm at step {}; last val (cm):{}\n",
                r.interrupted ? "interrupted" : "stopped", r.step, format_duration(r.seconds), r.best_score, r.best_step,
                val);
-    fmt::print("model: {}  resumable state: {}.train\n", out, out);
+    fmt::print("model: {}  resumable state: {}.train\n", o->out(), o->out());
   });
 }
 
