@@ -237,23 +237,10 @@ void write_trc(const Motion& input, std::ostream& out, const TrcWriteOptions& op
   if (!(motion.fps > 0.0) || !std::isfinite(motion.fps)) {
     throw DataError("a TRC file needs a frame rate (DataRate); the clip has none", motion.source);
   }
-  const char* units = nullptr;
-  switch (motion.unit) {
-    case Unit::Millimetre:
-      units = "mm";
-      break;
-    case Unit::Centimetre:
-      units = "cm";
-      break;
-    case Unit::Metre:
-      units = "m";
-      break;
-    case Unit::Inch:
-      units = "in";
-      break;
-    case Unit::File:
-      throw DataError("a TRC file needs a length unit (mm, cm, m or in); convert the clip first", motion.source);
+  if (motion.unit == Unit::File) {
+    throw DataError("a TRC file needs a length unit (mm, cm, m or in); convert the clip first", motion.source);
   }
+  const char* units = to_string(motion.unit);  // mm, cm, m or in
   for (const std::string& n : motion.skeleton.names()) {
     if (n.find_first_of("\t,\r\n") != std::string::npos || n != detail::trim(n) || n.empty()) {
       throw DataError("marker name " + quote(n) + " cannot be written to TRC (tab, comma, newline or edge blanks)",

@@ -327,24 +327,7 @@ std::string encode(const Motion& input) {
   const float step = maxabs / 32000.0f;
   const float scale = -(step > 1e-10f ? step : 0.01f);
   const Processor pr = Processor::Intel;
-  const char* units = "";
-  switch (motion->unit) {
-    case Unit::Millimetre:
-      units = "mm";
-      break;
-    case Unit::Centimetre:
-      units = "cm";
-      break;
-    case Unit::Metre:
-      units = "m";
-      break;
-    case Unit::Inch:
-      units = "in";
-      break;
-    case Unit::File:
-      units = "";
-      break;
-  }
+  const char* units = motion->unit == Unit::File ? "" : to_string(motion->unit);  // POINT:UNITS: mm, cm, m, in
   auto u16 = [](long long v) { return static_cast<std::int16_t>(static_cast<std::uint16_t>(v & 0xffff)); };
   Parameters ps;
   ps.processor = pr;
