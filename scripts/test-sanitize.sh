@@ -21,7 +21,7 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:suppres
 cd "$build"
 rc=0
 # test_install_consumer and test_plugin build uninstrumented programs against the installed
-# (instrumented) libban.so; such a program segfaults at start-up unless libasan is preloaded,
+# (instrumented) libban_core.so and libban_torch.so; such a program segfaults at start-up unless libasan is preloaded,
 # which would also preload it into cmake and the compiler those tests run. They test packaging,
 # not memory safety, and run in the normal suite: skipped here.
 ctest --output-on-failure -j "${BAN_TEST_JOBS:-1}" --timeout 3600 -E '^(test_install_consumer|test_plugin)$' \
