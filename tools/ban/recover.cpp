@@ -83,90 +83,93 @@ void check_report_path(const std::string& path) {
 
 }  // namespace
 
+// The command's inputs; recovery options are bound straight to the library's MethodSpec, so
+// their defaults are the library's.
+struct RecoverArgs {
+  std::string in, out, method = to_string(MethodSpec{}.method), joint_map, asf, report, mask_out;
+  double fps = 0.0, max_gap = 0.0;
+  std::vector<std::string> only, exclude;
+  MethodSpec spec;
+};
+
+void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI::Option* max_gap_option) {
+  // A given --fps that is not a frame rate is an error, not "absent" (0, -30 and nan were ignored).
+  if (fps_option->count() > 0 && !(a.fps > 0 && std::isfinite(a.fps))) {
+    throw ArgumentError("--fps must be a positive number, got " + fps_option->results().front(), a.in);
+  }
+  MethodSpec spec = a.spec;
+  try {
+    spec.method = parse_fill_method(a.method);
+  } catch (const ArgumentError& e) {
+    throw ArgumentError(std::string("--method: ") + e.what());
+  }
+  ban::io::LoadOptions load;
+  load.asf = a.asf;
+  Motion damaged = io::read_motion(a.in, load);
+  if (fps_option->count() > 0) damaged.fps = a.fps;
+  if (!(damaged.fps > 0)) throw ArgumentError("no frame rate: pass --fps or add a '# fps=' comment", a.in);
+  if (damaged.frames() == 0) throw DataError("the clip has no frames", a.in);
+  const std::size_t total = damaged.frames() * damaged.joints();
+  if (damaged.observed_count() == 0) throw DataError("every cell is missing: nothing to recover from", a.in);
+  if (!a.joint_map.empty()) spec.recover.joint_map = read_joint_map(a.joint_map);
+  if (!a.report.empty()) check_report_path(a.report);
+  MethodFill r = fill_with(damaged, spec);
+  std::vector<GapOutcome> outcomes;
+  if (max_gap_option->count() > 0) outcomes = leave_long_gaps_open(damaged, r.motion, a.max_gap);
+  if (!a.only.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, all_but(damaged, a.only)));
+  if (!a.exclude.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, a.exclude));
+  r.motion.source = damaged.source;   // a C3D source is rewritten (header, analog data, observed samples kept)
+  io::write_motion(r.motion, a.out);  // by the extension of `out`: .csv, .trc or .c3d
+  const std::size_t filled = r.motion.observed_count() - damaged.observed_count();  // missing, unless left open
+  fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", a.in, filled, total, r.used,
+             detail(r, spec.method), a.out);
+  if (!r.mapping.empty()) fmt::print("joints: {}\n", r.mapping);
+  print_open(damaged, outcomes);
+  if (!a.report.empty()) {
+    write_gap_report(gap_report(damaged, r, outcomes), damaged, a.report);
+    fmt::print("wrote the gap report {}\n", a.report);
+  }
+  if (!a.mask_out.empty()) {
+    write_fill_mask(damaged, r.motion, a.mask_out);
+    fmt::print("wrote the filled-sample mask {}\n", a.mask_out);
+  }
+}
+
 void add_recover_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("recover",
                                  "Fill the missing cells of a clip (AMC, BVH, CSV, C3D or TRC) and write CSV, TRC or "
                                  "C3D (by the output extension)");
-  static std::string in, out, method = to_string(MethodSpec{}.method), model, joint_map, asf;
-  static double fps = 0.0;
-  static double blend = RecoverOptions{}.boundary_blend_seconds;
-  static bool allow_unmatched = false;
-  static double max_gap = 0.0;
-  static std::vector<std::string> only, exclude;
-  static std::string report, mask_out;
-  cmd->add_option("DAMAGED", in, "clip with missing cells (CSV: empty or nan cells)")->required();
-  cmd->add_option("-o,--output", out, "CSV to write (written atomically; nothing is written on error)")->required();
-  cmd->add_option("--model", model, "model file (default: the shipped ban-cmu31.pt)");
+  auto a = std::make_shared<RecoverArgs>();
+  cmd->add_option("DAMAGED", a->in, "clip with missing cells (CSV: empty or nan cells)")->required();
+  cmd->add_option("-o,--output", a->out, "CSV, TRC or C3D to write (atomically; nothing is written on error)")
+      ->required();
+  cmd->add_option("--model", a->spec.recover.model_path, "model file (default: the shipped ban-cmu31.pt)");
   auto* fps_option =
-      cmd->add_option("--fps", fps, "frame rate (default: the file's '# fps=' comment; required if absent)");
-  cmd->add_option("--method", method,
+      cmd->add_option("--fps", a->fps, "frame rate (default: the file's '# fps=' comment; required if absent)");
+  cmd->add_option("--method", a->method,
                   "gap filler: " + fill_method_list() +
                       "; ensemble (the default) is BAN, LSTM, SR-L1 and interpolation weighted per gap by probe gaps "
                       "of the same clip")
       ->capture_default_str();
   cmd->add_option(
-         "--blend-seconds", blend,
+         "--blend-seconds", a->spec.recover.boundary_blend_seconds,
          "near a gap's edge blend in the spline: its weight is exp(-d/S) at d s from the edge (0 = the network alone)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 60.0));
-  cmd->add_option("--joint-map", joint_map, "file of 'clip_joint model_joint' lines to rename joints");
-  cmd->add_flag("--allow-unmatched-joints", allow_unmatched,
+  cmd->add_option("--joint-map", a->joint_map, "file of 'clip_joint model_joint' lines to rename joints");
+  cmd->add_flag("--allow-unmatched-joints", a->spec.recover.allow_unmatched_joints,
                 "interpolate clip joints the model does not know instead of failing");
-  cmd->add_option("--asf", asf, "ASF skeleton when DAMAGED is an AMC file");
+  cmd->add_option("--asf", a->asf, "ASF skeleton when DAMAGED is an AMC file");
   auto* max_gap_option =
-      cmd->add_option("--max-gap", max_gap, "leave gaps longer than this many seconds missing (and list them)")
+      cmd->add_option("--max-gap", a->max_gap, "leave gaps longer than this many seconds missing (and list them)")
           ->check(CLI::PositiveNumber);
   auto* only_option =
-      cmd->add_option("--only", only, "fill only the gaps of these joints or markers (the others stay missing)");
-  cmd->add_option("--exclude", exclude, "leave the gaps of these joints or markers missing")->excludes(only_option);
-  cmd->add_option("--report", report,
+      cmd->add_option("--only", a->only, "fill only the gaps of these joints or markers (the others stay missing)");
+  cmd->add_option("--exclude", a->exclude, "leave the gaps of these joints or markers missing")->excludes(only_option);
+  cmd->add_option("--report", a->report,
                   "write one row per gap (joint, first frame, length, method, expected error) as .json or .csv");
-  cmd->add_option("--mask-out", mask_out, "write a CSV of frame x joint flags: 1 where a sample was filled");
-  cmd->callback([fps_option, max_gap_option] {
-    // A given --fps that is not a frame rate is an error, not "absent" (0, -30 and nan were ignored).
-    if (fps_option->count() > 0 && !(fps > 0 && std::isfinite(fps))) {
-      throw ArgumentError("--fps must be a positive number, got " + fps_option->results().front(), in);
-    }
-    MethodSpec spec;
-    try {
-      spec.method = parse_fill_method(method);
-    } catch (const ArgumentError& e) {
-      throw ArgumentError(std::string("--method: ") + e.what());
-    }
-    ban::io::LoadOptions load;
-    load.asf = asf;
-    Motion damaged = io::read_motion(in, load);
-    if (fps_option->count() > 0) damaged.fps = fps;
-    if (!(damaged.fps > 0)) throw ArgumentError("no frame rate: pass --fps or add a '# fps=' comment", in);
-    if (damaged.frames() == 0) throw DataError("the clip has no frames", in);
-    const std::size_t total = damaged.frames() * damaged.joints();
-    if (damaged.observed_count() == 0) throw DataError("every cell is missing: nothing to recover from", in);
-    spec.recover.model_path = model;
-    spec.recover.allow_unmatched_joints = allow_unmatched;
-    spec.recover.boundary_blend_seconds = blend;
-    if (!joint_map.empty()) spec.recover.joint_map = read_joint_map(joint_map);
-    if (!report.empty()) check_report_path(report);
-    MethodFill r = fill_with(damaged, spec);
-    std::vector<GapOutcome> outcomes;
-    if (max_gap_option->count() > 0) outcomes = leave_long_gaps_open(damaged, r.motion, max_gap);
-    if (!only.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, all_but(damaged, only)));
-    if (!exclude.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, exclude));
-    r.motion.source = damaged.source;  // a C3D source is rewritten (header, analog data, observed samples kept)
-    io::write_motion(r.motion, out);   // by the extension of `out`: .csv, .trc or .c3d
-    const std::size_t filled = r.motion.observed_count() - damaged.observed_count();  // missing, unless left open
-    fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", in, filled, total, r.used,
-               detail(r, spec.method), out);
-    if (!r.mapping.empty()) fmt::print("joints: {}\n", r.mapping);
-    print_open(damaged, outcomes);
-    if (!report.empty()) {
-      write_gap_report(gap_report(damaged, r, outcomes), damaged, report);
-      fmt::print("wrote the gap report {}\n", report);
-    }
-    if (!mask_out.empty()) {
-      write_fill_mask(damaged, r.motion, mask_out);
-      fmt::print("wrote the filled-sample mask {}\n", mask_out);
-    }
-  });
+  cmd->add_option("--mask-out", a->mask_out, "write a CSV of frame x joint flags: 1 where a sample was filled");
+  cmd->callback([a, fps_option, max_gap_option] { run_recover(*a, fps_option, max_gap_option); });
 }
 
 }  // namespace ban::cli
