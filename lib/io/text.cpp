@@ -171,6 +171,21 @@ std::string lower(std::string_view s) {
   return out;
 }
 
+bool parse_unit_name(std::string_view text, Unit& unit) {
+  const std::string u = lower(trim(text));
+  if (u == "mm" || u == "millimeters" || u == "millimetres")
+    unit = Unit::Millimetre;
+  else if (u == "cm" || u == "centimeters" || u == "centimetres")
+    unit = Unit::Centimetre;
+  else if (u == "m" || u == "meters" || u == "metres")
+    unit = Unit::Metre;
+  else if (u == "in" || u == "inch" || u == "inches")
+    unit = Unit::Inch;
+  else
+    return false;
+  return true;
+}
+
 bool iequals(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
   for (std::size_t i = 0; i < a.size(); ++i) {

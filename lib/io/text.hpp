@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <istream>
 #include <string>
+
+#include "ban/motion.hpp"
 #include <string_view>
 #include <vector>
 
@@ -67,6 +69,9 @@ std::string utf8_name(std::string_view name);
 
 std::string lower(std::string_view s);
 bool iequals(std::string_view a, std::string_view b);
+// A length unit as marker files spell it (mm, millimeters, cm, m, metres, in, inches, ...; case and
+// edge blanks ignored). False for anything else.
+bool parse_unit_name(std::string_view text, Unit& unit);
 
 // For messages: the token in quotes, shortened if long.
 std::string quote(std::string_view token);

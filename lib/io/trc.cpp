@@ -39,21 +39,6 @@ bool is_nan_text(std::string_view cell) {
          detail::iequals(cell, "1.#qnan") || detail::iequals(cell, "1.#ind");
 }
 
-bool trc_unit(std::string_view text, Unit& unit) {
-  const std::string u = detail::lower(detail::trim(text));
-  if (u == "mm" || u == "millimeters" || u == "millimetres")
-    unit = Unit::Millimetre;
-  else if (u == "cm" || u == "centimeters" || u == "centimetres")
-    unit = Unit::Centimetre;
-  else if (u == "m" || u == "meters" || u == "metres")
-    unit = Unit::Metre;
-  else if (u == "in" || u == "inch" || u == "inches")
-    unit = Unit::Inch;
-  else
-    return false;
-  return true;
-}
-
 }  // namespace
 
 Motion read_trc(const std::string& path) { return parse_trc(detail::read_file_bytes(path), path); }
@@ -121,7 +106,7 @@ Motion parse_trc(std::string_view bytes, const std::string& source) {
   {
     auto it = header.find("units");
     if (it == header.end() || it->second.empty()) fail("the header has no Units", keys_line);
-    if (!trc_unit(it->second, motion.unit))
+    if (!detail::parse_unit_name(it->second, motion.unit))
       fail("unknown Units " + quote(it->second) + " (mm, cm, m or in)", values_line);
   }
   // Line 4: Frame# Time name - - name - - ...

@@ -51,21 +51,6 @@ std::string first_string(const Parameters& ps, const char* group, const char* na
   return s.empty() ? std::string() : std::string(detail::trim(s[0]));
 }
 
-bool to_unit(std::string_view units, Unit& unit) {
-  const std::string u = detail::lower(detail::trim(units));
-  if (u == "mm" || u == "millimeters" || u == "millimetres")
-    unit = Unit::Millimetre;
-  else if (u == "cm")
-    unit = Unit::Centimetre;
-  else if (u == "m" || u == "meters" || u == "metres")
-    unit = Unit::Metre;
-  else if (u == "in" || u == "inch" || u == "inches")
-    unit = Unit::Inch;
-  else
-    return false;
-  return true;
-}
-
 bool observed_in_file(const File& file, std::size_t f, std::size_t j) {
   if (!file.data.valid(f, j)) return false;
   const float* v = &file.data.xyz[(f * file.data.layout.points + j) * 3];
@@ -212,7 +197,7 @@ Motion to_motion(const File& file) {
   Motion m;
   m.skeleton = Skeleton(file.labels, std::vector<int>(np, -1));
   m.fps = file.rate;
-  if (!to_unit(file.units, m.unit)) m.unit = Unit::File;
+  if (!detail::parse_unit_name(file.units, m.unit)) m.unit = Unit::File;
   m.source = file.source;
   m.first_frame = file.first_frame;
   m.positions.assign(nf * np * 3, std::numeric_limits<double>::quiet_NaN());
@@ -246,7 +231,7 @@ std::string rewrite(const File& file, const Motion& input) {
   Unit unit = Unit::File;
   const Motion* motion = &input;
   Motion converted;
-  if (to_unit(file.units, unit)) {
+  if (detail::parse_unit_name(file.units, unit)) {
     if (input.unit != unit) {
       converted = convert_units(input, unit);
       motion = &converted;
