@@ -259,6 +259,7 @@ std::optional<ModelMap> map_onto_model(const Motion& clip, const Skeleton& model
   for (std::size_t m = 0; m < model.size(); ++m)
     if (map.source[m] < 0) without.push_back(model.name(m));
   const std::string as = describe(best);
+  map.recognised = as;
   if (!without.empty()) return fail(as + ", but it gives no point for the model's " + joined(without));
   for (std::size_t j = 0; j < clip.joints(); ++j)
     if (!written[j]) map.unmapped.push_back(clip.skeleton.name(j));

@@ -69,6 +69,7 @@ struct BAN_API BoneCheck {
 // How a clip's joints give a CMU-31 model's joints.
 struct BAN_API ModelMap {
   const NamingConvention* convention = nullptr;
+  std::string recognised;   // describe() of the convention match, e.g. "recognised as cmu-bvh (31 of 31 joints)"
   std::vector<int> source;  // per model joint: the clip joint at (or nearest) its point, -1 none
   std::vector<bool> same;   // per model joint: the source is at the same point (written back)
   BoneCheck bones;

@@ -9,15 +9,14 @@
 
 #include "ban/error.hpp"
 #include "ban/util/atomic_file.hpp"
+#include "../io/text.hpp"
 
 namespace ban {
 
 namespace {
 
 std::string extension(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e;
+  return io::detail::lower(std::filesystem::path(path).extension().string());
 }
 
 // The ensemble's report for a gap, by (joint, first frame); only when its joints are the clip's.
@@ -71,7 +70,13 @@ std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fi
   return rows;
 }
 
+void check_gap_report_path(const std::string& path) {
+  const std::string ext = extension(path);
+  if (ext != ".json" && ext != ".csv") throw ArgumentError("a gap report is .json or .csv, not '" + ext + "'", path);
+}
+
 void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damaged, const std::string& path) {
+  check_gap_report_path(path);
   const std::string ext = extension(path);
   std::string text;
   if (ext == ".json") {
@@ -89,7 +94,7 @@ void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damag
                              {"frames", damaged.frames()},
                              {"gaps", gaps}};
     text = doc.dump(2) + "\n";
-  } else if (ext == ".csv") {
+  } else {
     text = "joint,first_frame,frames,seconds,filled,method,expected_rmse,weights\n";
     for (const GapReportRow& r : rows) {
       text +=
@@ -97,8 +102,6 @@ void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damag
                       csv_cell(r.method), std::isfinite(r.expected_rmse) ? fmt::format("{}", r.expected_rmse) : "",
                       csv_cell(r.weights));
     }
-  } else {
-    throw ArgumentError("a gap report is .json or .csv, not '" + ext + "'", path);
   }
   write_file_atomic(path, text);
 }

@@ -44,7 +44,7 @@ std::optional<ModelMap> mappable(const Motion& clip, const Skeleton& model, cons
   }
   std::string why;
   std::optional<ModelMap> map = map_onto_model(clip, model, &why);
-  note = map ? describe(rank_conventions(clip.skeleton.names()).front()) + "; " + map->bones.summary() : why;
+  note = map ? map->recognised + "; " + map->bones.summary() : why;
   return map;
 }
 

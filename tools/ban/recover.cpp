@@ -75,12 +75,6 @@ void print_open(const Motion& damaged, const std::vector<GapOutcome>& outcomes) 
   if (open > 10) fmt::print("  ... and {} more (see --report)\n", open - 10);
 }
 
-void check_report_path(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext != ".json" && ext != ".csv") throw ArgumentError("--report: a gap report is .json or .csv", path);
-}
-
 }  // namespace
 
 // The command's inputs; recovery options are bound straight to the library's MethodSpec, so
@@ -112,7 +106,7 @@ void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI:
   const std::size_t total = damaged.frames() * damaged.joints();
   if (damaged.observed_count() == 0) throw DataError("every cell is missing: nothing to recover from", a.in);
   if (!a.joint_map.empty()) spec.recover.joint_map = read_joint_map(a.joint_map);
-  if (!a.report.empty()) check_report_path(a.report);
+  if (!a.report.empty()) check_gap_report_path(a.report);
   MethodFill r = fill_with(damaged, spec);
   std::vector<GapOutcome> outcomes;
   if (max_gap_option->count() > 0) outcomes = leave_long_gaps_open(damaged, r.motion, a.max_gap);

@@ -32,6 +32,10 @@ struct BAN_API GapReportRow {
 BAN_API std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fill,
                                              const std::vector<GapOutcome>& outcomes = {});
 
+// ArgumentError (naming `path`) unless its extension is .json or .csv (any case): call it before
+// filling so that a bad path is refused before anything is written.
+BAN_API void check_gap_report_path(const std::string& path);
+
 // Writes the report as JSON (an object with the clip, the units and a "gaps" array) or CSV (one
 // row per gap), by the extension of `path` (.json or .csv; ArgumentError otherwise); atomically.
 BAN_API void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damaged, const std::string& path);
