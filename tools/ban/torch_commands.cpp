@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -54,6 +55,12 @@ const TorchCommand* find_torch_command(const char* name) {
   for (const TorchCommand& c : kCommands)
     if (std::strcmp(c.name, name) == 0) return &c;
   return nullptr;
+}
+
+CLI::App* add_torch_subcommand(CLI::App& app, const char* name) {
+  const TorchCommand* c = find_torch_command(name);
+  if (!c) throw std::logic_error(std::string("no torch command '") + name + "' in the table");
+  return app.add_subcommand(c->name, c->description);
 }
 
 void list_torch_commands(CLI::App& app) {

@@ -14,6 +14,9 @@ struct TorchCommand {
 
 // The command named `name`, or nullptr when it is not one of the module's.
 const TorchCommand* find_torch_command(const char* name);
+// Adds the module's command `name` to `app` with its description from the one table both the
+// executable (for --help) and the module use. std::logic_error for a name not in the table.
+CLI::App* add_torch_subcommand(CLI::App& app, const char* name);
 // Lists the module's commands in `app` (for --help) without loading the module.
 void list_torch_commands(CLI::App& app);
 // Loads the module (next to the executable: ../<libdir>/ban/, or $BAN_TOOL_MODULE) and runs

@@ -18,6 +18,7 @@
 #include "ban/nn/model.hpp"
 #include "ban/runtime.hpp"
 #include "../commands.hpp"
+#include "../torch_commands.hpp"
 
 namespace ban::cli {
 
@@ -133,8 +134,7 @@ void run_preset(const std::string& name, const BenchSettings& s) {
 
 void add_bench_command(CLI::App& app) {
   auto settings = std::make_shared<BenchSettings>();
-  auto* cmd =
-      app.add_subcommand("bench", "Time BAN training/inference steps against a fused torch LSTM of the same size");
+  auto* cmd = add_torch_subcommand(app, "bench");
   cmd->add_option("--preset", settings->preset, "Model preset")->check(CLI::IsMember({"cpu", "paper", "both"}));
   cmd->add_option("--batch", settings->batch, "Batch size")->check(CLI::Range(1, 4096));
   cmd->add_option("--window", settings->window, "Frames per sequence (also the attention size)")

@@ -26,6 +26,7 @@
 #include "ban/recover.hpp"
 #include "ban/runtime.hpp"
 #include "../commands.hpp"
+#include "../torch_commands.hpp"
 
 namespace ban::cli {
 
@@ -173,7 +174,7 @@ void run(const BenchRecoverSettings& s) {
 
 void add_bench_recover_command(CLI::App& app) {
   auto s = std::make_shared<BenchRecoverSettings>();
-  auto* cmd = app.add_subcommand("bench-recover", "Time recovery of a long damaged clip (frames/s, peak memory)");
+  auto* cmd = add_torch_subcommand(app, "bench-recover");
   cmd->add_option("--model", s->model, "model file (default: the shipped ban-cmu31.pt)");
   cmd->add_option("--clip", s->clip, "a real clip to tile to --frames (default: a synthetic clip)");
   cmd->add_option("--frames", s->frames, "clip length in frames")

@@ -6,12 +6,12 @@
 #include "ban/eval.hpp"
 #include "ban/fill/sr_l1.hpp"
 #include "../commands.hpp"
+#include "../torch_commands.hpp"
 
 namespace ban::cli {
 
 void add_dictionary_command(CLI::App& app) {
-  auto* cmd =
-      app.add_subcommand("dictionary", "Build SR-L1's pose dictionary from a manifest's train split and save it");
+  auto* cmd = add_torch_subcommand(app, "dictionary");
   static std::string data, out;
   static std::size_t atoms = SrL1Options{}.max_atoms;
   cmd->add_option("--data", data, "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();

@@ -12,6 +12,7 @@
 #include "ban/runtime.hpp"
 #include "ban/version.hpp"
 #include "../commands.hpp"
+#include "../torch_commands.hpp"
 
 namespace ban::cli {
 
@@ -64,7 +65,7 @@ void run_bench() {
 }  // namespace
 
 void add_doctor_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("doctor", "Report the BLAS library, thread policy and data folder");
+  auto* cmd = add_torch_subcommand(app, "doctor");
   static bool bench = false;
   cmd->add_flag("--bench", bench, "also time sgemm, an LSTM-cell loop and batched attention");
   cmd->callback([] {

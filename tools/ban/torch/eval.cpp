@@ -7,6 +7,7 @@
 #include "ban/error.hpp"
 #include "ban/eval.hpp"
 #include "../commands.hpp"
+#include "../torch_commands.hpp"
 
 namespace ban::cli {
 
@@ -22,7 +23,7 @@ std::vector<std::string> split_list(const std::string& s) {
 }  // namespace
 
 void add_eval_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("eval", "Compare gap fillers on identical damage (Tables 1, 2 and Fig. 4 analogues)");
+  auto* cmd = add_torch_subcommand(app, "eval");
   static std::string data, split = "val", methods = "all", protocols = "long-gap,random", out, model, baselines;
   static std::vector<std::string> manifests;
   static std::uint64_t seed = 1;

@@ -16,10 +16,6 @@ extern "C" __attribute__((visibility("default"))) int ban_torch_commands_main(in
   ban::cli::add_train_command(app);
   ban::cli::add_eval_command(app);
   ban::cli::add_dictionary_command(app);
-  for (CLI::App* sub : app.get_subcommands({})) {
-    if (const ban::cli::TorchCommand* c = ban::cli::find_torch_command(sub->get_name().c_str()))
-      sub->description(c->description);
-  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,6 +10,7 @@
 #include "ban/train/progress.hpp"
 #include "ban/train/trainer.hpp"
 #include "../commands.hpp"
+#include "../torch_commands.hpp"
 
 namespace ban::cli {
 
@@ -38,7 +39,7 @@ void add_enum(CLI::App* cmd, const std::string& flag, E& field, std::initializer
 }  // namespace
 
 void add_train_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("train", "Train a BAN model (or a learned baseline) on a mocap manifest (resumable)");
+  auto* cmd = add_torch_subcommand(app, "train");
   auto o = std::make_shared<TrainerOptions>();
   cmd->add_option("--data", o->data_dir(), "folder with manifest.tsv (or holding cmu/manifest.tsv)")->required();
   cmd->add_option("--manifest", o->manifests(),
