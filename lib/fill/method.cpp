@@ -82,6 +82,14 @@ MethodFill fill_network(const Motion& damaged, const MethodSpec& spec) {
   return out;
 }
 
+// The names the ensemble's weights refer to, in member order.
+std::vector<std::string> member_names(const EnsembleFiller& ensemble) {
+  std::vector<std::string> names;
+  for (const auto& member : ensemble.members())
+    names.push_back(member.name.empty() ? member.filler->name() : member.name);
+  return names;
+}
+
 MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   DefaultFillOptions o;
   o.ban = spec.recover;
@@ -94,8 +102,7 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
     const Motion rest = map->unmapped.empty() ? damaged : filler.classical().fill(damaged);
     out.motion = from_model_order(damaged, filler.fill(model_order, &out.gaps), *map, rest);
     out.used = "ensemble";
-    for (const auto& member : filler.ensemble().members())
-      out.member_names.push_back(member.name.empty() ? member.filler->name() : member.name);
+    out.member_names = member_names(filler.ensemble());
     out.mapping += mapped_note(*map, "the classical ensemble");
     out.mapped = true;
     return out;
@@ -104,9 +111,7 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   out.motion.skeleton = damaged.skeleton;
   const bool fits = filler.fits_model(named);
   out.used = fits ? "ensemble" : "the classical ensemble";
-  for (const auto& member : (fits ? filler.ensemble() : filler.classical()).members()) {
-    out.member_names.push_back(member.name.empty() ? member.filler->name() : member.name);
-  }
+  out.member_names = member_names(fits ? filler.ensemble() : filler.classical());
   return out;
 }
 
