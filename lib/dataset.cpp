@@ -42,7 +42,9 @@ Clip prepare_clip(Motion motion, const DatasetOptions& options, std::string name
   if (motion.unit != options.unit()) motion = convert_units(motion, options.unit());
   clip.motion = resample(motion, options.fps());
   if (clip.motion.frames() == 0) throw DataError("clip has no frames after resampling", motion.source);
-  const Preprocessor pre(clip.motion.skeleton, options.preprocess());
+  PreprocessOptions popt = options.preprocess();
+  popt.frame(frame_joints_for(clip.motion.skeleton, popt.frame()));
+  const Preprocessor pre(clip.motion.skeleton, popt);
   clip.observed = observed_tensor(clip.motion);
   Preprocessed local = pre.to_local(positions_tensor(clip.motion), clip.observed);
   clip.local = local.data;
@@ -56,17 +58,14 @@ std::vector<Clip> load_clips(const DatasetOptions& options) {
     throw ArgumentError("dataset split must be train, val or all, got '" + split + "'");
   }
   const io::Manifest manifest = io::read_manifests(options.root(), options.manifests());
+  const std::vector<std::string> formats =
+      options.formats().empty() ? std::vector<std::string>{io::main_format(manifest)} : options.formats();
   std::vector<Clip> clips;
   for (const io::ManifestEntry& e : manifest.entries) {
     if (split != "all" && e.split != split) continue;
-    if (!wanted(options.activities(), e.activity) || !wanted(options.formats(), e.format)) continue;
+    if (!wanted(options.activities(), e.activity) || !wanted(formats, e.format)) continue;
     if (options.max_clips() > 0 && clips.size() >= options.max_clips()) break;
-    io::LoadOptions load;
-    load.fps = e.fps;
-    if (!e.skeleton.empty()) load.asf = (fs::path(manifest.root) / e.skeleton).string();
-    Motion m = io::read_motion((fs::path(manifest.root) / e.path).string(), load);
-    if (!(m.fps > 0.0)) m.fps = e.fps;
-    clips.push_back(prepare_clip(std::move(m), options, e.clip, e.activity, e.split));
+    clips.push_back(prepare_clip(io::read_entry(manifest, e), options, e.clip, e.activity, e.split));
   }
   if (clips.empty()) throw DataError("no clip in the manifest matches the dataset filters", options.root());
   check_same_joints(clips);

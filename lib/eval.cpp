@@ -99,12 +99,9 @@ class RenamedFiller : public GapFiller {
 SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& options) {
   const io::Manifest manifest = io::read_manifest(io::find_manifest_dir(data_dir));
   std::vector<Motion> training;
+  const std::string format = io::main_format(manifest);
   for (const auto& e : manifest.entries) {
-    if (e.split != "train" || e.format != "amc") continue;
-    io::LoadOptions lo;
-    lo.unit = Unit::Centimetre;
-    lo.asf = (fs::path(manifest.root) / e.skeleton).string();
-    training.push_back(io::read_motion((fs::path(manifest.root) / e.path).string(), lo));
+    if (e.split == "train" && e.format == format) training.push_back(io::read_entry(manifest, e, Unit::Centimetre));
   }
   return SrL1Filler(training, options);  // subsampled to options.max_atoms poses
 }
@@ -210,15 +207,12 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
   std::set<std::string> activities;
   std::set<std::string> strip_done;
   std::size_t clips = 0;
+  const std::string format = io::main_format(manifest);  // one skeleton layout, as in training
   for (const io::ManifestEntry& e : manifest.entries) {
-    if (e.split != options.split || e.format != "amc") continue;
+    if (e.split != options.split || e.format != format) continue;
     if (options.max_clips > 0 && clips >= options.max_clips) break;
     ++clips;
-    io::LoadOptions lo;
-    lo.unit = Unit::Centimetre;
-    lo.asf = (fs::path(manifest.root) / e.skeleton).string();
-    const Motion truth =
-        turn_about_x(io::read_motion((fs::path(manifest.root) / e.path).string(), lo), options.turn_degrees);
+    const Motion truth = turn_about_x(io::read_entry(manifest, e, Unit::Centimetre), options.turn_degrees);
     activities.insert(e.activity);
     for (std::size_t p = 0; p < protocols.size(); ++p) {
       const MaskProtocol& protocol = protocols[p];

@@ -271,9 +271,13 @@ Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed
 }
 
 std::vector<std::size_t> extremity_joints(const Skeleton& skeleton) {
-  static const char* const names[] = {"lfemur",      "rfemur",       "ltibia",   "rtibia",   "lhumerus", "rhumerus",
-                                      "lradius",     "rradius",      "LeftLeg",  "RightLeg", "LeftFoot", "RightFoot",
-                                      "LeftForeArm", "RightForeArm", "LeftHand", "RightHand"};
+  static const char* const names[] = {
+      "lfemur", "rfemur", "ltibia", "rtibia", "lhumerus", "rhumerus", "lradius", "rradius", "LeftLeg", "RightLeg",
+      "LeftFoot", "RightFoot", "LeftForeArm", "RightForeArm", "LeftHand", "RightHand",
+      // Bandai Namco (joint = start of its bone: the knee is LowerLeg)
+      "LowerLeg_L", "LowerLeg_R", "Foot_L", "Foot_R", "LowerArm_L", "LowerArm_R", "Hand_L", "Hand_R",
+      // SMPL
+      "left_knee", "right_knee", "left_ankle", "right_ankle", "left_elbow", "right_elbow", "left_wrist", "right_wrist"};
   std::vector<std::size_t> out;
   for (std::size_t j = 0; j < skeleton.size(); ++j) {
     std::string n = skeleton.name(j);

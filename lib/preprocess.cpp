@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "ban/convention.hpp"
 #include "ban/error.hpp"
 
 namespace ban {
@@ -377,6 +378,46 @@ ClipTransform slice_frames(const ClipTransform& transform, int64_t start, int64_
   }
   return {transform.scale,
           {transform.frame.origin.narrow(0, start, length), transform.frame.heading.narrow(0, start, length)}};
+}
+
+// ---- frame joints from the naming convention -------------------------------------------
+
+namespace {
+
+// The skeleton joint at the point of CMU-31 joint `cmu` under `match` ("" when it has none).
+std::string joint_at(const Skeleton& skeleton, const ConventionMatch& match, const std::string& cmu) {
+  for (const ConventionJoint& cj : match.convention->to_cmu31) {
+    if (cj.cmu31 != cmu || !cj.same) continue;
+    for (const std::string& name : skeleton.names()) {
+      if (base_name(name) == cj.joint) return name;
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+LocalFrameOptions frame_joints_for(const Skeleton& skeleton, const LocalFrameOptions& wanted) {
+  if (skeleton.find(wanted.root()) && skeleton.find(wanted.left_shoulder()) && skeleton.find(wanted.right_shoulder())) {
+    return wanted;
+  }
+  const std::vector<ConventionMatch> ranked = rank_conventions(skeleton.names());
+  if (ranked.empty() || !ranked.front().recognised()) {
+    throw SkeletonError("no joint '" + wanted.root() + "' for the local frame, and the joint names follow " +
+                        (ranked.empty() ? std::string("no shipped convention") : describe(ranked.front())));
+  }
+  const ConventionMatch& m = ranked.front();
+  LocalFrameOptions out;
+  out.root(joint_at(skeleton, m, "root"))
+      .left_shoulder(joint_at(skeleton, m, "lclavicle"))
+      .right_shoulder(joint_at(skeleton, m, "rclavicle"))
+      .left_hip(joint_at(skeleton, m, "lhipjoint"))
+      .right_hip(joint_at(skeleton, m, "rhipjoint"));
+  if (out.root().empty() || out.left_shoulder().empty() || out.right_shoulder().empty()) {
+    throw SkeletonError("the " + m.convention->name +
+                        " joints of this skeleton have no root or shoulder for the local frame");
+  }
+  return out;
 }
 
 // ---- Preprocessor --------------------------------------------------------------------------

@@ -37,4 +37,53 @@ std::size_t Skeleton::index(std::string_view name) const {
   throw SkeletonError("unknown joint '" + std::string(name) + "'");
 }
 
+namespace {
+
+bool starts_with(const std::string& s, const std::string& p) { return s.compare(0, p.size(), p) == 0; }
+bool ends_with(const std::string& s, const std::string& p) {
+  return s.size() >= p.size() && s.compare(s.size() - p.size(), p.size(), p) == 0;
+}
+
+// `base` with one side marker swapped, most specific first; "" when it has none.
+std::vector<std::string> side_swaps(const std::string& base) {
+  static const std::pair<const char*, const char*> prefixes[] = {
+      {"Left", "Right"}, {"Right", "Left"}, {"left_", "right_"}, {"right_", "left_"}, {"l", "r"}, {"r", "l"}};
+  static const std::pair<const char*, const char*> suffixes[] = {
+      {"_L", "_R"}, {"_R", "_L"}, {"_l", "_r"}, {"_r", "_l"}};
+  std::vector<std::string> out;
+  for (const auto& [from, to] : prefixes) {
+    if (base.size() > std::char_traits<char>::length(from) && starts_with(base, from)) {
+      out.push_back(to + base.substr(std::char_traits<char>::length(from)));
+    }
+  }
+  for (const auto& [from, to] : suffixes) {
+    const std::size_t n = std::char_traits<char>::length(from);
+    if (base.size() > n && ends_with(base, from)) out.push_back(base.substr(0, base.size() - n) + to);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::size_t> mirror_joints(const Skeleton& skeleton) {
+  std::vector<std::size_t> out(skeleton.size());
+  for (std::size_t j = 0; j < skeleton.size(); ++j) {
+    out[j] = j;
+    const std::string& name = skeleton.name(j);
+    const std::size_t colon = name.rfind(':');
+    const std::string prefix = colon == std::string::npos ? "" : name.substr(0, colon + 1);
+    for (const std::string& swapped : side_swaps(name.substr(prefix.size()))) {
+      if (const auto partner = skeleton.find(prefix + swapped); partner && *partner != j) {
+        out[j] = *partner;
+        break;
+      }
+    }
+  }
+  // Only mutual pairs count, so the map is an involution.
+  for (std::size_t j = 0; j < out.size(); ++j) {
+    if (out[out[j]] != j) out[j] = j;
+  }
+  return out;
+}
+
 }  // namespace ban

@@ -196,6 +196,33 @@ TEST_CASE("manifest: malformed manifests are ParseErrors naming file and line") 
   require_error<ban::ParseError>([&] { ban::io::read_manifest(dir); }, path, 1);
 }
 
+TEST_CASE("manifest: an optional 'unit' column labels BVH files, and main_format picks the layout") {
+  const std::string dir = ban::test::scratch_dir("io_manifest_unit");
+  const std::string bvh = ban::test::data_dir() + "/bandai_namco/dataset-1_bow_active_001.bvh";
+  const std::string header = "path\tclip\tactivity\tframes\tfps\tjoints\tsplit\tformat\tsubject\tskeleton\tunit\n";
+  std::ofstream(dir + "/manifest.tsv") << header << bvh << "\tbow\tbow\t128\t30\t22\ttrain\tbvh\tactive\t\tcm\n"
+                                       << bvh << "\tbow2\tbow\t128\t30\t22\tval\tbvh\tactive\t\t\n";
+  const ban::io::Manifest man = ban::io::read_manifest(dir);
+  REQUIRE(man.entries.size() == 2);
+  CHECK(man.entries[0].unit == ban::Unit::Centimetre);
+  CHECK(man.entries[1].unit == ban::Unit::File);  // empty: unknown
+  CHECK(ban::io::main_format(man) == "bvh");
+  const ban::Motion cm = ban::io::read_entry(man, man.entries[0]);
+  CHECK(cm.unit == ban::Unit::Centimetre);
+  CHECK(cm.joints() == 22);
+  // Labelled cm, so it converts; the unlabelled entry cannot.
+  const ban::Motion m = ban::io::read_entry(man, man.entries[0], ban::Unit::Metre);
+  CHECK(m.at(0, 1, 1) == Approx(cm.at(0, 1, 1) / 100.0));
+  CHECK_THROWS_AS(ban::io::read_entry(man, man.entries[1], ban::Unit::Metre), ban::ArgumentError);
+
+  std::ofstream(dir + "/manifest.tsv") << header << bvh << "\tbow\tbow\t128\t30\t22\ttrain\tbvh\tactive\t\tfurlong\n";
+  const std::string msg =
+      require_error<ban::ParseError>([&] { ban::io::read_manifest(dir); }, dir + "/manifest.tsv", 2);
+  CHECK_THAT(msg, Catch::Contains("furlong"));
+  // The CMU manifest lists BVH conversions of some takes: AMC is its main format.
+  CHECK(ban::io::main_format(ban::io::read_manifest(ban::test::cmu_dir())) == "amc");
+}
+
 TEST_CASE("default_data_dir: BAN_DATA_DIR, else ../shared/data") {
   const char* old = std::getenv("BAN_DATA_DIR");
   const std::string saved = old ? old : "";

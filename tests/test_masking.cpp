@@ -198,6 +198,11 @@ TEST_CASE("extremity and long-random protocols: the damage real occlusion looks 
   // BVH names (a joint at its bone's start), with a namespace prefix.
   const ban::Skeleton bvh({"mixamorig:Hips", "mixamorig:LeftLeg", "mixamorig:LeftFoot", "Spine"}, {-1, 0, 1, 0});
   CHECK(ban::extremity_joints(bvh) == std::vector<std::size_t>{1, 2});
+  // Bandai Namco (LowerLeg_L is the knee, Foot_L the ankle) and SMPL names.
+  const ban::Skeleton bn({"Hips", "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L", "Hand_R"}, {-1, 0, 1, 2, 3, 0});
+  CHECK(ban::extremity_joints(bn) == std::vector<std::size_t>{2, 3, 5});
+  const ban::Skeleton smpl({"pelvis", "left_knee", "left_ankle", "left_foot"}, {-1, 0, 1, 2});
+  CHECK(ban::extremity_joints(smpl) == std::vector<std::size_t>{1, 2});
 
   ban::Motion m = ban::Motion::make(s, 600, 120.0);
   for (double& v : m.positions) v = 1.0;

@@ -6,7 +6,9 @@
 #include "ban/cmu_skeleton.hpp"
 #include "ban/error.hpp"
 #include "ban/motion_tensor.hpp"
+#include "ban/io/bvh.hpp"
 #include "ban/preprocess.hpp"
+#include "support/test_data.hpp"
 
 namespace {
 
@@ -288,4 +290,30 @@ TEST_CASE("motion <-> tensors") {
   at::Tensor bad = p.clone();
   bad[0][0][0] = std::nan("");
   REQUIRE_THROWS_AS(ban::motion_from_tensors(m.skeleton, 30.0, bad, o), ban::DataError);
+}
+
+TEST_CASE("frame_joints_for: the CMU defaults, else the recognised convention's joints at those points") {
+  const ban::LocalFrameOptions cmu = ban::frame_joints_for(ban::cmu_skeleton());
+  CHECK(cmu.root() == "root");
+  CHECK(cmu.left_shoulder() == "lclavicle");
+  const ban::Motion bn = ban::io::read_bvh(ban::test::data_dir() + "/bandai_namco/dataset-1_bow_active_001.bvh");
+  const ban::LocalFrameOptions f = ban::frame_joints_for(bn.skeleton);
+  CHECK(f.root() == "Hips");
+  CHECK(f.left_shoulder() == "UpperArm_L");
+  CHECK(f.right_shoulder() == "UpperArm_R");
+  CHECK(f.left_hip() == "UpperLeg_L");
+  CHECK(f.right_hip() == "UpperLeg_R");
+  // The frame it gives puts the shoulders along local x (left to right), as for CMU.
+  const ban::Preprocessor pre(bn.skeleton, ban::PreprocessOptions().frame(f));
+  const auto local = pre.to_local(ban::positions_tensor(bn), ban::observed_tensor(bn)).data;
+  const auto l = *bn.skeleton.find("UpperArm_L"), r = *bn.skeleton.find("UpperArm_R");
+  CHECK(local[0][static_cast<int64_t>(r)][0].item<double>() > local[0][static_cast<int64_t>(l)][0].item<double>());
+  // Unknown names: an error naming the closest convention.
+  const ban::Skeleton odd({"a", "b", "c"}, {-1, 0, 0});
+  try {
+    ban::frame_joints_for(odd);
+    FAIL("no error");
+  } catch (const ban::SkeletonError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("closest"));
+  }
 }

@@ -27,3 +27,24 @@ TEST_CASE("errors carry file and line and say both in what()") {
   REQUIRE(std::string(e.what()) == "clip.amc:12: bad number 'x'");
   REQUIRE(e.message() == "bad number 'x'");
 }
+
+TEST_CASE("mirror_joints pairs left and right joints under every shipped naming style") {
+  auto mirror_names = [](const ban::Skeleton& s) {
+    std::vector<std::string> out;
+    for (std::size_t j : ban::mirror_joints(s)) out.push_back(s.name(j));
+    return out;
+  };
+  // CMU ASF: a leading l/r; "lowerback" and "root" have no partner.
+  const ban::Skeleton asf({"root", "lfemur", "rfemur", "lowerback"}, {-1, 0, 0, 0});
+  CHECK(mirror_names(asf) == std::vector<std::string>{"root", "rfemur", "lfemur", "lowerback"});
+  // Bandai Namco suffixes, BVH/Mixamo prefixes with a namespace, SMPL.
+  const ban::Skeleton bn({"Hips", "Hand_L", "Hand_R", "Spine"}, {-1, 0, 0, 0});
+  CHECK(mirror_names(bn) == std::vector<std::string>{"Hips", "Hand_R", "Hand_L", "Spine"});
+  const ban::Skeleton mix({"mixamorig:Hips", "mixamorig:RightArm", "mixamorig:LeftArm"}, {-1, 0, 0});
+  CHECK(mirror_names(mix) == std::vector<std::string>{"mixamorig:Hips", "mixamorig:LeftArm", "mixamorig:RightArm"});
+  const ban::Skeleton smpl({"pelvis", "left_hip", "right_hip", "left_knee"}, {-1, 0, 0, 1});
+  CHECK(mirror_names(smpl) == std::vector<std::string>{"pelvis", "right_hip", "left_hip", "left_knee"});
+  // The map is an involution.
+  const std::vector<std::size_t> m = ban::mirror_joints(bn);
+  for (std::size_t j = 0; j < m.size(); ++j) CHECK(m[m[j]] == j);
+}

@@ -31,8 +31,9 @@ struct BAN_API DatasetOptions {
   TORCH_ARG(std::vector<std::string>, manifests) = {};
   TORCH_ARG(std::string, split) = "all";                 // "train", "val" or "all"
   TORCH_ARG(std::vector<std::string>, activities) = {};  // empty = every activity
-  // The CMU bvh_samples duplicate AMC clips under other joint names, so only AMC by default.
-  TORCH_ARG(std::vector<std::string>, formats) = {"amc"};
+  // Formats to load; empty = the manifest's main format (io::main_format: the CMU manifests' AMC,
+  // whose bvh_samples duplicate AMC clips under other joint names; a BVH-only manifest's BVH).
+  TORCH_ARG(std::vector<std::string>, formats) = {};
   TORCH_ARG(double, fps) = 30.0;       // model frame rate (ban::resample)
   TORCH_ARG(Unit, unit) = Unit::File;  // positions of Clip::motion
   TORCH_ARG(PreprocessOptions, preprocess) = {};
@@ -48,7 +49,8 @@ struct BAN_API Clip {
   ClipTransform transform;  // Preprocessor::from_local(local, transform) gives motion's positions
 };
 
-// Resamples, converts units and runs (a) + (b). Throws DataError for an empty clip.
+// Resamples, converts units and runs (a) + (b), with the local frame's joints from
+// frame_joints_for(skeleton, options.preprocess().frame()). Throws DataError for an empty clip.
 BAN_API Clip prepare_clip(Motion motion, const DatasetOptions& options, std::string name = {},
                           std::string activity = {}, std::string split = "train");
 

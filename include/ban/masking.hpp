@@ -85,7 +85,8 @@ BAN_API std::string to_string(const MaskProtocol& protocol);
 // The extremity joints of a skeleton (knees, ankles, elbows, wrists), in skeleton order, under
 // the CMU ASF names (the joint at a bone's end: lfemur = knee, ltibia = ankle, lhumerus = elbow,
 // lradius = wrist) or the BVH names (a joint at its bone's start: LeftLeg = knee, LeftFoot =
-// ankle, LeftForeArm = elbow, LeftHand = wrist; any "prefix:" such as mixamorig: ignored).
+// ankle, LeftForeArm = elbow, LeftHand = wrist; any "prefix:" such as mixamorig: ignored), the
+// Bandai Namco names (LowerLeg_L, Foot_L, LowerArm_L, Hand_L, ...) or SMPL's (left_knee, ...).
 BAN_API std::vector<std::size_t> extremity_joints(const Skeleton& skeleton);
 
 // The protocol's mask for `motion` (its skeleton, frame count and fps) AND the motion's own

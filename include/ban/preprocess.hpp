@@ -67,6 +67,12 @@ struct BAN_API LocalFrame {
 BAN_API LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& observed,
                                         const Skeleton& skeleton, const LocalFrameOptions& options = {});
 
+// `wanted` when the skeleton has its root and shoulders; otherwise the joints of the skeleton's
+// recognised naming convention (ban/convention.hpp) at the same points of the body as the CMU
+// defaults (e.g. Bandai Namco: Hips, UpperArm_L/R, UpperLeg_L/R). Throws SkeletonError naming the
+// closest convention when none is recognised or it lacks the root or a shoulder.
+BAN_API LocalFrameOptions frame_joints_for(const Skeleton& skeleton, const LocalFrameOptions& wanted = {});
+
 // World → local and back for every entry (exact inverses up to rounding).
 BAN_API at::Tensor to_local(const at::Tensor& positions, const LocalFrame& frame);
 BAN_API at::Tensor from_local(const at::Tensor& local, const LocalFrame& frame);

@@ -53,6 +53,7 @@ Manifest read_manifest_file(const std::string& path) {
                                           "joints", "split", "format",   "subject", "skeleton"};
   enum Col { Path, Clip, Activity, Frames, Fps, Joints, Split, Format, Subject, SkeletonCol, kCount };
   std::size_t col[kCount];
+  std::size_t unit_col = 0;  // optional column; == columns when absent
   std::size_t columns = 0;
   bool have_header = false;
   std::vector<std::string_view> cells;
@@ -74,6 +75,7 @@ Manifest read_manifest_file(const std::string& path) {
         }
         if (col[k] == columns) fail(std::string("header has no '") + kRequired[k] + "' column");
       }
+      unit_col = static_cast<std::size_t>(std::find(cells.begin(), cells.end(), "unit") - cells.begin());
       continue;
     }
     if (cells.size() != columns) {
@@ -89,6 +91,13 @@ Manifest read_manifest_file(const std::string& path) {
     e.skeleton = std::string(cells[col[SkeletonCol]]);
     e.manifest = path;
     e.line = cur.line_number();
+    if (unit_col < columns && !cells[unit_col].empty()) {
+      try {
+        e.unit = parse_unit(cells[unit_col]);
+      } catch (const ArgumentError& err) {
+        fail(err.message());
+      }
+    }
     long joints = 0;
     if (e.path.empty()) fail("empty path");
     if (!detail::parse_long(cells[col[Frames]], e.frames) || e.frames <= 0) {
@@ -200,6 +209,7 @@ Motion read_motion(const std::string& path, const LoadOptions& options) {
   } else if (ext == ".bvh") {
     BvhOptions bo;
     bo.include_end_sites = options.include_end_sites;
+    bo.unit = options.bvh_unit;
     motion = read_bvh(path, bo);
   } else if (ext == ".csv") {
     motion = read_csv(path);
@@ -216,6 +226,28 @@ Motion read_motion(const std::string& path, const LoadOptions& options) {
   // Unit::File means "as the file has it" (a CSV may already be in cm).
   if (options.unit != Unit::File && options.unit != motion.unit) motion = convert_units(motion, options.unit);
   return motion;
+}
+
+std::string main_format(const Manifest& manifest) {
+  std::string best;
+  std::size_t best_count = 0;
+  for (const char* format : {"amc", "bvh", "csv"}) {
+    const auto n = static_cast<std::size_t>(std::count_if(manifest.entries.begin(), manifest.entries.end(),
+                                                          [&](const ManifestEntry& e) { return e.format == format; }));
+    if (n > best_count) best = format, best_count = n;
+  }
+  return best;
+}
+
+Motion read_entry(const Manifest& manifest, const ManifestEntry& entry, Unit unit) {
+  LoadOptions load;
+  load.fps = entry.fps;
+  load.bvh_unit = entry.unit;
+  load.unit = unit;
+  if (!entry.skeleton.empty()) load.asf = (fs::path(manifest.root) / entry.skeleton).string();
+  Motion m = read_motion((fs::path(manifest.root) / entry.path).string(), load);
+  if (!(m.fps > 0.0)) m.fps = entry.fps;
+  return m;
 }
 
 void write_motion(const Motion& motion, const std::string& path, const WriteOptions& options) {

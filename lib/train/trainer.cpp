@@ -124,20 +124,10 @@ void check_resume_compatible(const json& stored, const json& now, const std::str
   }
 }
 
-// Index permutation that swaps left/right joints (CMU naming: l<name> <-> r<name>).
+// Index permutation that swaps left/right joints (ban::mirror_joints).
 std::vector<int64_t> mirror_permutation(const Skeleton& s) {
-  std::vector<int64_t> p(s.size());
-  std::iota(p.begin(), p.end(), 0);
-  for (std::size_t j = 0; j < s.size(); ++j) {
-    const std::string& n = s.name(j);
-    if (n.size() > 1 && n[0] == 'l') {
-      if (auto r = s.find("r" + n.substr(1))) {
-        p[j] = static_cast<int64_t>(*r);
-        p[*r] = static_cast<int64_t>(j);
-      }
-    }
-  }
-  return p;
+  const std::vector<std::size_t> m = mirror_joints(s);  // ban/skeleton.hpp
+  return std::vector<int64_t>(m.begin(), m.end());
 }
 
 // A damage mask [T, J] (true = kept) for a window with `frames` real frames; a long gap hits
@@ -275,6 +265,7 @@ TrainResult train(const TrainerOptions& o) {
     info.skeleton = skeleton;
     info.fps = o.fps();
     info.preprocess = dopt.preprocess();
+    info.preprocess.frame(frame_joints_for(skeleton, info.preprocess.frame()));  // as prepare_clip did
     info.normaliser = fit_normaliser(clips);
     torch::manual_seed(static_cast<std::uint64_t>(mix(o.seed(), 0xA11CE)));
     model = make_network(info);

@@ -22,6 +22,9 @@ struct BAN_API ManifestEntry {
   std::string format;  // "amc" or "bvh"
   std::string subject;
   std::string skeleton;  // ASF path relative to the manifest's folder (amc only)
+  // Optional column 'unit' (mm, cm, m, in; empty or 'file' = unknown): the length unit of a file
+  // that does not state one itself (BVH). Ignored for formats that state theirs.
+  Unit unit = Unit::File;
   std::string manifest;  // the manifest file and line that list this entry (for messages)
   std::size_t line = 0;
 };
@@ -54,9 +57,10 @@ BAN_API std::vector<std::string> manifest_files(const std::string& dir, const st
 BAN_API Manifest read_manifests(const std::string& dir, const std::vector<std::string>& specs);
 
 struct BAN_API LoadOptions {
-  std::string asf;         // skeleton for .amc; empty = look for <subject>.asf near the file
-  Unit unit = Unit::File;  // output unit; File keeps the file's own unit (converting needs its size)
-  double fps = 0.0;        // AMC (no frame rate): 0 = 120; CSV: fills in a missing '# fps='
+  std::string asf;             // skeleton for .amc; empty = look for <subject>.asf near the file
+  Unit unit = Unit::File;      // output unit; File keeps the file's own unit (converting needs its size)
+  double fps = 0.0;            // AMC (no frame rate): 0 = 120; CSV: fills in a missing '# fps='
+  Unit bvh_unit = Unit::File;  // the unit a .bvh file's numbers are in (BVH does not say); File = unknown
   bool include_end_sites = false;
 };
 
@@ -64,6 +68,15 @@ struct BAN_API LoadOptions {
 // options.asf uses <subject>.asf from the file's folder or <folder>/../asf/ (subject = file
 // name up to the first '_'); IoError when none exists.
 BAN_API Motion read_motion(const std::string& path, const LoadOptions& options = {});
+
+// The format most entries have (ties: amc, then bvh, then csv); "" for an empty manifest. Loaders
+// that need one skeleton layout use it as their default filter.
+BAN_API std::string main_format(const Manifest& manifest);
+
+// Reads one manifest entry: its path and skeleton resolved against manifest.root, its fps for
+// formats without one (AMC) and its unit for formats that do not state theirs (BVH); converted to
+// `unit` (File = as read). Errors as read_motion.
+BAN_API Motion read_entry(const Manifest& manifest, const ManifestEntry& entry, Unit unit = Unit::File);
 
 struct BAN_API WriteOptions {
   // .c3d: rewrite motion.source when it is a C3D file with the same points and frames (keeping

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Trains the Bandai Namco 22-joint models (the BAN member and the masked-BiLSTM member of the
+# default fill) on scripts/bandai_split.sh's training split, with the same budget and learning-rate
+# schedule for both (minutes on one core: 55 + 25 + 15 at lr 1e-3, 3e-4, 1e-4), rotations and
+# extremity-weighted gaps, as for the CMU models. Every stage checkpoints and resumes: run the
+# script again after an interruption and it continues (a finished stage leaves OUT.stageN).
+#
+#   scripts/train_bandai.sh WORK_DIR [BAN]      (BAN: the ban executable; default build/bin/ban)
+#
+# Writes WORK_DIR/split, WORK_DIR/ban-bn22.pt and WORK_DIR/lstm-bn22.pt with their JSONL logs.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+work=${1:?usage: train_bandai.sh WORK_DIR [BAN]}
+ban=${2:-$root/build/bin/ban}
+mkdir -p "$work"
+[[ -f "$work/split/train/manifest.tsv" ]] || "$root/scripts/bandai_split.sh" "$work/split"
+
+stage() {  # stage OUT N LR MINUTES ARGS...: one resumable training stage
+  local out=$1 n=$2 lr=$3 minutes=$4; shift 4
+  [[ -e "$out.stage$n" ]] && return 0
+  local resume=()
+  [[ -e "$out.train" ]] && resume=(--resume)
+  "$ban" train --data "$work/split/train" --out "$out" --log "$out.log.jsonl" --lr "$lr" --max-minutes "$minutes" "${resume[@]}" "$@"
+  touch "$out.stage$n"
+}
+aug=(--rotate 0.3 --extremity-share 0.5)
+for arch in ban lstm; do
+  out=$work/$arch-bn22.pt
+  extra=(--architecture "$arch" --preset cpu "${aug[@]}")
+  [[ $arch == lstm ]] && extra+=(--hidden 192)
+  stage "$out" 1 1e-3 55 "${extra[@]}"
+  stage "$out" 2 3e-4 25 "${extra[@]}"
+  stage "$out" 3 1e-4 15 "${extra[@]}"
+done
+echo "models: $work/ban-bn22.pt $work/lstm-bn22.pt"
