@@ -33,6 +33,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 
 set(BAN_WARNINGS -Wall -Wextra -Wpedantic)
 if(BAN_SANITIZE)
@@ -91,7 +92,7 @@ target_compile_definitions(ban_core PRIVATE
   BAN_VERSION_STRING="${PROJECT_VERSION}"
   BAN_DATA_RELATIVE="${BAN_DATA_RELATIVE}"
   BAN_TORCH_SONAME="${BAN_TORCH_SONAME}")
-target_link_libraries(ban_core PRIVATE fmt::fmt Eigen3::Eigen nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_link_libraries(ban_core PRIVATE fmt::fmt Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 target_link_libraries(ban_torch
   PUBLIC ban_core torch
   PRIVATE fmt::fmt Eigen3::Eigen nlohmann_json::nlohmann_json)

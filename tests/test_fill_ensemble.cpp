@@ -52,6 +52,13 @@ class TruthFiller : public ban::GapFiller {
   std::string name_;
 };
 
+// Always fails, as a member whose model cannot run would.
+class FailingFiller : public ban::GapFiller {
+ public:
+  std::string name() const override { return "failing"; }
+  ban::Motion fill(const ban::Motion& damaged) const override { throw ban::DataError("cannot fill", damaged.source); }
+};
+
 }  // namespace
 
 TEST_CASE("the ensemble gives a gap to the member that was right on its probes") {
@@ -182,11 +189,31 @@ TEST_CASE("the ensemble keeps observed values bit for bit and works with real fi
   const ban::Motion spline = ban::SplineFiller().fill(damaged), linear = ban::LinearFiller().fill(damaged);
   CHECK(max_missing_error(truth, damaged, out) <=
         std::max(max_missing_error(truth, damaged, linear), max_missing_error(truth, damaged, spline)) + 1e-9);
+  // Members filled at the same time give the same bytes as one after the other.
+  ban::EnsembleOptions serial;
+  serial.threads = 1;
+  const ban::EnsembleFiller one_thread(
+      {{std::make_shared<ban::LinearFiller>()}, {std::make_shared<ban::SplineFiller>()}}, serial);
+  CHECK(one_thread.fill(damaged).positions == out.positions);
   REQUIRE(report.size() == 2);
   for (const auto& g : report) {
     CHECK(g.source == "probes");
     CHECK((g.probe_rmse[0] < g.probe_rmse[1]) == (g.weights[0] > g.weights[1]));
     CHECK(g.weights[0] + g.weights[1] == Approx(1.0));
+  }
+}
+
+TEST_CASE("a member's error reaches the caller whether members fill in parallel or not") {
+  ban::Motion damaged = sines(4, 120);
+  for (std::size_t f = 30; f < 40; ++f) hide(damaged, f, 2);
+  for (std::size_t threads : {std::size_t{1}, std::size_t{3}}) {
+    ban::EnsembleOptions o;
+    o.threads = threads;
+    const ban::EnsembleFiller e({{std::make_shared<ban::LinearFiller>()},
+                                 {std::make_shared<FailingFiller>()},
+                                 {std::make_shared<ban::SplineFiller>()}},
+                                o);
+    CHECK_THROWS_AS(e.fill(damaged), ban::DataError);
   }
 }
 

@@ -90,6 +90,15 @@ TEST_CASE("SR-L1 takes its dictionary from training clips or the clip's complete
   for (int a = 0; a < 3; ++a) err = std::max(err, std::abs(out.at(30, 5, a) - truth.at(30, 5, a)));
   CHECK(err < 0.5);  // vs a joint range of ~6 (the frame itself is an atom)
 
+  // Observed patterns solved on several threads: the same bytes as on one.
+  ban::Motion patchy = damaged;
+  for (std::size_t f = 0; f < F; f += 3) hide(patchy, f, f % J);
+  ban::SrL1Options one, many;
+  one.threads = 1;
+  many.threads = 4;
+  CHECK(ban::SrL1Filler(std::vector<ban::Motion>{truth}, one).fill(patchy).positions ==
+        ban::SrL1Filler(std::vector<ban::Motion>{truth}, many).fill(patchy).positions);
+
   ban::Motion other = ban::Motion::make(chain(J + 1), 3, 120.0);
   for (double& v : other.positions) v = 0.0;
   REQUIRE_THROWS_AS(trained.fill(other), ban::SkeletonError);

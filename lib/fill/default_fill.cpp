@@ -1,5 +1,9 @@
 #include "ban/fill/default_fill.hpp"
 
+#include <fstream>
+#include <mutex>
+
+#include "ban/error.hpp"
 #include "ban/fill/interpolate.hpp"
 #include "ban/fill/lrmc.hpp"
 #include "ban/fill/pca.hpp"
@@ -7,29 +11,50 @@
 
 namespace ban {
 
-DefaultFiller::DefaultFiller(const DefaultFillOptions& options) {
-  // Priors: RMSE = a + b * gap seconds, least-squares fits to the pooled RMSE of each method on
-  // one-joint and extremity gaps of 0.5-2 s on the val split (docs/model.md, "The default fill").
-  std::vector<EnsembleMember> members;
-  auto ban = std::make_shared<Recoverer>(options.ban);
-  model_skeleton_ = ban->skeleton();
-  members.emplace_back(ban, 0.034, 0.023, "ban");
-  RecoverOptions lstm = options.ban;
-  lstm.model_path =
-      options.lstm_model.empty() ? Recoverer::shipped_model_path("baselines/lstm-cmu31.pt") : options.lstm_model;
-  members.emplace_back(std::make_shared<Recoverer>(lstm), 0.036, 0.012, "lstm");
-  SrL1Options sr;
-  sr.match_scale = true;
-  const std::string dictionary =
-      options.dictionary.empty() ? Recoverer::shipped_model_path("sr-l1-cmu31.json") : options.dictionary;
-  members.emplace_back(std::make_shared<SrL1Filler>(SrL1Filler::load_dictionary(dictionary, sr)), 0.028, 0.004,
-                       "sr-l1");
-  members.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
-  members.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
-  members.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
-  ensemble_ = std::make_shared<EnsembleFiller>(std::move(members), options.ensemble, "ensemble");
-  // Without a model for the clip: the fillers that need none. Priors are rough guesses (no
-  // marker validation data was used); the probes decide wherever they can be placed.
+namespace {
+
+// A network member that loads its model on first use (once, whichever thread comes first), so
+// the ensemble's other members need not wait for LibTorch.
+class LazyRecoverer final : public GapFiller {
+ public:
+  // IoError now when the model file cannot be opened; whether it loads is found on first use.
+  explicit LazyRecoverer(RecoverOptions options) : options_(std::move(options)) {
+    if (!std::ifstream(options_.model_path, std::ios::binary))
+      throw IoError("cannot open the model file", options_.model_path);
+  }
+  std::string name() const override { return "ban"; }
+  Motion fill(const Motion& damaged) const override {
+    std::call_once(once_, [&] { recoverer_ = std::make_shared<Recoverer>(options_); });
+    return recoverer_->fill(damaged);
+  }
+
+ private:
+  RecoverOptions options_;
+  mutable std::once_flag once_;
+  mutable std::shared_ptr<Recoverer> recoverer_;
+};
+
+InstalledModel model_set(const DefaultFillOptions& o) {
+  InstalledModel m = describe_model_file(o.ban.model_path.empty() ? Recoverer::default_model_path() : o.ban.model_path);
+  // Members the file's folder lacks come from the installed set with the same joints (a BAN
+  // model trained elsewhere still gets the shipped LSTM and dictionary of its skeleton); explicit
+  // files win.
+  for (const InstalledModel& installed : installed_models()) {
+    if (installed.skeleton.names() != m.skeleton.names()) continue;
+    if (m.lstm.empty()) m.lstm = installed.lstm;
+    if (m.dictionary.empty()) m.dictionary = installed.dictionary;
+    break;
+  }
+  if (!o.lstm_model.empty()) m.lstm = o.lstm_model;
+  if (!o.dictionary.empty()) m.dictionary = o.dictionary;
+  return m;
+}
+
+}  // namespace
+
+std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options) {
+  // Priors are rough guesses (no marker validation data was used); the probes decide wherever
+  // they can be placed.
   std::vector<EnsembleMember> classical;
   classical.emplace_back(std::make_shared<SrL1Filler>(), 0.03, 0.01, "sr-l1");
   classical.emplace_back(std::make_shared<PcaFiller>(), 0.04, 0.04, "pca");
@@ -37,7 +62,39 @@ DefaultFiller::DefaultFiller(const DefaultFillOptions& options) {
   classical.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
   classical.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
   classical.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
-  classical_ = std::make_shared<EnsembleFiller>(std::move(classical), options.ensemble, "classical");
+  return std::make_shared<EnsembleFiller>(std::move(classical), options, "classical");
+}
+
+DefaultFiller::DefaultFiller(const DefaultFillOptions& options) : DefaultFiller(model_set(options), options) {}
+
+DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptions& options)
+    : model_skeleton_(model.skeleton) {
+  // Priors: RMSE = a + b * gap seconds, least-squares fits to the pooled RMSE of each method on
+  // one-joint and extremity gaps of 0.5-2 s on the val split (docs/model.md, "The default fill").
+  // cost: relative fill times (docs/recovery.md, "Speed"), so the slowest start first.
+  std::vector<EnsembleMember> members;
+  RecoverOptions ban = options.ban;
+  ban.model_path = model.ban;
+  members.emplace_back(std::make_shared<LazyRecoverer>(ban), 0.034, 0.023, "ban");
+  members.back().cost = 2.0;
+  if (!model.lstm.empty()) {
+    RecoverOptions lstm = options.ban;
+    lstm.model_path = model.lstm;
+    members.emplace_back(std::make_shared<LazyRecoverer>(lstm), 0.036, 0.012, "lstm");
+    members.back().cost = 1.0;
+  }
+  if (!model.dictionary.empty()) {
+    SrL1Options sr;
+    sr.match_scale = true;
+    members.emplace_back(std::make_shared<SrL1Filler>(SrL1Filler::load_dictionary(model.dictionary, sr)), 0.028, 0.004,
+                         "sr-l1");
+    members.back().cost = 4.0;
+  }
+  members.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
+  members.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
+  members.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
+  ensemble_ = std::make_shared<EnsembleFiller>(std::move(members), options.ensemble, "ensemble");
+  classical_ = classical_ensemble(options.ensemble);
 }
 
 Motion DefaultFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,

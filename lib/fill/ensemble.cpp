@@ -1,10 +1,13 @@
 #include "ban/fill/ensemble.hpp"
 
+#include <numeric>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 
+#include "../util/parallel.hpp"
 #include "ban/error.hpp"
 #include "ban/fill/gap_policy.hpp"
 
@@ -235,15 +238,20 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
   const bool any_probe = probed.observed != damaged.observed;
 
   // ---- every member fills the probed copy (and the clip itself unless single_pass) ------------
-  std::vector<Motion> fills, probe_fills;
-  if (member_seconds) member_seconds->assign(K, 0.0);
-  for (std::size_t k = 0; k < K; ++k) {
+  std::vector<Motion> fills(any_probe && options_.single_pass ? 0 : K), probe_fills(any_probe ? K : 0);
+  std::vector<double> seconds(K, 0.0);
+  std::vector<std::size_t> order(K);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return members_[a].cost > members_[b].cost; });
+  detail::parallel_for(K, options_.threads, [&](std::size_t i) {
+    const std::size_t k = order[i];
     const auto started = std::chrono::steady_clock::now();
-    if (any_probe) probe_fills.push_back(checked_fill(members_[k], probed, damaged));
-    if (!any_probe || !options_.single_pass) fills.push_back(checked_fill(members_[k], damaged, damaged));
-    if (member_seconds)
-      (*member_seconds)[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  }
+    if (any_probe) probe_fills[k] = checked_fill(members_[k], probed, damaged);
+    if (!fills.empty()) fills[k] = checked_fill(members_[k], damaged, damaged);
+    seconds[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  });
+  if (member_seconds) *member_seconds = seconds;
   const std::vector<Motion>& used = any_probe && options_.single_pass ? probe_fills : fills;
 
   // ---- per-gap weights from the probes (pooled per joint, then per clip, when too few) --------

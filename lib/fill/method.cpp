@@ -1,5 +1,7 @@
 #include "ban/fill/method.hpp"
 
+#include "ban/recover/model_pick.hpp"
+
 #include "ban/cmu_skeleton.hpp"
 #include "ban/convention.hpp"
 #include "ban/error.hpp"
@@ -90,13 +92,31 @@ std::vector<std::string> member_names(const EnsembleFiller& ensemble) {
   return names;
 }
 
+// No installed model fits: the classical ensemble, and LibTorch never loads.
+MethodFill fill_classical_ensemble(const Motion& named, const Motion& damaged, const EnsembleOptions& options,
+                                   MethodFill out) {
+  const std::shared_ptr<EnsembleFiller> classical = classical_ensemble(options);
+  out.motion = classical->fill(named, &out.gaps);
+  out.motion.skeleton = damaged.skeleton;
+  out.used = "the classical ensemble";
+  out.member_names = member_names(*classical);
+  return out;
+}
+
 MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   DefaultFillOptions o;
   o.ban = spec.recover;
   o.ban.joint_map.clear();  // the clip is renamed once, for every member
-  const DefaultFiller filler(o);
   const Motion named = rename_joints(damaged, spec.recover.joint_map);
   MethodFill out;
+  std::optional<InstalledModel> model;
+  if (spec.recover.model_path.empty()) {  // --model overrides the pick
+    ModelPick pick = pick_model(named, installed_models());
+    out.model = pick.message;
+    if (!pick.model) return fill_classical_ensemble(named, damaged, o.ensemble, std::move(out));
+    model = std::move(pick.model);
+  }
+  const DefaultFiller filler = model ? DefaultFiller(*model, o) : DefaultFiller(o);
   if (auto map = mappable(named, filler.model_skeleton(), spec, out.mapping)) {
     const Motion model_order = to_model_order(damaged, filler.model_skeleton(), *map);
     const Motion rest = map->unmapped.empty() ? damaged : filler.classical().fill(damaged);

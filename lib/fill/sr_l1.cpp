@@ -6,6 +6,7 @@
 
 #include "ban/error.hpp"
 #include "ban/util/atomic_file.hpp"
+#include "../util/parallel.hpp"
 #include "baseline_support.hpp"
 
 #include <nlohmann/json.hpp>
@@ -34,61 +35,72 @@ void centre_axes(MatrixXd& A) {
   }
 }
 
-// Lasso codes for the columns of Y over dictionary D (both already centred) by FISTA.
-MatrixXd lasso(const MatrixXd& D, const MatrixXd& Y, const SrL1Options& o) {
+// Lasso codes for the columns of Y over dictionary D (both already centred) by FISTA, in single
+// precision (twice the SIMD width of double; the codes are refitted or used as they are, and the
+// fill error is centimetres against float rounding of 1e-7 relative).
+MatrixXd lasso(const MatrixXd& D_in, const MatrixXd& Y_in, const SrL1Options& o) {
+  using Eigen::MatrixXf;
+  using Eigen::VectorXf;
+  const MatrixXf D = D_in.cast<float>(), Y = Y_in.cast<float>();
   const Index N = D.cols(), B = Y.cols();
   // Lipschitz constant ||D||_2^2 by power iteration (a small overestimate is safe).
-  VectorXd v = VectorXd::Ones(N) / std::sqrt(static_cast<double>(N));
-  double L = 0.0;
+  VectorXf v = VectorXf::Ones(N) / std::sqrt(static_cast<float>(N));
+  float L = 0.0f;
   for (int it = 0; it < 50; ++it) {
-    VectorXd u = D.transpose() * (D * v);
-    const double n = u.norm();
+    VectorXf u = D.transpose() * (D * v);
+    const float n = u.norm();
     if (n == 0.0) break;
-    if (std::abs(n - L) <= 1e-6 * n) {
+    if (std::abs(n - L) <= 1e-6f * n) {
       L = n;
       break;
     }
     L = n;
     v = u / n;
   }
-  if (L == 0.0) return MatrixXd::Zero(N, B);
-  L *= 1.01;
-  const MatrixXd DtY = D.transpose() * Y;
-  VectorXd lambda(B);
-  for (Index b = 0; b < B; ++b) lambda(b) = o.lambda * DtY.col(b).cwiseAbs().maxCoeff();
-  const MatrixXd G = D.transpose() * D;  // N x N: cheaper than two products per step when N is small
-  const bool use_gram = N <= 2 * D.rows();
-  MatrixXd A = MatrixXd::Zero(N, B), A_prev = A, Z = A;
-  double t = 1.0;
+  if (L == 0.0f) return MatrixXd::Zero(N, B);
+  L *= 1.01f;
+  const MatrixXf DtY = D.transpose() * Y;
+  VectorXf lambda(B);
+  for (Index b = 0; b < B; ++b) lambda(b) = static_cast<float>(o.lambda) * DtY.col(b).cwiseAbs().maxCoeff();
+  const bool use_gram = N <= 2 * D.rows();  // N x N Gram: cheaper than two products per step when N is small
+  const MatrixXf G = use_gram ? MatrixXf(D.transpose() * D) : MatrixXf();
+  MatrixXf A = MatrixXf::Zero(N, B), A_prev = A, Z = A, grad(N, B);
+  float t = 1.0f;
   for (std::size_t it = 0; it < o.max_iterations; ++it) {
-    const MatrixXd grad = use_gram ? MatrixXd(G * Z - DtY) : MatrixXd(D.transpose() * (D * Z) - DtY);
-    A_prev = A;
+    if (use_gram) {
+      grad.noalias() = G * Z;
+    } else {
+      grad.noalias() = D.transpose() * (D * Z);
+    }
+    grad -= DtY;
+    A_prev.swap(A);
     A = Z - grad / L;
     for (Index b = 0; b < B; ++b) {
-      const double thr = lambda(b) / L;
-      A.col(b) = A.col(b).unaryExpr([thr](double x) { return x > thr ? x - thr : (x < -thr ? x + thr : 0.0); });
+      const float thr = lambda(b) / L;
+      A.col(b) = A.col(b).unaryExpr([thr](float x) { return x > thr ? x - thr : (x < -thr ? x + thr : 0.0f); });
     }
-    const double t_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
-    Z = A + ((t - 1.0) / t_next) * (A - A_prev);
+    const float t_next = 0.5f * (1.0f + std::sqrt(1.0f + 4.0f * t * t));
+    Z = A + ((t - 1.0f) / t_next) * (A - A_prev);
     t = t_next;
-    const double scale = std::max(A.cwiseAbs().maxCoeff(), 1e-300);
-    if ((A - A_prev).cwiseAbs().maxCoeff() <= o.tolerance * scale) break;
+    const float scale = std::max(A.cwiseAbs().maxCoeff(), 1e-30f);
+    if ((A - A_prev).cwiseAbs().maxCoeff() <= static_cast<float>(o.tolerance) * scale) break;
   }
+  MatrixXd codes = A.cast<double>();
   if (o.debias) {
     for (Index b = 0; b < B; ++b) {
       std::vector<Index> support;
-      const double top = A.col(b).cwiseAbs().maxCoeff();
+      const double top = codes.col(b).cwiseAbs().maxCoeff();
       for (Index i = 0; i < N; ++i)
-        if (std::abs(A(i, b)) > 1e-9 * top) support.push_back(i);
+        if (std::abs(codes(i, b)) > 1e-6 * top) support.push_back(i);
       if (support.empty() || static_cast<Index>(support.size()) > D.rows()) continue;
       MatrixXd Ds(D.rows(), static_cast<Index>(support.size()));
-      for (std::size_t s = 0; s < support.size(); ++s) Ds.col(static_cast<Index>(s)) = D.col(support[s]);
-      const VectorXd coef = Ds.colPivHouseholderQr().solve(Y.col(b));
-      A.col(b).setZero();
-      for (std::size_t s = 0; s < support.size(); ++s) A(support[s], b) = coef(static_cast<Index>(s));
+      for (std::size_t s = 0; s < support.size(); ++s) Ds.col(static_cast<Index>(s)) = D_in.col(support[s]);
+      const VectorXd coef = Ds.colPivHouseholderQr().solve(Y_in.col(b));
+      codes.col(b).setZero();
+      for (std::size_t s = 0; s < support.size(); ++s) codes(support[s], b) = coef(static_cast<Index>(s));
     }
   }
-  return A;
+  return codes;
 }
 
 }  // namespace
@@ -318,7 +330,12 @@ Motion SrL1Filler::fill_as_is(const Motion& damaged) const {
     }
     groups[pattern].push_back(f);
   }
-  for (const auto& [pattern, frames] : groups) {
+  // Each group writes only its own frames' rows of `estimate`, so groups run in parallel.
+  std::vector<const std::pair<const std::vector<std::uint8_t>, std::vector<std::size_t>>*> work;
+  for (const auto& g : groups) work.push_back(&g);
+  detail::parallel_for(work.size(), options_.threads, [&](std::size_t w) {
+    const std::vector<std::uint8_t>& pattern = work[w]->first;
+    const std::vector<std::size_t>& frames = work[w]->second;
     std::vector<Index> rows;
     for (std::size_t j = 0; j < J; ++j)
       if (pattern[j])
@@ -344,7 +361,7 @@ Motion SrL1Filler::fill_as_is(const Motion& damaged) const {
       const Index f = static_cast<Index>(frames[static_cast<std::size_t>(b)]);
       for (Index c = 0; c < static_cast<Index>(D); ++c) estimate(f, c) = fitted(c, b) + t[c % 3];
     }
-  }
+  });
   return fill_detail::assemble(damaged, estimate, determined);
 }
 

@@ -117,6 +117,7 @@ void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI:
   const std::size_t filled = r.motion.observed_count() - damaged.observed_count();  // missing, unless left open
   fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", a.in, filled, total, r.used,
              detail(r, spec.method), a.out);
+  if (!r.model.empty()) fmt::print("model: {}\n", r.model);
   if (!r.mapping.empty()) fmt::print("joints: {}\n", r.mapping);
   print_open(damaged, outcomes);
   if (!a.report.empty()) {

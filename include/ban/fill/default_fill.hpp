@@ -1,5 +1,6 @@
-// The default fill `ban recover` uses: an EnsembleFiller (ban/fill/ensemble.hpp) over the shipped
-// BAN model, the shipped masked-BiLSTM model, SR-L1 over the shipped pose dictionary, the local
+// The default fill `ban recover` uses: an EnsembleFiller (ban/fill/ensemble.hpp) over a BAN
+// model, the masked-BiLSTM model and SR-L1 over the pose dictionary of the same model set
+// (the shipped CMU-31 set by default; ban/recover/model_pick.hpp picks one by the clip), the local
 // spline, one global spline per joint axis and linear interpolation, weighted per gap by their
 // errors on probe gaps of the same clip. Torch-free header; the networks load when it is made.
 #pragma once
@@ -12,6 +13,7 @@
 
 #include "ban/fill/ensemble.hpp"
 #include "ban/recover.hpp"
+#include "ban/recover/model_pick.hpp"
 
 namespace ban {
 
@@ -31,12 +33,23 @@ struct BAN_API DefaultFillOptions {
   }();
 };
 
+// The classical ensemble (no model): SR-L1 and PCA over the clip's own complete frames, LRMC,
+// the local and global splines and linear interpolation, with the probes of `options`.
+BAN_API std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options);
+
 class BAN_API DefaultFiller : public GapFiller {
  public:
-  // Loads every member now. Member priors (EnsembleMember): expected RMSE against gap length,
-  // fitted on the val split. Throws IoError / CheckpointError / ParseError when a file cannot be
-  // loaded.
+  // The model set of options.ban.model_path (empty = the shipped models/ban-cmu31.pt), with
+  // options.lstm_model and options.dictionary when given. Reads the pose dictionary and the model
+  // file's joints now; the networks load on first use, in the thread that fills with them, so
+  // LibTorch loads while SR-L1 runs. Member priors (EnsembleMember): expected RMSE against gap
+  // length, fitted on the CMU val split (used for every model set). Throws IoError /
+  // CheckpointError / ParseError when a file cannot be read (a network file that reads but does
+  // not load throws from fill()).
   explicit DefaultFiller(const DefaultFillOptions& options = {});
+  // The members of `model` (ban/recover/model_pick.hpp): its BAN model, and its LSTM and pose
+  // dictionary where the set has them (a member it lacks is left out).
+  DefaultFiller(const InstalledModel& model, const DefaultFillOptions& options);
   std::string name() const override { return "ensemble"; }
   // A clip fits the model when its joint names are the model's (in any order is not enough: the
   // same order, as `ban recover` renames with --joint-map first). A clip that does not fit (a

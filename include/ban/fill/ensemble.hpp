@@ -56,6 +56,9 @@ struct BAN_API EnsembleOptions {
   // (ban/fill/bone_constraint.hpp). Off = the weighted mean as it is.
   bool constrain_bones = false;
   BoneConstraintOptions bones;
+  // Members fill at the same time on up to this many threads (0 = one per core; 1 = one after
+  // the other), the costliest (EnsembleMember::cost) first. The result does not depend on it.
+  std::size_t threads = 0;
 };
 
 // A member and its prior: the RMSE it is expected to make on a gap of L seconds,
@@ -71,6 +74,7 @@ struct BAN_API EnsembleMember {
   double prior_metres;             // > 0
   double prior_metres_per_second;  // >= 0
   std::string name;                // in reports; empty = filler->name()
+  double cost = 1.0;               // relative fill time: with several threads the costliest start first
   double prior(double seconds) const { return prior_metres + prior_metres_per_second * seconds; }
 };
 

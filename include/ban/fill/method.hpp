@@ -55,6 +55,9 @@ struct BAN_API MethodFill {
   // classical fill did; or why it could not be mapped. Empty when the names are the model's.
   std::string mapping;
   bool mapped = false;  // filled through that map (gaps then index the model's joints)
+  // Ensemble without a model file given: the model set picked for the clip and why, or why none
+  // fits (then `used` is the classical ensemble and no network ran).
+  std::string model;
 };
 
 // Fills every gap of `damaged` with spec.method. A clip whose joints are not the model's (and no

@@ -21,7 +21,7 @@ struct BAN_API SrL1Options {
   // The l1 weight, relative to the smallest weight that gives the all-zero code
   // (||D_o^T y_o||_inf of the frame): the code minimises 1/2 ||D_o a - y_o||^2 + lambda ||a||_1.
   double lambda = 0.001;
-  // FISTA (Beck & Teboulle 2009) iterations per frame, and the stop when no code changes by
+  // FISTA (Beck & Teboulle 2009, in single precision) iterations per frame, and the stop when no code changes by
   // more than tolerance (relative to its largest coefficient).
   std::size_t max_iterations = 200;
   double tolerance = 1e-4;
@@ -30,6 +30,9 @@ struct BAN_API SrL1Options {
   bool debias = false;
   // Dictionaries larger than this are subsampled evenly (cost is linear in the atom count).
   std::size_t max_atoms = 256;
+  // Threads that solve the frames' observed patterns in parallel (0 = one per core). The result
+  // does not depend on it.
+  std::size_t threads = 0;
   // With a training dictionary: scale the clip so its mean bone length (over frames where both
   // ends of a bone are observed) equals the dictionary's, fill, scale back. Makes the dictionary
   // work for any length unit and for people of another size. Off = the clip as it is.

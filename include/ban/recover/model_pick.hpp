@@ -1,0 +1,49 @@
+// The right model for a clip, picked by itself: every installed model set (a BAN model file
+// `ban-<tag>.pt`, with the default fill's other members beside it when present:
+// `baselines/lstm-<tag>.pt` and `sr-l1-<tag>.json`), and the one whose skeleton a clip fits.
+// Torch-free: the joints come from the model file's meta section, no network is loaded.
+#pragma once
+
+#include "ban/export.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ban/motion.hpp"
+#include "ban/skeleton.hpp"
+
+namespace ban {
+
+struct BAN_API InstalledModel {
+  std::string tag;         // "cmu31" for ban-cmu31.pt
+  std::string ban;         // the BAN model file
+  std::string lstm;        // baselines/lstm-<tag>.pt, or empty when not installed
+  std::string dictionary;  // sr-l1-<tag>.json, or empty when not installed
+  Skeleton skeleton;       // the model's joints and parents, in its order
+  double fps = 0.0;
+};
+
+// The model set of one BAN model file `ban-<tag>.pt` (its members looked up beside it as above;
+// a file of another name has tag "" and no members beside it). CheckpointError / IoError naming
+// the file when it cannot be read.
+BAN_API InstalledModel describe_model_file(const std::string& path);
+
+// The model sets in `dirs` (each a models folder, searched in order; a tag found twice keeps the
+// first); no dirs = the shipped folder (share/ban/models next to libban_core), then every folder
+// of $BAN_MODEL_PATH (':'-separated). A missing folder is skipped; an unreadable model file is a
+// CheckpointError or IoError naming it.
+BAN_API std::vector<InstalledModel> installed_models(const std::vector<std::string>& dirs = {});
+
+struct BAN_API ModelPick {
+  std::optional<InstalledModel> model;  // none: no installed model fits the clip
+  bool by_convention = false;           // picked through the naming convention (ban/convention.hpp)
+  std::string message;                  // which model and why, or why none fits
+};
+
+// The first model whose joints are the clip's (same names, same order); else the first the clip
+// maps onto through its naming convention with bone lengths that fit (map_onto_model); else none,
+// with the closest model and what did not match.
+BAN_API ModelPick pick_model(const Motion& clip, const std::vector<InstalledModel>& models);
+
+}  // namespace ban

@@ -1,0 +1,123 @@
+#include "ban/recover/model_pick.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "ban/convention.hpp"
+#include "ban/error.hpp"
+#include "ban/train/checkpoint_file.hpp"
+#include "library_dir.hpp"
+
+namespace ban {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> default_dirs() {
+  std::vector<std::string> dirs;
+  if (const std::string lib = detail::library_dir(); !lib.empty()) {
+    dirs.push_back((fs::path(lib) / BAN_DATA_RELATIVE / "models").lexically_normal().string());
+    dirs.push_back((fs::path(lib) / ".." / "share" / "ban" / "models").lexically_normal().string());
+  }
+  if (const char* env = std::getenv("BAN_MODEL_PATH"); env && *env) {
+    std::string list = env;
+    for (std::size_t start = 0; start <= list.size();) {
+      const std::size_t colon = std::min(list.find(':', start), list.size());
+      if (colon > start) dirs.push_back(list.substr(start, colon - start));
+      start = colon + 1;
+    }
+  }
+  return dirs;
+}
+
+// Joints of `model` the clip lacks, and clip joints the model lacks, for the message.
+std::string difference(const Motion& clip, const InstalledModel& model) {
+  const std::set<std::string> have(clip.skeleton.names().begin(), clip.skeleton.names().end());
+  std::size_t missing = 0;
+  std::string first;
+  for (const std::string& j : model.skeleton.names()) {
+    if (have.count(j)) continue;
+    if (missing++ < 4) first += (first.empty() ? "" : ", ") + j;
+  }
+  const std::size_t n = model.skeleton.size();
+  return std::to_string(n - missing) + " of its " + std::to_string(n) + " joints found" +
+         (missing ? " (missing " + first + (missing > 4 ? ", ..." : "") + ")" : "");
+}
+
+}  // namespace
+
+InstalledModel describe_model_file(const std::string& path) {
+  const fs::path file(path);
+  const std::string stem = file.stem().string();
+  InstalledModel m;
+  m.tag = stem.rfind("ban-", 0) == 0 ? stem.substr(4) : "";
+  m.ban = path;
+  try {
+    const nlohmann::json meta = nlohmann::json::parse(read_checkpoint_file(path).at("meta", path));
+    m.skeleton = Skeleton(meta.at("skeleton").at("names").get<std::vector<std::string>>(),
+                          meta.at("skeleton").at("parents").get<std::vector<int>>());
+    m.fps = meta.value("fps", 0.0);
+  } catch (const nlohmann::json::exception& e) {
+    throw CheckpointError(std::string("model meta section: ") + e.what(), path);
+  } catch (const ArgumentError& e) {
+    throw CheckpointError(std::string("model skeleton: ") + e.message(), path);
+  }
+  if (m.tag.empty()) return m;
+  const fs::path dir = file.parent_path();
+  if (const fs::path lstm = dir / "baselines" / ("lstm-" + m.tag + ".pt"); fs::exists(lstm)) m.lstm = lstm.string();
+  if (const fs::path dict = dir / ("sr-l1-" + m.tag + ".json"); fs::exists(dict)) m.dictionary = dict.string();
+  return m;
+}
+
+std::vector<InstalledModel> installed_models(const std::vector<std::string>& dirs) {
+  std::vector<InstalledModel> out;
+  std::set<std::string> tags, seen_dirs;
+  for (const std::string& d : dirs.empty() ? default_dirs() : dirs) {
+    std::error_code ec;
+    const fs::path dir = fs::weakly_canonical(d, ec);
+    if (ec || !fs::is_directory(dir) || !seen_dirs.insert(dir.string()).second) continue;
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      if (e.is_regular_file() && name.size() > 7 && name.rfind("ban-", 0) == 0 && e.path().extension() == ".pt")
+        files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const fs::path& f : files) {
+      const std::string tag = f.stem().string().substr(4);
+      if (tags.insert(tag).second) out.push_back(describe_model_file(f.string()));
+    }
+  }
+  return out;
+}
+
+ModelPick pick_model(const Motion& clip, const std::vector<InstalledModel>& models) {
+  ModelPick pick;
+  for (const InstalledModel& m : models) {
+    if (clip.skeleton.names() != m.skeleton.names()) continue;
+    pick.model = m;
+    pick.message = m.tag + " (" + fs::path(m.ban).filename().string() + "): the clip's joints are its joints";
+    return pick;
+  }
+  std::string why_not;
+  for (const InstalledModel& m : models) {
+    std::string why;
+    if (map_onto_model(clip, m.skeleton, &why)) {
+      pick.model = m;
+      pick.by_convention = true;
+      pick.message = m.tag + " (" + fs::path(m.ban).filename().string() + "): through the naming convention";
+      return pick;
+    }
+    why_not += (why_not.empty() ? "" : "; ") + m.tag + ": " + difference(clip, m);
+  }
+  pick.message = models.empty() ? "no model is installed"
+                                : "no installed model fits the clip's " + std::to_string(clip.joints()) + " joints (" +
+                                      why_not + ")";
+  return pick;
+}
+
+}  // namespace ban

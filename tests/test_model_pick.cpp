@@ -1,0 +1,93 @@
+// The model picked by the clip's skeleton (ban/recover/model_pick.hpp): installed model sets,
+// exact name match, the naming-convention map with its bone check, and none with a reason.
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "ban/cmu_skeleton.hpp"
+#include "ban/error.hpp"
+#include "ban/io/bvh.hpp"
+#include "ban/io/manifest.hpp"
+#include "ban/recover/model_pick.hpp"
+#include "ban/train/checkpoint_file.hpp"
+#include "support/test_data.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A model file with nothing but the meta section pick_model reads (no weights).
+void write_meta_only_model(const std::string& path, const ban::Skeleton& skeleton) {
+  ban::CheckpointSections sections;
+  const nlohmann::json meta{{"format", "ban-model"},
+                            {"fps", 30.0},
+                            {"skeleton", {{"names", skeleton.names()}, {"parents", skeleton.parents()}}}};
+  sections.set("meta", meta.dump());
+  ban::write_checkpoint_file(path, sections);
+}
+
+}  // namespace
+
+TEST_CASE("installed_models: the shipped CMU-31 set with its LSTM and pose dictionary") {
+  const std::vector<ban::InstalledModel> models = ban::installed_models();
+  REQUIRE(!models.empty());
+  const auto cmu = std::find_if(models.begin(), models.end(), [](const auto& m) { return m.tag == "cmu31"; });
+  REQUIRE(cmu != models.end());
+  CHECK(cmu->skeleton.names() == ban::cmu_skeleton().names());
+  CHECK(cmu->fps == 30.0);
+  CHECK(fs::path(cmu->lstm).filename() == "lstm-cmu31.pt");
+  CHECK(fs::path(cmu->dictionary).filename() == "sr-l1-cmu31.json");
+}
+
+TEST_CASE("pick_model: same joints first, then the naming convention, else none with the reason") {
+  const std::vector<ban::InstalledModel> shipped = ban::installed_models();
+  const ban::Motion amc = ban::io::read_motion(ban::test::cmu_dir() + "/running/09_01.amc");
+  ban::ModelPick pick = ban::pick_model(amc, shipped);
+  REQUIRE(pick.model);
+  CHECK(pick.model->tag == "cmu31");
+  CHECK_FALSE(pick.by_convention);
+
+  // The CMU BVH conversion: other names, mapped through the convention.
+  const ban::Motion bvh = ban::io::read_bvh(ban::test::cmu_dir() + "/bvh_samples/02_01.bvh");
+  pick = ban::pick_model(bvh, shipped);
+  REQUIRE(pick.model);
+  CHECK(pick.model->tag == "cmu31");
+  CHECK(pick.by_convention);
+
+  // A Bandai Namco clip fits no shipped model: the message names the closest and what is missing.
+  const ban::Motion bn = ban::io::read_bvh(ban::test::data_dir() + "/bandai_namco/dataset-1_kick_normal_001.bvh");
+  pick = ban::pick_model(bn, shipped);
+  CHECK_FALSE(pick.model);
+  CHECK_THAT(pick.message, Catch::Contains("cmu31") && Catch::Contains("missing"));
+
+  // ... until a model of its skeleton is installed in another folder; the first folder's sets
+  // come first and a member the set lacks stays empty.
+  const std::string dir = ban::test::scratch_dir("model_pick_extra");
+  write_meta_only_model(dir + "/ban-bn22.pt", bn.skeleton);
+  std::vector<ban::InstalledModel> both = ban::installed_models({dir, ban::test::source_dir() + "/models"});
+  REQUIRE(both.size() >= 2);
+  CHECK(both.front().tag == "bn22");
+  CHECK(both.front().lstm.empty());
+  pick = ban::pick_model(bn, both);
+  REQUIRE(pick.model);
+  CHECK(pick.model->tag == "bn22");
+  pick = ban::pick_model(amc, both);
+  REQUIRE(pick.model);
+  CHECK(pick.model->tag == "cmu31");
+}
+
+TEST_CASE("describe_model_file: a damaged model file is a CheckpointError naming it") {
+  const std::string dir = ban::test::scratch_dir("model_pick_bad");
+  ban::CheckpointSections sections;
+  sections.set("meta", "{\"skeleton\": 3}");
+  ban::write_checkpoint_file(dir + "/ban-bad.pt", sections);
+  try {
+    (void)ban::describe_model_file(dir + "/ban-bad.pt");
+    FAIL("no error");
+  } catch (const ban::CheckpointError& e) {
+    CHECK(e.file() == dir + "/ban-bad.pt");
+  }
+  CHECK_THROWS_AS(ban::installed_models({dir}), ban::CheckpointError);
+  CHECK(ban::installed_models({dir + "/no-such-folder"}).empty());
+}
