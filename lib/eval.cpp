@@ -15,6 +15,7 @@
 #include "ban/fill/interpolate.hpp"
 #include "ban/fill/lrmc.hpp"
 #include "ban/fill/pca.hpp"
+#include "ban/fill/rigid_body.hpp"
 #include "ban/fill/sr_l1.hpp"
 #include "ban/io/manifest.hpp"
 #include "ban/masking.hpp"
@@ -115,6 +116,8 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
   if (name == "spline") return std::make_shared<SplineFiller>();
   if (name == "lrmc") return std::make_shared<LrmcFiller>();
   if (name == "pca") return std::make_shared<PcaFiller>();
+  if (name == "rigid-body") return std::make_shared<RigidBodyFiller>();
+  if (name == "pattern") return std::make_shared<PatternFiller>();
   if (name == "sr-l1") {
     if (data_dir.empty()) return std::make_shared<SrL1Filler>();
     return std::make_shared<SrL1Filler>(sr_l1_from_manifest(data_dir));
@@ -147,12 +150,14 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
     }
     return filler;
   }
-  throw ArgumentError("unknown method '" + name +
-                      "' (available: ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn)");
+  throw ArgumentError(
+      "unknown method '" + name +
+      "' (available: ensemble, linear, spline, lrmc, sr-l1, pca, rigid-body, pattern, ban, ban-network, lstm, "
+      "fcnn)");
 }
 
 std::vector<std::string> available_methods(const std::string& model_path, const std::string& baseline_dir) {
-  std::vector<std::string> m{"linear", "spline", "lrmc", "sr-l1", "pca"};
+  std::vector<std::string> m{"linear", "spline", "lrmc", "sr-l1", "pca", "rigid-body", "pattern"};
   bool have_model = !model_path.empty();
   if (!have_model) {
     try {

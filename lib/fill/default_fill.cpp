@@ -7,6 +7,7 @@
 #include "ban/fill/interpolate.hpp"
 #include "ban/fill/lrmc.hpp"
 #include "ban/fill/pca.hpp"
+#include "ban/fill/rigid_body.hpp"
 #include "ban/fill/sr_l1.hpp"
 
 namespace ban {
@@ -59,6 +60,8 @@ std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& option
   classical.emplace_back(std::make_shared<SrL1Filler>(), 0.03, 0.01, "sr-l1");
   classical.emplace_back(std::make_shared<PcaFiller>(), 0.04, 0.04, "pca");
   classical.emplace_back(std::make_shared<LrmcFiller>(), 0.04, 0.04, "lrmc");
+  classical.emplace_back(std::make_shared<RigidBodyFiller>(), 0.01, 0.01, "rigid-body");
+  classical.emplace_back(std::make_shared<PatternFiller>(), 0.015, 0.03, "pattern");
   classical.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
   classical.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
   classical.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");

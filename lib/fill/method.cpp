@@ -9,6 +9,7 @@
 #include "ban/fill/interpolate.hpp"
 #include "ban/fill/lrmc.hpp"
 #include "ban/fill/pca.hpp"
+#include "ban/fill/rigid_body.hpp"
 #include "ban/fill/sr_l1.hpp"
 
 namespace ban {
@@ -19,10 +20,12 @@ struct Named {
   FillMethod method;
   const char* name;
 };
-constexpr Named kNames[] = {
-    {FillMethod::Ensemble, "ensemble"}, {FillMethod::Ban, "ban"},       {FillMethod::Lstm, "lstm"},
-    {FillMethod::Fcnn, "fcnn"},         {FillMethod::SrL1, "sr-l1"},    {FillMethod::Lrmc, "lrmc"},
-    {FillMethod::Pca, "pca"},           {FillMethod::Spline, "spline"}, {FillMethod::Linear, "linear"}};
+constexpr Named kNames[] = {{FillMethod::Ensemble, "ensemble"}, {FillMethod::Ban, "ban"},
+                            {FillMethod::Lstm, "lstm"},         {FillMethod::Fcnn, "fcnn"},
+                            {FillMethod::SrL1, "sr-l1"},        {FillMethod::Lrmc, "lrmc"},
+                            {FillMethod::Pca, "pca"},           {FillMethod::RigidBody, "rigid-body"},
+                            {FillMethod::Pattern, "pattern"},   {FillMethod::Spline, "spline"},
+                            {FillMethod::Linear, "linear"}};
 
 void check_spec(const MethodSpec& spec) {
   const bool network = is_network(spec.method), ensemble = spec.method == FillMethod::Ensemble;
@@ -149,10 +152,13 @@ Motion with_cmu_bones(Motion m) {
 Motion fill_classical(const Motion& damaged, const MethodSpec& spec) {
   switch (spec.method) {
     case FillMethod::SrL1: {
+      // The shipped CMU-31 pose dictionary for a clip of its joints; any other clip (a marker
+      // set, another skeleton) gets its own complete frames as the dictionary.
+      const Motion named = with_cmu_bones(rename_joints(damaged, spec.recover.joint_map));
       SrL1Options sr;
       sr.match_scale = true;
-      Motion out = SrL1Filler::load_dictionary(Recoverer::shipped_model_path("sr-l1-cmu31.json"), sr)
-                       .fill(with_cmu_bones(rename_joints(damaged, spec.recover.joint_map)));
+      const SrL1Filler shipped = SrL1Filler::load_dictionary(Recoverer::shipped_model_path("sr-l1-cmu31.json"), sr);
+      Motion out = named.skeleton.names() == shipped.joint_names() ? shipped.fill(named) : SrL1Filler().fill(damaged);
       out.skeleton = damaged.skeleton;
       return out;
     }
@@ -160,6 +166,10 @@ Motion fill_classical(const Motion& damaged, const MethodSpec& spec) {
       return LrmcFiller().fill(damaged);
     case FillMethod::Pca:
       return PcaFiller().fill(damaged);
+    case FillMethod::RigidBody:
+      return RigidBodyFiller().fill(damaged);
+    case FillMethod::Pattern:
+      return PatternFiller().fill(damaged);
     case FillMethod::Linear:
       return LinearFiller().fill(damaged);
     default:

@@ -21,9 +21,9 @@
 
 namespace ban {
 
-enum class FillMethod { Ensemble, Ban, Lstm, Fcnn, SrL1, Lrmc, Pca, Spline, Linear };
+enum class FillMethod { Ensemble, Ban, Lstm, Fcnn, SrL1, Lrmc, Pca, RigidBody, Pattern, Spline, Linear };
 
-// "ensemble", "ban", "lstm", "fcnn", "sr-l1", "lrmc", "pca", "spline", "linear".
+// "ensemble", "ban", "lstm", "fcnn", "sr-l1", "lrmc", "pca", "rigid-body", "pattern", "spline", "linear".
 BAN_API const char* to_string(FillMethod method) noexcept;
 // The name above; ArgumentError listing the names for anything else.
 BAN_API FillMethod parse_fill_method(std::string_view name);

@@ -1,0 +1,176 @@
+#include "ban/fill/rigid_body.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "ban/error.hpp"
+#include "ban/fill/gap_policy.hpp"
+#include "ban/fill/interpolate.hpp"
+#include "baseline_support.hpp"
+
+namespace ban {
+
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+Vector3d point(const Motion& m, std::size_t f, std::size_t j) { return {m.at(f, j, 0), m.at(f, j, 1), m.at(f, j, 2)}; }
+
+bool all_observed(const Motion& m, std::size_t f, const std::vector<std::size_t>& joints) {
+  return std::all_of(joints.begin(), joints.end(), [&](std::size_t j) { return m.is_observed(f, j); });
+}
+
+// The first `count` ranked donors observed in every frame of the gap.
+std::vector<std::size_t> gap_donors(const Motion& m, const Gap& g, const std::vector<std::size_t>& ranked,
+                                    std::size_t count) {
+  std::vector<std::size_t> out;
+  for (std::size_t k : ranked) {
+    bool seen = true;
+    for (std::size_t f = g.first; f < g.first + g.length && seen; ++f) seen = m.is_observed(f, k);
+    if (seen) out.push_back(k);
+    if (out.size() == count) break;
+  }
+  return out;
+}
+
+// The nearest frame before (dir < 0) or after the gap where the joint and its donors are observed.
+std::optional<std::size_t> reference(const Motion& m, const Gap& g, const std::vector<std::size_t>& donors, int dir) {
+  std::vector<std::size_t> all = donors;
+  all.push_back(g.joint);
+  if (dir < 0) {
+    for (std::size_t f = g.first; f-- > 0;)
+      if (all_observed(m, f, all)) return f;
+  } else {
+    for (std::size_t f = g.first + g.length; f < m.frames(); ++f)
+      if (all_observed(m, f, all)) return f;
+  }
+  return std::nullopt;
+}
+
+struct Rigid {
+  Matrix3d R;
+  Vector3d t;  // p' = R p + t
+};
+
+// The least-squares rotation and translation taking `from` onto `to` (Kabsch); none when the
+// points are (nearly) collinear, so the rotation about their line is not determined.
+std::optional<Rigid> kabsch(const std::vector<Vector3d>& from, const std::vector<Vector3d>& to) {
+  Vector3d cf = Vector3d::Zero(), ct = Vector3d::Zero();
+  for (std::size_t i = 0; i < from.size(); ++i) cf += from[i], ct += to[i];
+  cf /= static_cast<double>(from.size());
+  ct /= static_cast<double>(to.size());
+  Matrix3d H = Matrix3d::Zero();
+  for (std::size_t i = 0; i < from.size(); ++i) H += (from[i] - cf) * (to[i] - ct).transpose();
+  const Eigen::JacobiSVD<Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Vector3d s = svd.singularValues();
+  if (!(s(1) > 1e-9 * s(0))) return std::nullopt;
+  Matrix3d d = Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  Rigid r;
+  r.R = svd.matrixV() * d * svd.matrixU().transpose();
+  r.t = ct - r.R * cf;
+  return r;
+}
+
+// The gap's frames estimated from reference frame r (nullopt where the transform is undetermined).
+using Estimate = std::vector<std::optional<Vector3d>>;
+
+Estimate rigid_from(const Motion& m, const Gap& g, const std::vector<std::size_t>& donors, std::size_t r) {
+  std::vector<Vector3d> at_r;
+  for (std::size_t k : donors) at_r.push_back(point(m, r, k));
+  const Vector3d marker = point(m, r, g.joint);
+  Estimate out(g.length);
+  for (std::size_t i = 0; i < g.length; ++i) {
+    std::vector<Vector3d> at_f;
+    for (std::size_t k : donors) at_f.push_back(point(m, g.first + i, k));
+    if (const auto T = kabsch(at_r, at_f)) out[i] = T->R * marker + T->t;
+  }
+  return out;
+}
+
+Estimate pattern_from(const Motion& m, const Gap& g, std::size_t donor, std::size_t r) {
+  const Vector3d offset = point(m, r, g.joint) - point(m, r, donor);
+  Estimate out(g.length);
+  for (std::size_t i = 0; i < g.length; ++i) out[i] = point(m, g.first + i, donor) + offset;
+  return out;
+}
+
+// Writes the blend of the estimates from before (r0) and after (r1) into `out`'s gap frames where
+// at least one side is determined; other frames keep their (linear) fill.
+void write_blend(const Gap& g, std::optional<std::size_t> r0, const Estimate& e0, std::optional<std::size_t> r1,
+                 const Estimate& e1, Motion& out) {
+  for (std::size_t i = 0; i < g.length; ++i) {
+    const std::size_t f = g.first + i;
+    const bool a = r0 && e0[i], b = r1 && e1[i];
+    if (!a && !b) continue;
+    double w = b ? 1.0 : 0.0;  // weight of the estimate from after the gap
+    if (a && b) w = static_cast<double>(f - *r0) / static_cast<double>(*r1 - *r0);
+    const Vector3d p = a && b ? Vector3d((1.0 - w) * *e0[i] + w * *e1[i]) : (a ? *e0[i] : *e1[i]);
+    for (int ax = 0; ax < 3; ++ax) out.at(f, g.joint, ax) = p(ax);
+  }
+}
+
+template <typename EstimateFn>
+Motion fill_from_donors(const Motion& damaged, const DonorOptions& options, std::size_t count, EstimateFn estimate) {
+  fill_detail::require_fillable(damaged);
+  Motion out = LinearFiller().fill(damaged);
+  std::vector<std::vector<std::size_t>> ranked(damaged.joints());
+  std::vector<bool> ranked_done(damaged.joints(), false);
+  for (const Gap& g : find_gaps(damaged)) {
+    if (!ranked_done[g.joint]) ranked[g.joint] = rank_donors(damaged, g.joint, options), ranked_done[g.joint] = true;
+    const std::vector<std::size_t> donors = gap_donors(damaged, g, ranked[g.joint], count);
+    if (donors.size() < count) continue;  // the linear fill stays
+    const auto r0 = reference(damaged, g, donors, -1), r1 = reference(damaged, g, donors, +1);
+    const Estimate e0 = r0 ? estimate(damaged, g, donors, *r0) : Estimate(g.length);
+    const Estimate e1 = r1 ? estimate(damaged, g, donors, *r1) : Estimate(g.length);
+    write_blend(g, r0, e0, r1, e1, out);
+  }
+  for (double v : out.positions)
+    if (!std::isfinite(v)) throw InternalError("donor fill produced a non-finite value", damaged.source);
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::size_t> rank_donors(const Motion& clip, std::size_t joint, const DonorOptions& options) {
+  if (joint >= clip.joints()) throw ArgumentError("rank_donors: no joint " + std::to_string(joint), clip.source);
+  std::vector<std::pair<double, std::size_t>> scored;
+  for (std::size_t k = 0; k < clip.joints(); ++k) {
+    if (k == joint) continue;
+    std::size_t n = 0;
+    double mean = 0.0, m2 = 0.0;  // Welford over the frames where both are observed
+    for (std::size_t f = 0; f < clip.frames(); ++f) {
+      if (!clip.is_observed(f, joint) || !clip.is_observed(f, k)) continue;
+      const double d = (point(clip, f, joint) - point(clip, f, k)).norm(), delta = d - mean;
+      mean += delta / static_cast<double>(++n);
+      m2 += delta * (d - mean);
+    }
+    if (n < std::max<std::size_t>(options.min_common_frames, 2) || !(mean > 0.0)) continue;
+    const double spread = std::sqrt(m2 / static_cast<double>(n - 1));
+    if (spread <= options.max_relative_spread * mean) scored.emplace_back(spread, k);
+  }
+  std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::size_t> out;
+  for (const auto& s : scored) out.push_back(s.second);
+  return out;
+}
+
+RigidBodyFiller::RigidBodyFiller(const RigidBodyOptions& options) : options_(options) {
+  if (options_.cluster_size < 3) throw ArgumentError("rigid-body fill needs a cluster of at least 3 donors");
+}
+
+Motion RigidBodyFiller::fill(const Motion& damaged) const {
+  return fill_from_donors(damaged, options_.donors, options_.cluster_size, rigid_from);
+}
+
+Motion PatternFiller::fill(const Motion& damaged) const {
+  return fill_from_donors(damaged, options_, 1,
+                          [](const Motion& m, const Gap& g, const std::vector<std::size_t>& donors, std::size_t r) {
+                            return pattern_from(m, g, donors.front(), r);
+                          });
+}
+
+}  // namespace ban
