@@ -89,6 +89,8 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
   if (!model.dictionary.empty()) {
     SrL1Options sr;
     sr.match_scale = true;
+    // Members fill side by side on the cores; SR-L1 on more threads would only take turns with them.
+    if (options.ensemble.threads != 1) sr.threads = 1;
     members.emplace_back(std::make_shared<SrL1Filler>(SrL1Filler::load_dictionary(model.dictionary, sr)), 0.028, 0.004,
                          "sr-l1");
     members.back().cost = 4.0;
