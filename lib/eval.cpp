@@ -16,6 +16,7 @@
 #include "ban/fill/lrmc.hpp"
 #include "ban/fill/pca.hpp"
 #include "ban/fill/rigid_body.hpp"
+#include "ban/recover/model_pick.hpp"
 #include "ban/fill/sr_l1.hpp"
 #include "ban/io/manifest.hpp"
 #include "ban/masking.hpp"
@@ -133,10 +134,13 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
     DefaultFillOptions o;
     o.ban = recover_options;
     o.ban.model_path = model_path;
-    o.lstm_model = baseline_model_path("lstm", baseline_dir);
-    if (!baseline_dir.empty() && fs::exists(fs::path(baseline_dir) / "sr-l1-cmu31.json")) {
-      o.dictionary = (fs::path(baseline_dir) / "sr-l1-cmu31.json").string();
-    }
+    // The model set's own members (DefaultFiller), unless baseline_dir has retrained ones of
+    // that set (lstm-<tag>.pt, sr-l1-<tag>.json).
+    const std::string tag = model_path.empty() ? "cmu31" : describe_model_file(model_path).tag;
+    if (const fs::path p = fs::path(baseline_dir) / ("lstm-" + tag + ".pt"); !baseline_dir.empty() && fs::exists(p))
+      o.lstm_model = p.string();
+    if (const fs::path p = fs::path(baseline_dir) / ("sr-l1-" + tag + ".json"); !baseline_dir.empty() && fs::exists(p))
+      o.dictionary = p.string();
     return std::make_shared<DefaultFiller>(o);
   }
   if (name == "lstm" || name == "fcnn") {

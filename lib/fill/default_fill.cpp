@@ -95,6 +95,10 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
                          "sr-l1");
     members.back().cost = 4.0;
   }
+  if (options.rigid_body) {
+    members.emplace_back(std::make_shared<RigidBodyFiller>(), 0.01, 0.01, "rigid-body");
+    members.emplace_back(std::make_shared<PatternFiller>(), 0.015, 0.03, "pattern");
+  }
   members.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
   members.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
   members.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");

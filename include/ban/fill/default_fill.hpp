@@ -26,6 +26,9 @@ struct BAN_API DefaultFillOptions {
   std::string dictionary;
   // The ensemble's options; the default fill also pulls filled samples to the clip's own bone
   // lengths (EnsembleOptions::constrain_bones on).
+  // The marker fills (ban/fill/rigid_body.hpp) as members beside the networks too: joints that
+  // move rigidly with three others (the pelvis, the upper torso) are then filled from them.
+  bool rigid_body = true;
   EnsembleOptions ensemble = [] {
     EnsembleOptions o;
     o.constrain_bones = true;
