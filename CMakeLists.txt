@@ -29,6 +29,11 @@ endif()
 
 # Debian's TorchConfig reports 1.13.0 for libtorch 1.13.1.
 find_package(Torch 1.13 REQUIRED)
+# torch's c10d Gloo backend (lib/train/distributed.cpp) needs the <gloo/...> headers.
+find_path(BAN_GLOO_INCLUDE_DIR gloo/context.h)
+if(NOT BAN_GLOO_INCLUDE_DIR)
+  message(FATAL_ERROR "gloo headers not found: install libgloo-dev (scripts/setup.sh)")
+endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -53,7 +58,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 # other lib/*.cpp is core. tests/scripts/test_core_torch_free.sh checks the rule.
 set(BAN_TORCH_SOURCES
   lib/dataset.cpp lib/eval.cpp lib/masking_tensor.cpp lib/metrics_tensor.cpp lib/motion_tensor.cpp
-  lib/preprocess.cpp lib/runtime.cpp lib/train/checkpoint.cpp lib/train/trainer.cpp)
+  lib/preprocess.cpp lib/runtime.cpp lib/train/checkpoint.cpp lib/train/distributed.cpp lib/train/trainer.cpp)
 file(GLOB_RECURSE BAN_NN_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lib/nn/*.cpp")
 file(GLOB_RECURSE BAN_ALL_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp")
 list(TRANSFORM BAN_TORCH_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <numeric>
+#include <random>
 
 #include "ban/error.hpp"
 #include "ban/io/manifest.hpp"
@@ -26,6 +28,27 @@ void check_same_joints(const std::vector<Clip>& clips) {
                           c.path);
     }
   }
+}
+
+// The shard of each of n entries: position k of a shuffle seeded by shard_seed gets k mod S.
+std::vector<int64_t> deal_shards(std::size_t n, const DatasetOptions& options) {
+  const int64_t count = options.shard_count();
+  if (count < 1) throw ArgumentError("dataset shard count must be at least 1");
+  for (int64_t s : options.shards())
+    if (s < 0 || s >= count)
+      throw ArgumentError("dataset shard " + std::to_string(s) + " is not in [0, " + std::to_string(count) + ")");
+  std::vector<int64_t> shard(n, 0);
+  if (count == 1) return shard;
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::mt19937_64 rng(options.shard_seed());
+  std::shuffle(order.begin(), order.end(), rng);
+  for (std::size_t k = 0; k < n; ++k) shard[order[k]] = static_cast<int64_t>(k) % count;
+  return shard;
+}
+
+bool wanted_shard(const std::vector<int64_t>& shards, int64_t shard) {
+  return std::find(shards.begin(), shards.end(), shard) != shards.end();
 }
 
 }  // namespace
@@ -56,19 +79,27 @@ std::vector<Clip> load_clips(const DatasetOptions& options) {
     throw ArgumentError("dataset split must be train, val or all, got '" + split + "'");
   }
   const io::Manifest manifest = io::read_manifests(options.root(), options.manifests());
-  std::vector<Clip> clips;
+  std::vector<const io::ManifestEntry*> matching;
   for (const io::ManifestEntry& e : manifest.entries) {
     if (split != "all" && e.split != split) continue;
     if (!wanted(options.activities(), e.activity) || !wanted(options.formats(), e.format)) continue;
-    if (options.max_clips() > 0 && clips.size() >= options.max_clips()) break;
+    if (options.max_clips() > 0 && matching.size() >= options.max_clips()) break;
+    matching.push_back(&e);
+  }
+  const std::vector<int64_t> shard = deal_shards(matching.size(), options);
+  std::vector<Clip> clips;
+  for (std::size_t k = 0; k < matching.size(); ++k) {
+    if (!options.shards().empty() && !wanted_shard(options.shards(), shard[k])) continue;
+    const io::ManifestEntry& e = *matching[k];
     io::LoadOptions load;
     load.fps = e.fps;
     if (!e.skeleton.empty()) load.asf = (fs::path(manifest.root) / e.skeleton).string();
     Motion m = io::read_motion((fs::path(manifest.root) / e.path).string(), load);
     if (!(m.fps > 0.0)) m.fps = e.fps;
     clips.push_back(prepare_clip(std::move(m), options, e.clip, e.activity, e.split));
+    clips.back().shard = shard[k];
   }
-  if (clips.empty()) throw DataError("no clip in the manifest matches the dataset filters", options.root());
+  if (clips.empty()) throw DataError("no clip in the manifest matches the dataset filters and shards", options.root());
   check_same_joints(clips);
   return clips;
 }

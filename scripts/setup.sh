@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config ccache git
   libtorch-dev              # LibTorch 1.13.1, CPU
+  libgloo-dev               # <gloo/...> headers of torch's c10d Gloo backend (data-parallel ban train)
   libopenblas0-openmp       # optimised BLAS; the openmp build shares torch's OpenMP pool
   libeigen3-dev libfmt-dev catch2 libcli11-dev nlohmann-json3-dev
   librsvg2-bin              # rsvg-convert: PNG copies of SVG pictures

@@ -37,6 +37,13 @@ struct BAN_API DatasetOptions {
   TORCH_ARG(Unit, unit) = Unit::File;  // positions of Clip::motion
   TORCH_ARG(PreprocessOptions, preprocess) = {};
   TORCH_ARG(std::size_t, max_clips) = 0;  // 0 = all (after filtering)
+  // Data-parallel shards (ban/train/distributed.hpp): the matching entries (after max_clips)
+  // are dealt to `shard_count` shards, entry k of a shuffle seeded by `shard_seed` to shard
+  // k mod shard_count, and only the clips of the shards in `shards` are read (empty = all).
+  // One shard (the default) reads every entry in manifest order.
+  TORCH_ARG(int64_t, shard_count) = 1;
+  TORCH_ARG(std::vector<int64_t>, shards) = {};
+  TORCH_ARG(std::uint64_t, shard_seed) = 0;
 };
 
 // One preprocessed clip.
@@ -46,6 +53,7 @@ struct BAN_API Clip {
   at::Tensor local;         // [F, J, 3] kFloat64 after (a) uniform height and (b) local frame
   at::Tensor observed;      // [F, J] kBool
   ClipTransform transform;  // Preprocessor::from_local(local, transform) gives motion's positions
+  int64_t shard = 0;        // DatasetOptions::shard_count's shard this clip was dealt to
 };
 
 // Resamples, converts units and runs (a) + (b). Throws DataError for an empty clip.
@@ -53,9 +61,10 @@ BAN_API Clip prepare_clip(Motion motion, const DatasetOptions& options, std::str
                           std::string activity = {}, std::string split = "train");
 
 // The manifests' entries of options.split / activities / formats, loaded with
-// ban::io::read_motion (AMC with the entry's ASF) and prepared. Every clip must have the same
-// joint names in the same order (SkeletonError naming the clip otherwise). Throws DataError when
-// nothing matches the filters.
+// ban::io::read_motion (AMC with the entry's ASF) and prepared, only those of the wanted shards.
+// Every clip must have the same joint names in the same order (SkeletonError naming the clip
+// otherwise). Throws DataError when nothing matches the filters (or the shards), ArgumentError
+// for a shard outside [0, shard_count).
 BAN_API std::vector<Clip> load_clips(const DatasetOptions& options);
 // The same for plain files (AMC needs an ASF near it, see ban::io::LoadOptions); split "train",
 // activity "".

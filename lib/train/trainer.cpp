@@ -24,6 +24,7 @@
 #include "ban/nn/network.hpp"
 #include "ban/runtime.hpp"
 #include "ban/train/checkpoint.hpp"
+#include "ban/train/distributed.hpp"
 #include "ban/train/progress.hpp"
 #include "ban/version.hpp"
 
@@ -193,6 +194,61 @@ struct ValSet {
   std::vector<Tensor> masks;  // [N, T, J] kept-mask per protocol
 };
 
+// ---- data-parallel hooks (ban/train/distributed.hpp) ----------------------------------------
+
+// The stored config of a data-parallel run: batch_size is the global batch (what a resume keeps).
+json with_world(json config, const DataParallel& dp, int64_t shards) {
+  config["batch_size"] = config["batch_size"].get<int64_t>() * dp.world_size();
+  config["world_size"] = dp.world_size();
+  config["data_shards"] = shards;
+  return config;
+}
+
+// FNV-1a of the manifests' entries: the data every rank must agree on, whatever its mount point.
+std::string manifest_fingerprint(const TrainerOptions& o) {
+  const io::Manifest m = io::read_manifests(io::find_manifest_dir(o.data_dir()), o.manifests());
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const io::ManifestEntry& e : m.entries) {
+    for (const std::string& field : {e.clip, e.split, e.path, e.format, std::string("\n")}) {
+      for (char c : field) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+    }
+  }
+  return std::to_string(m.entries.size()) + " entries, " + std::to_string(h);
+}
+
+// What every rank must share: the config without the rank-local data path, plus the manifest.
+std::string shared_options(json config, const TrainerOptions& o) {
+  config.erase("data_dir");
+  config["manifests"] = o.manifests();
+  config["manifest"] = manifest_fingerprint(o);
+  config["max_steps"] = o.max_steps();
+  config["log_every"] = o.log_every();
+  config["resume"] = o.resume();
+  config["learning_rate"] = o.learning_rate();
+  return config.dump();
+}
+
+// The global batch's windows per shard (one shard keeps the single-process clamp to N).
+int64_t per_shard_batch(const TrainerOptions& o, const DataParallel& dp, int64_t shards, int64_t N) {
+  const int64_t global = o.batch_size() * dp.world_size();
+  if (shards == 1) return std::min(global, N);
+  if (global % shards != 0) {
+    throw ArgumentError("the global batch " + std::to_string(global) + " (world size x --batch) is not a multiple of " +
+                        "--data-shards " + std::to_string(shards));
+  }
+  return global / shards;
+}
+
+// This rank's part of the loss over the global batch: each term weighted by the rank's share
+// of the entries it averages over, so the ranks' gradients sum to the global mean's.
+Tensor rank_part(const nn::LossTerms& terms, const Tensor& loss_mask, const Tensor& full, bool any_full,
+                 double bone_weight, DataParallel& dp) {
+  const double missing = (loss_mask == 0).sum().item<double>();
+  const double frames = any_full ? full.sum().item<double>() : 0.0;
+  const std::vector<double> share = dp.shares({missing, frames});
+  return (1.0 - bone_weight) * share[0] * terms.reconstruction + bone_weight * share[1] * terms.bone;
+}
+
 }  // namespace
 
 const char* to_string(Preset preset) noexcept {
@@ -222,7 +278,10 @@ TrainResult train(const TrainerOptions& o) {
   if (o.bone_weight() < 0 || o.bone_weight() >= 1) throw ArgumentError("train: bone weight must be in [0, 1)");
   const Architecture architecture = o.architecture();
   const std::string state_path = o.out() + ".train";
-  const json config = options_to_json(o);
+  DataParallel dp(resolve_identity(o.distributed()));  // [distributed] one process unless configured
+  const int64_t shards = o.data_shards() > 0 ? o.data_shards() : dp.world_size();
+  const json config = with_world(options_to_json(o), dp, shards);
+  dp.check_same_options(shared_options(config, o));
 
   // ---- data --------------------------------------------------------------------------------
   DatasetOptions dopt;
@@ -232,7 +291,8 @@ TrainResult train(const TrainerOptions& o) {
       .unit(Unit::Centimetre)
       .max_clips(o.max_clips());
   // Train and val are loaded separately so that max_clips limits each split.
-  std::vector<Clip> clips = load_clips(DatasetOptions(dopt).split("train"));
+  std::vector<Clip> clips = load_clips(
+      DatasetOptions(dopt).split("train").shard_count(shards).shards(dp.held_shards(shards)).shard_seed(o.seed()));
   for (Clip& c : load_clips(DatasetOptions(dopt).split("val"))) clips.push_back(std::move(c));
   const Skeleton skeleton = clips.front().motion.skeleton;
   const int64_t J = static_cast<int64_t>(skeleton.size()), D = 3 * J, T = o.window();
@@ -275,7 +335,7 @@ TrainResult train(const TrainerOptions& o) {
     info.skeleton = skeleton;
     info.fps = o.fps();
     info.preprocess = dopt.preprocess();
-    info.normaliser = fit_normaliser(clips);
+    info.normaliser = dp.fit_normaliser(clips);
     torch::manual_seed(static_cast<std::uint64_t>(mix(o.seed(), 0xA11CE)));
     model = make_network(info);
   }
@@ -291,6 +351,14 @@ TrainResult train(const TrainerOptions& o) {
     for (auto& group : optimizer.param_groups()) {
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(o.learning_rate());
     }
+  }
+
+  // [distributed] every rank starts from rank 0's weights and step (checked to agree).
+  const std::vector<Tensor> parameters = model.module().parameters();
+  {
+    std::vector<Tensor> start = parameters;
+    start.push_back(torch::tensor({static_cast<double>(state.step)}, torch::kDouble));
+    dp.broadcast_and_check(start, o.resume() ? "resumed weights and step" : "initial weights");
   }
 
   MotionWindows train_windows(clips, info.normaliser, WindowOptions().window(T).stride(o.stride()), "train");
@@ -375,7 +443,7 @@ TrainResult train(const TrainerOptions& o) {
     linear_val[val.names[p]] = acc.total().rmse;
   }
 
-  JsonlLog log(o.log_path());
+  JsonlLog log(dp.is_root() ? o.log_path() : std::string());
   if (o.resume()) {
     // Steps after the saved one and before a kill are logged again by this run: readers take
     // the last record per step (or drop records after a resume's step).
@@ -393,6 +461,7 @@ TrainResult train(const TrainerOptions& o) {
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
   auto last_checkpoint = Clock::now();
   auto save_state = [&] {
+    if (!dp.is_root()) return;
     state.seconds = seconds_before + elapsed();
     torch::serialize::OutputArchive archive;
     optimizer.save(archive);
@@ -408,6 +477,7 @@ TrainResult train(const TrainerOptions& o) {
     last_checkpoint = Clock::now();
   };
   auto run_validation = [&] {
+    if (!dp.is_root()) return;
     auto scores = validate();
     if (scores.empty()) return;
     // The mean over the protocols that scored anything (a protocol whose masks remove nothing
@@ -441,37 +511,45 @@ TrainResult train(const TrainerOptions& o) {
                   .dump());
   };
 
-  ProgressLine progress(state.step, o.max_steps(), o.max_minutes() * 60.0, o.progress());
-  const int64_t B = std::min(o.batch_size(), N);
+  ProgressLine progress(state.step, o.max_steps(), o.max_minutes() * 60.0, o.progress() && dp.is_root());
+  std::vector<int64_t> window_shard;
+  for (const auto& w : train_windows.windows()) window_shard.push_back(clips[static_cast<std::size_t>(w.clip)].shard);
+  const ShardSampler sampler(window_shard, dp.held_shards(shards), per_shard_batch(o, dp, shards, N), o.seed());
+  // [distributed] per-rank throughput between log records: busy = this rank's own work.
+  double busy_seconds = 0, wall_mark = elapsed();
+  int64_t steps_since_log = 0;
+  auto throughput = [&](json record) {
+    const double wall = elapsed() - wall_mark;
+    const double local = static_cast<double>(steps_since_log) * static_cast<double>(o.batch_size());
+    record["world_size"] = dp.world_size();
+    record["steps_per_second"] = static_cast<double>(steps_since_log) / wall;
+    record["samples_per_second"] = local * static_cast<double>(dp.world_size()) / wall;
+    record["rank_samples_per_second"] = dp.gather(local / busy_seconds);
+    record["allreduce_bytes"] = dp.allreduce_bytes();
+    busy_seconds = 0;
+    steps_since_log = 0;
+    wall_mark = elapsed();
+    return record;
+  };
   double loss_sum = 0, first_sum = 0;
   int64_t loss_count = 0, first_count = 0, recent_count = 0;
   std::array<double, 10> recent{};
   std::string val_text;
   while (true) {
     if (o.max_steps() > 0 && state.step >= o.max_steps()) break;
-    if (o.max_minutes() > 0 && elapsed() >= o.max_minutes() * 60.0) break;
-    if (stop_requested()) {
+    // [distributed] the ranks stop together (a time limit or signal on any rank).
+    const StopReason stop = dp.stop(o.max_minutes() > 0 && elapsed() >= o.max_minutes() * 60.0, stop_requested());
+    if (stop == StopReason::time_limit) break;
+    if (stop == StopReason::signal) {
       result.interrupted = true;
       break;
     }
-    // Batch: a fixed permutation per epoch, so step s always sees the same windows.
-    const int64_t first = state.step * B;
-    std::vector<int64_t> idx(static_cast<std::size_t>(B));
-    {
-      int64_t epoch = -1;
-      std::vector<int64_t> perm;
-      for (int64_t b = 0; b < B; ++b) {
-        const int64_t k = first + b;
-        if (k / N != epoch) {
-          epoch = k / N;
-          perm.resize(static_cast<std::size_t>(N));
-          std::iota(perm.begin(), perm.end(), 0);
-          std::mt19937_64 rng(mix(o.seed(), static_cast<std::uint64_t>(epoch)));
-          std::shuffle(perm.begin(), perm.end(), rng);
-        }
-        idx[static_cast<std::size_t>(b)] = perm[static_cast<std::size_t>(k % N)];
-      }
-    }
+    const double step_started = elapsed();
+    // Batch: a fixed permutation per epoch (per data shard), so step s always sees the same
+    // windows; a window's slot in the global batch seeds its mask and augmentation.
+    const BatchPlan plan = sampler.plan(state.step);
+    const std::vector<int64_t>& idx = plan.windows;
+    const auto B = static_cast<int64_t>(idx.size());
     const Tensor index = torch::tensor(idx, torch::kLong);
     Tensor x = train_windows.data().index_select(0, index);
     Tensor obs = train_windows.observed().index_select(0, index);
@@ -481,7 +559,8 @@ TrainResult train(const TrainerOptions& o) {
     for (int64_t b = 0; b < B; ++b) {
       const auto& w = train_windows.windows()[static_cast<std::size_t>(idx[static_cast<std::size_t>(b)])];
       const std::uint64_t s =
-          mix(o.seed() ^ 0x5EED, mix(static_cast<std::uint64_t>(state.step), static_cast<std::uint64_t>(b)));
+          mix(o.seed() ^ 0x5EED, mix(static_cast<std::uint64_t>(state.step),
+                                     static_cast<std::uint64_t>(plan.slots[static_cast<std::size_t>(b)])));
       int64_t joint = -1;
       const double pick = static_cast<double>(mix(s, 0xE7) >> 11) * 0x1.0p-53;
       if (!extremities.empty() && pick < o.extremity_share()) {
@@ -520,7 +599,8 @@ TrainResult train(const TrainerOptions& o) {
     // the loss, which only scores entries that are not kept.
     const Tensor loss_mask = expand3(keep | ~obs).to(torch::kFloat32);
 
-    torch::manual_seed(mix(o.seed() ^ 0xD0, static_cast<std::uint64_t>(state.step)));
+    torch::manual_seed(mix(o.seed() ^ 0xD0, static_cast<std::uint64_t>(state.step)) +
+                       static_cast<std::uint64_t>(dp.rank()));
     const Tensor y = model.forward(x, m3);
     // Eq. 9; the bone term over the frames with every joint known, in the local frame.
     const Tensor full = obs.all(-1).view({-1});
@@ -528,16 +608,19 @@ TrainResult train(const TrainerOptions& o) {
     const nn::Unnormalize to_local = [&](const Tensor& z) {
       return (z * norm_scale + mean).view({-1, J, 3}).index({full}).unsqueeze(0);
     };
-    const Tensor loss =
+    const nn::LossTerms terms =
         nn::joint_loss(y, x, loss_mask, any_full ? bones : nn::BoneList{}, to_local,
-                       nn::LossOptions().reconstruction_weight(1.0 - o.bone_weight()).bone_weight(o.bone_weight()))
-            .total;
+                       nn::LossOptions().reconstruction_weight(1.0 - o.bone_weight()).bone_weight(o.bone_weight()));
+    const Tensor loss =
+        dp.world_size() == 1 ? terms.total : rank_part(terms, loss_mask, full, any_full, o.bone_weight(), dp);
     optimizer.zero_grad();
     loss.backward();
+    busy_seconds += elapsed() - step_started;
+    const double l = dp.allreduce_gradients(parameters, loss.item<double>(), state.step);  // [distributed]
     optimizer.step();
     ++state.step;
+    ++steps_since_log;
 
-    const double l = loss.item<double>();
     if (!std::isfinite(l))
       throw DataError("training diverged: loss is not finite at step " + std::to_string(state.step));
     loss_sum += l;
@@ -550,11 +633,11 @@ TrainResult train(const TrainerOptions& o) {
     result.last_loss = std::accumulate(recent.begin(), recent.begin() + std::min<int64_t>(recent_count, 10), 0.0) /
                        static_cast<double>(std::min<int64_t>(recent_count, 10));
     if (state.step % o.log_every() == 0) {
-      log.write(json{{"type", "step"},
-                     {"step", state.step},
-                     {"loss", loss_sum / static_cast<double>(loss_count)},
-                     {"lr", o.learning_rate()},
-                     {"seconds", seconds_before + elapsed()}}
+      log.write(throughput(json{{"type", "step"},
+                                {"step", state.step},
+                                {"loss", loss_sum / static_cast<double>(loss_count)},
+                                {"lr", o.learning_rate()},
+                                {"seconds", seconds_before + elapsed()}})
                     .dump());
       loss_sum = 0;
       loss_count = 0;
@@ -576,7 +659,7 @@ TrainResult train(const TrainerOptions& o) {
   // Always leave a best model behind: validate once more unless this step was just validated.
   if (!result.interrupted && (o.val_every() <= 0 || state.step % o.val_every() != 0 || !fs::exists(o.out())))
     run_validation();
-  if (!fs::exists(o.out()) && val.names.empty()) {
+  if (dp.is_root() && !fs::exists(o.out()) && val.names.empty()) {
     ModelInfo final_info = info;
     final_info.training_json =
         json{{"steps", state.step}, {"config", config}, {"note", "no validation windows"}}.dump();
@@ -590,6 +673,8 @@ TrainResult train(const TrainerOptions& o) {
                  {"best_mean_rmse_cm", std::isfinite(state.best_score) ? json(state.best_score) : json(nullptr)}}
                 .dump());
   result.step = state.step;
+  result.rank = dp.rank();
+  result.world_size = dp.world_size();
   result.seconds = state.seconds;
   result.best_score = state.best_score;
   result.best_step = state.best_step;

@@ -14,5 +14,8 @@ std::string cmu_dir();
 // in CI).
 std::string scratch_dir(const std::string& name);
 std::string source_dir();
+// Writes <dir>/manifest.tsv listing six short real CMU running clips (four train, two val) by
+// absolute path into the read-only data folder: the data of the process-level trainer tests.
+void write_small_manifest(const std::string& dir);
 
 }  // namespace ban::test

@@ -7,7 +7,8 @@
 // written atomically every `checkpoint_seconds`, at the end and on SIGINT/SIGTERM.
 //
 // Reproducibility: batch order, masks and dropout are all functions of (seed, step), so a run
-// resumed at step s computes what the uninterrupted run would have computed from step s.
+// resumed at step s computes what the uninterrupted run would have computed from step s (with
+// several ranks also of data_shards and the global batch; dropout masks are drawn per rank).
 #pragma once
 
 #include "ban/export.hpp"
@@ -15,6 +16,7 @@
 #include <torch/arg.h>
 
 #include "ban/nn/kinds.hpp"
+#include "ban/train/distributed.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -73,6 +75,13 @@ struct BAN_API TrainerOptions {
   TORCH_ARG(uint64_t, val_seed) = 20260101;
   TORCH_ARG(std::size_t, max_clips) = 0;  // 0 = all (tests use a few)
   TORCH_ARG(bool, progress) = true;       // progress line on a terminal
+  // Data-parallel training (ban/train/distributed.hpp, docs/distributed.md): batch_size is per
+  // rank, so a step takes world size x batch_size windows; rank 0 alone validates and writes
+  // the model, the state file and the log.
+  TORCH_ARG(DistributedOptions, distributed) = {};
+  // Shards the training clips are dealt to (a multiple of the world size); 0 = the world size.
+  // Batches depend on (seed, step, data_shards, global batch), not on the world size.
+  TORCH_ARG(int64_t, data_shards) = 0;
 };
 
 struct BAN_API TrainResult {
@@ -84,6 +93,7 @@ struct BAN_API TrainResult {
   double last_loss = 0;                           // mean training loss of this invocation's last 10 steps
   double first_loss = 0;                          // ... and of its first 10 steps
   bool interrupted = false;                       // stopped by SIGINT/SIGTERM
+  int64_t rank = 0, world_size = 1;               // data-parallel: rank 0 alone validates and writes
 };
 
 // Throws ban::Error on bad options or data; returns after max_steps / max_minutes / a signal.

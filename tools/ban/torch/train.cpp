@@ -1,5 +1,6 @@
 // `ban train --data DIR --out MODEL.pt [--architecture ban|lstm|fcnn] [--preset cpu|paper]
-//            [--max-steps N] [--max-minutes M] [--log LOG.jsonl] [--resume] ...`
+//            [--max-steps N] [--max-minutes M] [--log LOG.jsonl] [--resume] ...
+//            [--world-size W --rank R --master ADDR:PORT] [--dist-timeout S] [--data-shards S]`
 // Every option is bound to a field of one ban::TrainerOptions, so the defaults shown are the
 // library's (no second copy here); enums are parsed by their to_string names.
 #include <fmt/core.h>
@@ -58,7 +59,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--init", o->init(),
                   "fine-tune: start from this model file's weights and options (fresh optimizer and step count)");
   cmd->add_option("--seed", o->seed(), "seed for batches, masks and dropout")->capture_default_str();
-  cmd->add_option("--batch", o->batch_size(), "windows per batch")->capture_default_str();
+  cmd->add_option("--batch", o->batch_size(), "windows per batch (per rank in a data-parallel run)")
+      ->capture_default_str();
   cmd->add_option("--lr", o->learning_rate(), "Adam learning rate")->capture_default_str();
   cmd->add_option("--fps", o->fps(), "model frame rate")->capture_default_str();
   cmd->add_option("--window", o->window(), "window length T in frames")->capture_default_str();
@@ -90,8 +92,23 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--val-every", o->val_every(), "steps between validations")->capture_default_str();
   cmd->add_option("--checkpoint-seconds", o->checkpoint_seconds(), "seconds between resumable checkpoints")
       ->capture_default_str();
+  DistributedOptions& d = o->distributed();
+  cmd->add_option("--world-size", d.world_size(),
+                  "processes in a data-parallel run (default: WORLD_SIZE or SLURM_NTASKS, else 1)");
+  cmd->add_option("--rank", d.rank(), "this process's rank in [0, world size) (default: RANK or SLURM_PROCID)");
+  cmd->add_option("--master", d.master(), "ADDR:PORT of rank 0's store (default: MASTER_ADDR:MASTER_PORT)");
+  cmd->add_option("--dist-timeout", d.timeout_seconds(),
+                  "seconds a rank waits for the others before failing with the name of the one missing")
+      ->capture_default_str();
+  cmd->add_option("--data-shards", o->data_shards(),
+                  "shards the training clips are dealt to, a multiple of the world size (default: the world size)");
   cmd->callback([o] {
     const TrainResult r = train(*o);
+    if (r.rank > 0) {
+      fmt::print("rank {} of {} {} at step {} (rank 0 validates and writes the model, state and log)\n", r.rank,
+                 r.world_size, r.interrupted ? "interrupted" : "stopped", r.step);
+      return;
+    }
     std::string val;
     for (const auto& [k, v] : r.last_validation) val += fmt::format(" {}={:.2f}", k, v);
     fmt::print("{} at step {} after {}; best mean val RMSE {:.3f} cm at step {}; last val (cm):{}\n",
