@@ -185,7 +185,8 @@ struct DataParallel::Impl {
       work->wait(timeout);
     } catch (const std::exception& e) {
       throw IoError(std::string(what) + " failed on rank " + std::to_string(rank) + " at step " + std::to_string(step) +
-                    ": " + culprits(rank, world) + " (" + first_line(e.what()) + ")");
+                    ": " + culprits(rank, world) + " (--dist-timeout " + std::to_string(timeout.count() / 1000.0) +
+                    " s; " + first_line(e.what()) + ")");
     }
   }
   void start_heartbeat(const ProcessIdentity& id);
@@ -359,7 +360,7 @@ void DataParallel::broadcast_and_check(const std::vector<Tensor>& tensors, const
 void DataParallel::sum(Tensor& values) {
   if (world_size() == 1) return;
   std::vector<Tensor> io{values};
-  impl_->wait(impl_->group->allreduce(io), "allreduce", rank(), world_size(), step_);
+  impl_->wait(impl_->group->allreduce(io), "a small allreduce", rank(), world_size(), step_);
 }
 
 std::vector<double> DataParallel::shares(const std::vector<double>& counts) {
