@@ -8,6 +8,7 @@
 #include <torch/csrc/distributed/c10d/PrefixStore.hpp>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
+#include <fmt/core.h>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -185,8 +186,9 @@ struct DataParallel::Impl {
       work->wait(timeout);
     } catch (const std::exception& e) {
       throw IoError(std::string(what) + " failed on rank " + std::to_string(rank) + " at step " + std::to_string(step) +
-                    ": " + culprits(rank, world) + " (--dist-timeout " + std::to_string(timeout.count() / 1000.0) +
-                    " s; " + first_line(e.what()) + ")");
+                    ": " + culprits(rank, world) + " (--dist-timeout " +
+                    fmt::format("{:g}", static_cast<double>(timeout.count()) / 1000.0) + " s; " + first_line(e.what()) +
+                    ")");
     }
   }
   void start_heartbeat(const ProcessIdentity& id);
@@ -264,7 +266,7 @@ DataParallel::DataParallel(const ProcessIdentity& identity) : id_(identity), imp
         static_cast<int>(id_.world_size), options);
   } catch (const std::exception& e) {
     throw IoError("rank " + std::to_string(id_.rank) + " of " + std::to_string(id_.world_size) +
-                  " could not join the group at " + where + " within " + std::to_string(id_.timeout_seconds) +
+                  " could not join the group at " + where + " within " + fmt::format("{:g}", id_.timeout_seconds) +
                   " s: " + Impl::first_line(e.what()));
   }
 }
