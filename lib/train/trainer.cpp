@@ -516,7 +516,7 @@ TrainResult train(const TrainerOptions& o) {
   for (const auto& w : train_windows.windows()) window_shard.push_back(clips[static_cast<std::size_t>(w.clip)].shard);
   const ShardSampler sampler(window_shard, dp.held_shards(shards), per_shard_batch(o, dp, shards, N), o.seed());
   // [distributed] per-rank throughput between log records: busy = this rank's own work.
-  double busy_seconds = 0, wall_mark = elapsed();
+  double busy_seconds = 0, allreduce_seconds = 0, wall_mark = elapsed();
   int64_t steps_since_log = 0;
   auto throughput = [&](json record) {
     const double wall = elapsed() - wall_mark;
@@ -526,7 +526,9 @@ TrainResult train(const TrainerOptions& o) {
     record["samples_per_second"] = local * static_cast<double>(dp.world_size()) / wall;
     record["rank_samples_per_second"] = dp.gather(local / busy_seconds);
     record["allreduce_bytes"] = dp.allreduce_bytes();
+    record["allreduce_seconds_per_step"] = allreduce_seconds / static_cast<double>(steps_since_log);  // rank 0's
     busy_seconds = 0;
+    allreduce_seconds = 0;
     steps_since_log = 0;
     wall_mark = elapsed();
     return record;
@@ -615,8 +617,10 @@ TrainResult train(const TrainerOptions& o) {
         dp.world_size() == 1 ? terms.total : rank_part(terms, loss_mask, full, any_full, o.bone_weight(), dp);
     optimizer.zero_grad();
     loss.backward();
-    busy_seconds += elapsed() - step_started;
+    const double busy_step = elapsed() - step_started;
+    busy_seconds += busy_step;
     const double l = dp.allreduce_gradients(parameters, loss.item<double>(), state.step);  // [distributed]
+    allreduce_seconds += elapsed() - step_started - busy_step;
     optimizer.step();
     ++state.step;
     ++steps_since_log;
