@@ -179,6 +179,11 @@ TEST_CASE("the process identity comes from flags, the torchrun environment or SL
   id = ban::resolve_identity(ban::DistributedOptions(), env_lookup);
   REQUIRE((id.world_size == 4 && id.rank == 2 && id.host == "node7" && id.port == 29511));
   REQUIRE(id.source == "torchrun environment");
+  REQUIRE_FALSE(id.agent_store);
+  g_env["TORCHELASTIC_USE_AGENT_STORE"] = "True";
+  g_env["TORCHELASTIC_RESTART_COUNT"] = "2";
+  id = ban::resolve_identity(ban::DistributedOptions(), env_lookup);
+  REQUIRE((id.agent_store && id.store_prefix == "/worker/attempt_2"));
 
   g_env = {{"SLURM_NTASKS", "3"}, {"SLURM_PROCID", "1"}, {"SLURM_LOCALID", "1"}, {"SLURM_JOB_NODELIST", "a01,a02"}};
   id = ban::resolve_identity(ban::DistributedOptions(), env_lookup);

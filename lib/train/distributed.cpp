@@ -111,6 +111,10 @@ ProcessIdentity resolve_identity(const DistributedOptions& o, const char* (*gete
     id.rank = o.rank() >= 0 ? o.rank() : env_integer(getenv, "RANK", 0);
     id.local_rank = env_integer(getenv, "LOCAL_RANK", 0);
     id.source = "torchrun environment";
+    const char* agent = getenv("TORCHELASTIC_USE_AGENT_STORE");
+    id.agent_store = agent && std::string(agent) == "True";
+    const char* attempt = getenv("TORCHELASTIC_RESTART_COUNT");
+    if (id.agent_store) id.store_prefix = std::string("/worker/attempt_") + (attempt && *attempt ? attempt : "0");
   } else if (getenv("SLURM_NTASKS") && getenv("SLURM_PROCID")) {
     id.world_size = env_integer(getenv, "SLURM_NTASKS", 1);
     id.rank = o.rank() >= 0 ? o.rank() : env_integer(getenv, "SLURM_PROCID", 0);
@@ -175,7 +179,7 @@ BatchPlan ShardSampler::plan(int64_t step) const {
 }
 
 struct DataParallel::Impl {
-  c10::intrusive_ptr<c10d::TCPStore> store;
+  c10::intrusive_ptr<c10d::Store> store;
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
   std::chrono::milliseconds timeout{0};
   std::shared_ptr<std::atomic<bool>> beating = std::make_shared<std::atomic<bool>>(true);
@@ -192,18 +196,28 @@ struct DataParallel::Impl {
     }
   }
   void start_heartbeat(const ProcessIdentity& id);
+  c10::intrusive_ptr<c10d::Store> connect(const ProcessIdentity& id, bool first);
   std::string culprits(int64_t rank, int64_t world);
   static std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
 };
 
+// A connection to the store (the first one of rank 0 serves it, unless torchrun's agent does).
+c10::intrusive_ptr<c10d::Store> DataParallel::Impl::connect(const ProcessIdentity& id, bool first) {
+  c10d::TCPStoreOptions so;
+  so.port = static_cast<std::uint16_t>(id.port);
+  so.isServer = first && id.rank == 0 && !id.agent_store;
+  so.waitWorkers = first && !id.agent_store;
+  if (so.waitWorkers) so.numWorkers = static_cast<std::size_t>(id.world_size);
+  so.timeout = timeout;
+  c10::intrusive_ptr<c10d::Store> store = c10::make_intrusive<c10d::TCPStore>(id.host, so);
+  if (id.store_prefix.empty()) return store;
+  return c10::make_intrusive<c10d::PrefixStore>(id.store_prefix, store);
+}
+
 // A thread of its own, with a store connection of its own, counts ban/alive/<rank> up every
 // 250 ms for as long as the process runs (a frozen or dead rank's counter stands still).
 void DataParallel::Impl::start_heartbeat(const ProcessIdentity& id) {
-  c10d::TCPStoreOptions so;
-  so.port = static_cast<std::uint16_t>(id.port);
-  so.waitWorkers = false;
-  so.timeout = timeout;
-  auto client = c10::make_intrusive<c10d::TCPStore>(id.host, so);
+  c10::intrusive_ptr<c10d::Store> client = connect(id, false);
   const std::string key = "ban/alive/" + std::to_string(id.rank);
   client->add(key, 1);
   std::thread([client, key, beating = beating] {
@@ -251,14 +265,9 @@ std::string DataParallel::Impl::culprits(int64_t rank, int64_t world) {
 DataParallel::DataParallel(const ProcessIdentity& identity) : id_(identity), impl_(std::make_unique<Impl>()) {
   if (id_.world_size == 1) return;
   impl_->timeout = std::chrono::milliseconds(static_cast<int64_t>(id_.timeout_seconds * 1000));
-  c10d::TCPStoreOptions so;
-  so.port = static_cast<std::uint16_t>(id_.port);
-  so.isServer = id_.rank == 0;
-  so.numWorkers = static_cast<std::size_t>(id_.world_size);
-  so.timeout = impl_->timeout;
   const std::string where = id_.host + ":" + std::to_string(id_.port);
   try {
-    impl_->store = c10::make_intrusive<c10d::TCPStore>(id_.host, so);
+    impl_->store = impl_->connect(id_, true);
     auto options = c10d::ProcessGroupGloo::Options::create(impl_->timeout);
     options->devices.push_back(gloo_device(id_.host));
     impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(

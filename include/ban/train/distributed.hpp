@@ -51,6 +51,10 @@ struct BAN_API ProcessIdentity {
   int port = 29500;
   double timeout_seconds = 300;
   std::string source = "single process";
+  // Under torchrun (TORCHELASTIC_USE_AGENT_STORE=True) the launcher's agent already serves the
+  // store on MASTER_PORT: every rank is then a client, under the prefix PyTorch uses.
+  bool agent_store = false;
+  std::string store_prefix;  // "/worker/attempt_<TORCHELASTIC_RESTART_COUNT>" with the agent store
 };
 
 // Flags win over the environment; `getenv` is injectable for tests. ArgumentError for a rank
