@@ -94,6 +94,21 @@ std::shared_ptr<::gloo::transport::Device> gloo_device(const std::string& host) 
 std::string store_text(const std::vector<uint8_t>& bytes) { return std::string(bytes.begin(), bytes.end()); }
 std::vector<uint8_t> store_bytes(const std::string& text) { return std::vector<uint8_t>(text.begin(), text.end()); }
 
+// "option 'K' differs across ranks: ..." for the first key (of either) whose values differ; "" if none.
+std::string first_difference(const json& a, int64_t rank_a, const json& b, int64_t rank_b) {
+  json keys = json::object();
+  for (const auto& [k, v] : a.items()) keys[k] = true;
+  for (const auto& [k, v] : b.items()) keys[k] = true;
+  for (const auto& [key, unused] : keys.items()) {
+    const json va = a.contains(key) ? a[key] : json(), vb = b.contains(key) ? b[key] : json();
+    if (va != vb) {
+      return "option '" + key + "' differs across ranks: rank " + std::to_string(rank_a) + " has " + va.dump() +
+             ", rank " + std::to_string(rank_b) + " has " + vb.dump();
+    }
+  }
+  return {};
+}
+
 }  // namespace
 
 ProcessIdentity resolve_identity(const DistributedOptions& o, const char* (*getenv)(const char*)) {
@@ -183,14 +198,17 @@ struct DataParallel::Impl {
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
   std::chrono::milliseconds timeout{0};
   std::shared_ptr<std::atomic<bool>> beating = std::make_shared<std::atomic<bool>>(true);
+  std::thread heartbeat;
+  std::future<void> heartbeat_done;
 
   // Waits for `work`; on failure names the ranks that stopped answering.
   void wait(const c10::intrusive_ptr<c10d::Work>& work, const char* what, int64_t rank, int64_t world, int64_t step) {
     try {
       work->wait(timeout);
     } catch (const std::exception& e) {
-      throw IoError(std::string(what) + " failed on rank " + std::to_string(rank) + " at step " + std::to_string(step) +
-                    ": " + culprits(rank, world) + " (--dist-timeout " +
+      throw IoError(std::string(what) + " failed on rank " + std::to_string(rank) +
+                    (step < 0 ? std::string(" at start-up") : " in step " + std::to_string(step + 1)) + ": " +
+                    culprits(rank, world) + " (--dist-timeout " +
                     fmt::format("{:g}", static_cast<double>(timeout.count()) / 1000.0) + " s; " + first_line(e.what()) +
                     ")");
     }
@@ -220,7 +238,9 @@ void DataParallel::Impl::start_heartbeat(const ProcessIdentity& id) {
   c10::intrusive_ptr<c10d::Store> client = connect(id, false);
   const std::string key = "ban/alive/" + std::to_string(id.rank);
   client->add(key, 1);
-  std::thread([client, key, beating = beating] {
+  auto done = std::make_shared<std::promise<void>>();
+  heartbeat_done = done->get_future();
+  heartbeat = std::thread([client, key, beating = beating, done] {
     try {
       while (*beating) {
         client->add(key, 1);
@@ -228,7 +248,8 @@ void DataParallel::Impl::start_heartbeat(const ProcessIdentity& id) {
       }
     } catch (const std::exception&) {  // the store is gone: nothing left to tell
     }
-  }).detach();
+    done->set_value();
+  });
 }
 
 // Reads every rank's alive counter twice, 1.5 s apart, on a thread of its own so that a frozen
@@ -280,8 +301,16 @@ DataParallel::DataParallel(const ProcessIdentity& identity) : id_(identity), imp
   }
 }
 
+// The heartbeat thread ends within 250 ms unless its store call hangs (a frozen store host):
+// then it is left behind, so that leaving does not wait for the dead.
 DataParallel::~DataParallel() {
-  if (impl_) *impl_->beating = false;
+  if (!impl_ || !impl_->heartbeat.joinable()) return;
+  *impl_->beating = false;
+  if (impl_->heartbeat_done.wait_for(std::chrono::seconds(1)) == std::future_status::ready) {
+    impl_->heartbeat.join();
+  } else {
+    impl_->heartbeat.detach();
+  }
 }
 
 void DataParallel::check_same_options(const std::string& options_json) {
@@ -292,14 +321,7 @@ void DataParallel::check_same_options(const std::string& options_json) {
   std::string difference;
   for (int64_t r = 0; r < world_size() && difference.empty(); ++r) {
     const json theirs = json::parse(store_text(store.get("ban/options/" + std::to_string(r))));
-    for (const auto& [key, value] : mine.items()) {
-      const json other = theirs.contains(key) ? theirs[key] : json();
-      if (other != value) {
-        difference = "option '" + key + "' differs across ranks: rank " + std::to_string(r) + " has " + other.dump() +
-                     ", rank " + std::to_string(rank()) + " has " + value.dump();
-        break;
-      }
-    }
+    difference = first_difference(theirs, r, mine, rank());
   }
   // Rank 0 hosts the store: it leaves only after every rank has read what it needs.
   if (store.add("ban/options_read", 1) == world_size()) store.set("ban/options_all_read", store_bytes("1"));
@@ -327,7 +349,7 @@ Normaliser DataParallel::fit_normaliser(const std::vector<Clip>& clips) {
     stats.slice(1, 0, 3) += c.local.masked_fill(c.observed.logical_not().unsqueeze(-1), 0.0).sum(0);
     stats.select(1, 3) += c.observed.sum(0).to(torch::kDouble);
   }
-  sum(stats);
+  sum(stats, "the normaliser fit");
   const Tensor count = stats.select(1, 3);
   if (count.sum().item<double>() == 0.0) throw DataError("normaliser fit: no observed entries on any rank");
   const Tensor mean = torch::where(count.gt(0).unsqueeze(-1), stats.slice(1, 0, 3) / count.clamp_min(1.0).unsqueeze(-1),
@@ -368,15 +390,15 @@ void DataParallel::broadcast_and_check(const std::vector<Tensor>& tensors, const
   }
 }
 
-void DataParallel::sum(Tensor& values) {
+void DataParallel::sum(Tensor& values, const char* what) {
   if (world_size() == 1) return;
   std::vector<Tensor> io{values};
-  impl_->wait(impl_->group->allreduce(io), "a small allreduce", rank(), world_size(), step_);
+  impl_->wait(impl_->group->allreduce(io), what, rank(), world_size(), step_);
 }
 
 std::vector<double> DataParallel::shares(const std::vector<double>& counts) {
   Tensor total = torch::tensor(counts, torch::kDouble);
-  sum(total);
+  sum(total, "the loss-count allreduce");
   std::vector<double> out(counts.size());
   for (std::size_t i = 0; i < counts.size(); ++i) {
     const double t = total[static_cast<int64_t>(i)].item<double>();
@@ -388,13 +410,12 @@ std::vector<double> DataParallel::shares(const std::vector<double>& counts) {
 std::vector<double> DataParallel::gather(double value) {
   Tensor all = torch::zeros({world_size()}, torch::kDouble);
   all[rank()] = value;
-  sum(all);
+  sum(all, "a gather");
   return std::vector<double>(all.data_ptr<double>(), all.data_ptr<double>() + world_size());
 }
 
-double DataParallel::allreduce_gradients(const std::vector<Tensor>& parameters, double loss, int64_t step) {
+double DataParallel::allreduce_gradients(const std::vector<Tensor>& parameters, double loss) {
   if (world_size() == 1) return loss;
-  step_ = step;
   torch::NoGradGuard no_grad;
   // Buckets of consecutive parameters, each flattened into one buffer and reduced on its own.
   std::vector<std::vector<std::size_t>> members(1);
@@ -446,7 +467,8 @@ double DataParallel::allreduce_gradients(const std::vector<Tensor>& parameters, 
   return extra[0].item<double>();
 }
 
-StopReason DataParallel::stop(bool time_up, bool signal) {
+StopReason DataParallel::begin_step(int64_t done, bool time_up, bool signal) {
+  step_ = done;
   const StopReason local = time_up ? StopReason::time_limit : (signal ? StopReason::signal : StopReason::none);
   if (world_size() == 1) return local;
   pending_ = local;

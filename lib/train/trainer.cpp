@@ -540,7 +540,8 @@ TrainResult train(const TrainerOptions& o) {
   while (true) {
     if (o.max_steps() > 0 && state.step >= o.max_steps()) break;
     // [distributed] the ranks stop together (a time limit or signal on any rank).
-    const StopReason stop = dp.stop(o.max_minutes() > 0 && elapsed() >= o.max_minutes() * 60.0, stop_requested());
+    const StopReason stop =
+        dp.begin_step(state.step, o.max_minutes() > 0 && elapsed() >= o.max_minutes() * 60.0, stop_requested());
     if (stop == StopReason::time_limit) break;
     if (stop == StopReason::signal) {
       result.interrupted = true;
@@ -619,7 +620,7 @@ TrainResult train(const TrainerOptions& o) {
     loss.backward();
     const double busy_step = elapsed() - step_started;
     busy_seconds += busy_step;
-    const double l = dp.allreduce_gradients(parameters, loss.item<double>(), state.step);  // [distributed]
+    const double l = dp.allreduce_gradients(parameters, loss.item<double>());  // [distributed]
     allreduce_seconds += elapsed() - step_started - busy_step;
     optimizer.step();
     ++state.step;

@@ -111,17 +111,17 @@ class BAN_API DataParallel {
   Normaliser fit_normaliser(const std::vector<Clip>& clips);
   // Overwrites `tensors` with rank 0's; CheckpointError naming this rank when they differed.
   void broadcast_and_check(const std::vector<at::Tensor>& tensors, const std::string& what);
-  // Sums a small float64 tensor over the ranks (in place).
-  void sum(at::Tensor& values);
+  // Sums a small float64 tensor over the ranks (in place); `what` names it in errors.
+  void sum(at::Tensor& values, const char* what = "an allreduce");
   // This rank's share of global counts: counts / sum over ranks (0 where the sum is 0).
   std::vector<double> shares(const std::vector<double>& counts);
   // Sums the gradients of `parameters` over the ranks in flat buckets (bucket_bytes each), with
-  // `loss` and this rank's stop flags riding along; returns the summed loss. `step` is the
-  // step being taken (posted to the store, so a failure can name the rank that fell behind).
-  double allreduce_gradients(const std::vector<at::Tensor>& parameters, double loss, int64_t step);
-  // The stop decision: with one rank the flags themselves; with more, the flags any rank sent
-  // with the previous step's gradients (so every rank stops after the same step).
-  StopReason stop(bool time_up, bool signal);
+  // `loss` and this rank's stop flags riding along; returns the summed loss.
+  double allreduce_gradients(const std::vector<at::Tensor>& parameters, double loss);
+  // Called before each step, `done` steps done so far (what error messages count). The stop
+  // decision: with one rank the flags themselves; with more, the flags any rank sent with the
+  // previous step's gradients (so every rank stops after the same step).
+  StopReason begin_step(int64_t done, bool time_up, bool signal);
   // Every rank's value, in rank order.
   std::vector<double> gather(double value);
   // Bytes of gradient (and flags) one rank sends into allreduce per step.
@@ -133,7 +133,7 @@ class BAN_API DataParallel {
   ProcessIdentity id_;
   std::unique_ptr<Impl> impl_;
   StopReason pending_ = StopReason::none, agreed_ = StopReason::none;
-  int64_t allreduce_bytes_ = 0, step_ = 0;
+  int64_t allreduce_bytes_ = 0, step_ = -1;  // step_: steps done before this one; -1 = start-up
 };
 
 }  // namespace ban
