@@ -278,7 +278,7 @@ std::string DataParallel::Impl::culprits(int64_t rank, int64_t world) {
       answer->set_value("rank 0 stopped answering (its store is unreachable)");
     }
   }).detach();
-  if (future.wait_for(std::chrono::seconds(5)) != std::future_status::ready)
+  if (future.wait_for(std::chrono::seconds(3)) != std::future_status::ready)
     return "rank 0 stopped answering (its store does not reply)";
   return future.get();
 }
