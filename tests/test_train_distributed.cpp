@@ -226,7 +226,7 @@ TEST_CASE("the shard sampler: the ranks' batches are the one-process batch of th
   REQUIRE_THROWS_AS(ban::ShardSampler(shard, {0, 2}, 5, 9), ban::DataError);
 }
 
-TEST_CASE("2 ranks with batch B end with the weights of 1 rank with batch 2B after 20 steps") {
+TEST_CASE("2 ranks with batch B end with the weights of 1 rank with batch 2B after 20 steps (also when resumed on 1)") {
   const std::string dir = ban::test::scratch_dir("distributed-equivalence");
   ban::test::write_small_manifest(dir);
   const int port = free_port();
@@ -247,6 +247,17 @@ TEST_CASE("2 ranks with batch B end with the weights of 1 rank with batch 2B aft
   const pid_t other = spawn(with(tiny_run(dir, "plain", 8), {"--max-steps", "20"}), dir + "/plain.txt");
   REQUIRE(succeeded(wait_for(other)));
   REQUIRE(max_difference(a, weights(dir + "/plain.pt.train")) > 1e-4);
+
+  // 10 steps on 2 ranks, resumed on 1 rank with the same shards and global batch: the same 20 steps.
+  const auto half = tiny_run(dir, "half", 4);
+  const std::vector<int> h = run_two(dir, "half", with(half, with({"--max-steps", "10"}, rank_flags(0, port + 1))),
+                                     with(half, with({"--max-steps", "10"}, rank_flags(1, port + 1))));
+  REQUIRE((succeeded(h[0]) && succeeded(h[1])));
+  const pid_t rest =
+      spawn(with(tiny_run(dir, "half", 8), {"--resume", "--max-steps", "20", "--data-shards", "2"}), dir + "/rest.txt");
+  INFO("resumed: " << slurp(dir + "/rest.txt"));
+  REQUIRE(succeeded(wait_for(rest)));
+  REQUIRE(max_difference(a, weights(dir + "/half.pt.train")) < 1e-5);
 
   // Rank 0 alone logs, with the world size and both ranks' throughput.
   const std::vector<json> log = log_records(dir + "/two.jsonl");

@@ -216,9 +216,11 @@ std::string manifest_fingerprint(const TrainerOptions& o) {
   return std::to_string(m.entries.size()) + " entries, " + std::to_string(h);
 }
 
-// What every rank must share: the config without the rank-local data path, plus the manifest.
+// What every rank must share: the config without rank-local paths (the data and --init files
+// are checked by content: the manifest's fingerprint here, the weights after the broadcast).
 std::string shared_options(json config, const TrainerOptions& o) {
   config.erase("data_dir");
+  config.erase("init");
   config["manifests"] = o.manifests();
   config["manifest"] = manifest_fingerprint(o);
   config["max_steps"] = o.max_steps();
