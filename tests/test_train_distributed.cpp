@@ -157,6 +157,10 @@ std::vector<pid_t> start_endless_pair(const std::string& dir, const std::string&
     if (fs::exists(state) && ban::load_checkpoint(state).state->step >= 10) return pids;
     std::this_thread::sleep_for(100ms);
   }
+  for (pid_t p : pids) {  // leave nothing running behind a failed test
+    ::kill(p, SIGKILL);
+    wait_for(p);
+  }
   FAIL("the pair did not reach step 10 in 120 s: " << slurp(dir + "/" + name + "-rank0.txt"));
   return pids;
 }
@@ -280,7 +284,7 @@ TEST_CASE("a killed or frozen rank stops the other within the timeout, naming it
     const auto at = Clock::now();
     REQUIRE(::kill(pids[1], sig) == 0);
     int status = 0;
-    const bool ended = wait_up_to(pids[0], std::chrono::milliseconds(static_cast<int>((timeout + 10) * 1000)), status);
+    const bool ended = wait_up_to(pids[0], std::chrono::milliseconds(static_cast<int>((timeout + 20) * 1000)), status);
     const double seconds = std::chrono::duration<double>(Clock::now() - at).count();
     ::kill(pids[1], SIGKILL);
     wait_for(pids[1]);
@@ -288,7 +292,8 @@ TEST_CASE("a killed or frozen rank stops the other within the timeout, naming it
     const std::string output = slurp(dir + "/" + name + "-rank0.txt");
     INFO("rank 0 after " << seconds << " s: " << output);
     REQUIRE(ended);
-    REQUIRE(seconds < timeout + 10);  // the timeout plus process exit
+    REQUIRE(seconds < timeout + 5);            // the timeout, 1.5 s to name the rank, the exit
+    if (sig == SIGKILL) REQUIRE(seconds < 5);  // a dead rank is noticed at once, not at the timeout
     REQUIRE((WIFEXITED(status) && WEXITSTATUS(status) != 0));
     REQUIRE(output.find("rank 1") != std::string::npos);
     REQUIRE(output.find("stopped answering") != std::string::npos);

@@ -126,7 +126,7 @@ class BAN_API DataParallel {
   std::vector<double> gather(double value);
   // Bytes of gradient (and flags) one rank sends into allreduce per step.
   int64_t allreduce_bytes() const noexcept { return allreduce_bytes_; }
-  int64_t bucket_bytes = 4 << 20;
+  static constexpr int64_t bucket_bytes = 4 << 20;  // gradient bucket size (docs/distributed.md)
 
  private:
   struct Impl;
