@@ -1,5 +1,6 @@
 // The model picked by the clip's skeleton (ban/recover/model_pick.hpp): installed model sets,
 // exact name match, the naming-convention map with its bone check, and none with a reason.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
@@ -55,20 +56,26 @@ TEST_CASE("pick_model: same joints first, then the naming convention, else none 
   CHECK(pick.model->tag == "cmu31");
   CHECK(pick.by_convention);
 
-  // A Bandai Namco clip fits no shipped model: the message names the closest and what is missing.
+  // A Bandai Namco clip fits no CMU model: the message names it and what is missing.
   const ban::Motion bn = ban::io::read_bvh(ban::test::data_dir() + "/bandai_namco/dataset-1_kick_normal_001.bvh");
-  pick = ban::pick_model(bn, shipped);
+  std::vector<ban::InstalledModel> cmu_only;
+  for (const auto& m : shipped)
+    if (m.tag == "cmu31") cmu_only.push_back(m);
+  pick = ban::pick_model(bn, cmu_only);
   CHECK_FALSE(pick.model);
   CHECK_THAT(pick.message, Catch::Contains("cmu31") && Catch::Contains("missing"));
+  CHECK_THAT(ban::pick_model(bn, {}).message, Catch::Contains("no model is installed"));
 
   // ... until a model of its skeleton is installed in another folder; the first folder's sets
-  // come first and a member the set lacks stays empty.
+  // come first, a tag found twice keeps the first, and a member the set lacks stays empty.
   const std::string dir = ban::test::scratch_dir("model_pick_extra");
   write_meta_only_model(dir + "/ban-bn22.pt", bn.skeleton);
   std::vector<ban::InstalledModel> both = ban::installed_models({dir, ban::test::source_dir() + "/models"});
   REQUIRE(both.size() >= 2);
   CHECK(both.front().tag == "bn22");
+  CHECK(both.front().ban == dir + "/ban-bn22.pt");
   CHECK(both.front().lstm.empty());
+  CHECK(std::count_if(both.begin(), both.end(), [](const auto& m) { return m.tag == "bn22"; }) == 1);
   pick = ban::pick_model(bn, both);
   REQUIRE(pick.model);
   CHECK(pick.model->tag == "bn22");
