@@ -8,7 +8,7 @@ Writes OUT_DIR/results.md (pooled table, millimetres) and OUT_DIR/results.json (
 No model is trained on markers: these are the fills that need none. Temporary CSVs go to
 OUT_DIR/work and are removed at the end; OUT_DIR/files keeps each finished file's rows, so a
 rerun continues where it stopped. Damage: `ban corrupt` (one marker missing for 0.5, 1 or
-2 s; 20 % of the markers missing in 0.5 s stretches), two seeds per file; cells missing in the
+2 s; 20 % of the markers missing in 0.5 s stretches), one seed per file; cells missing in the
 file itself are not scored.
 """
 import json, os, shutil, subprocess, sys, time
@@ -16,15 +16,15 @@ from pathlib import Path
 
 METHODS = ["ensemble", "rigid-body", "pattern", "sr-l1", "pca", "lrmc", "spline", "linear"]
 PROTOCOLS = ["long-gap:0.5", "long-gap:1", "long-gap:2", "random:0.2"]
-SEEDS = [1, 2]
+SEEDS = [1]
 
 
 def files(data):
     m = data / "markers"
     out = sorted((m / "cmu41").glob("*.c3d"))
     for subject in sorted((m / "opencap51").iterdir()):
-        if subject.is_dir():  # the first two dynamic trials of each person
-            out += [t for t in sorted(subject.glob("*.trc")) if "static" not in t.name.lower()][:2]
+        if subject.is_dir():  # the first dynamic trial of each person
+            out += [t for t in sorted(subject.glob("*.trc")) if "static" not in t.name.lower()][:1]
     # Vendor samples; not the Vicon Nexus file (171 points, most of them pyCGM2 model outputs such
     # as angles and forces, not markers) nor the 4,007-frame ART file (its run time).
     out += [m / "samples/c3d" / n for n in ("motionanalysis_eva5__Gait.c3d", "codamotion_mdf__ADemo1_pc_float.c3d",
