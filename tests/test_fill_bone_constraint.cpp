@@ -79,6 +79,28 @@ TEST_CASE("a bone the clip never shows whole is not constrained") {
   }
 }
 
+TEST_CASE("a pair whose observed length varies is no rigid bone and is not constrained") {
+  ban::Motion truth = arm(80);
+  for (std::size_t f = 0; f < 80; ++f) {  // the shoulder slides: bone 0-1 stretches by up to 20 %
+    const double s = 0.2 * std::sin(0.1 * static_cast<double>(f));
+    for (int k = 0; k < 3; ++k) truth.at(f, 0, k) += s * (truth.at(f, 0, k) - truth.at(f, 1, k));
+  }
+  ban::Motion damaged = truth;
+  for (std::size_t f = 30; f < 45; ++f) hide(damaged, f, 1);
+  ban::Motion filled = ban::LinearFiller().fill(damaged), strict = filled;
+  (void)ban::constrain_bone_lengths(damaged, filled);  // default: only bone 1-2 is rigid
+  ban::BoneConstraintOptions any;
+  any.max_relative_spread = 1.0;  // every pair counts as a bone
+  (void)ban::constrain_bone_lengths(damaged, strict, any);
+  for (std::size_t f = 30; f < 45; ++f) {
+    CHECK(length(filled, f, 1, 2) == Approx(25.0).margin(1e-3));  // the rigid bone is held
+  }
+  bool moved_by_stretchy = false;
+  for (std::size_t f = 30; f < 45; ++f)
+    for (int k = 0; k < 3; ++k) moved_by_stretchy |= filled.at(f, 1, k) != strict.at(f, 1, k);
+  CHECK(moved_by_stretchy);  // the stretching pair changed the result only when counted as a bone
+}
+
 TEST_CASE("the bone constraint refuses bad options and shapes") {
   CHECK_THROWS_AS(ban::BoneConstraintFiller(nullptr), ban::ArgumentError);
   ban::BoneConstraintOptions o;

@@ -19,8 +19,19 @@ double distance(const Motion& m, std::size_t f, std::size_t a, std::size_t b) {
   return std::sqrt(d2);
 }
 
-// Median observed length per bone (NaN where observed in fewer than min_frames frames).
-std::vector<double> target_lengths(const Motion& damaged, std::size_t min_frames) {
+// Standard deviation of `lengths` over their median (0 for fewer than 2).
+double relative_spread(const std::vector<double>& lengths, double median) {
+  if (lengths.size() < 2 || !(median > 0.0)) return 0.0;
+  double mean = 0.0, m2 = 0.0;
+  for (double l : lengths) mean += l;
+  mean /= static_cast<double>(lengths.size());
+  for (double l : lengths) m2 += (l - mean) * (l - mean);
+  return std::sqrt(m2 / static_cast<double>(lengths.size() - 1)) / median;
+}
+
+// Median observed length per bone (NaN where observed in fewer than min_frames frames, or where
+// the length varies by more than max_relative_spread: not a rigid bone).
+std::vector<double> target_lengths(const Motion& damaged, std::size_t min_frames, double max_relative_spread) {
   std::vector<double> out;
   for (const auto& [p, c] : damaged.skeleton.bones()) {
     std::vector<double> lengths;
@@ -32,8 +43,10 @@ std::vector<double> target_lengths(const Motion& damaged, std::size_t min_frames
       out.push_back(std::nan(""));
       continue;
     }
-    std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(lengths.size() / 2), lengths.end());
-    out.push_back(lengths[lengths.size() / 2]);
+    std::vector<double> sorted = lengths;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    out.push_back(relative_spread(lengths, median) > max_relative_spread ? std::nan("") : median);
   }
   return out;
 }
@@ -44,7 +57,7 @@ std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled, const 
   if (filled.frames() != damaged.frames() || filled.joints() != damaged.joints()) {
     throw ArgumentError("bone constraint: the filled clip has another shape", damaged.source);
   }
-  const std::vector<double> target = target_lengths(damaged, o.min_frames);
+  const std::vector<double> target = target_lengths(damaged, o.min_frames, o.max_relative_spread);
   const auto& bones = damaged.skeleton.bones();
   std::size_t corrections = 0;
   for (std::size_t f = 0; f < damaged.frames(); ++f) {

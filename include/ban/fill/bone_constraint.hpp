@@ -20,6 +20,10 @@ struct BAN_API BoneConstraintOptions {
   // A bone's target length is the median over the frames where both ends are observed; a bone
   // observed in fewer frames than this is not constrained.
   std::size_t min_frames = 10;
+  // A pair whose observed length varies (standard deviation) by more than this share of its
+  // median is not a rigid bone (a BVH root's ground projection, joints with their own
+  // translation channels) and is not constrained. CMU ASF bones vary by 0.
+  double max_relative_spread = 0.05;
   // Each sweep moves a filled end this share of the way to the target length (1 = all the way).
   double stiffness = 1.0;
 };
