@@ -29,9 +29,8 @@
 #include "ban/error.hpp"
 #include "ban/train/checkpoint.hpp"
 #include "ban/train/distributed.hpp"
+#include "support/process.hpp"
 #include "support/test_data.hpp"
-
-extern char** environ;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -54,36 +53,9 @@ int free_port() {
   return ntohs(a.sin_port);
 }
 
-// Starts BAN_CLI_PATH with `args`, stdout and stderr to `output`.
-pid_t spawn(const std::vector<std::string>& args, const std::string& output) {
-  std::vector<std::string> all{BAN_CLI_PATH};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  REQUIRE(rc == 0);
-  return pid;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-int wait_for(pid_t pid) {
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) REQUIRE(errno == EINTR);
-  return status;
-}
+using ban::test::slurp;
+using ban::test::spawn;
+using ban::test::wait_for;
 
 // Waits up to `limit` for `pid`; true (and its status) when it ended.
 bool wait_up_to(pid_t pid, std::chrono::milliseconds limit, int& status) {
