@@ -20,14 +20,8 @@ export BAN_DATA_DIR=${BAN_DATA_DIR:-$root/../shared/data}
 ban=$root/build/bin/ban
 BAN_MANIFESTS="manifest.tsv manifest-extra.tsv" "$root/scripts/heldout_split.sh" "$work/split" 02 49
 
-stage() {  # stage OUT N LR MINUTES ARGS...: one resumable training stage
-  local out=$1 n=$2 lr=$3 minutes=$4; shift 4
-  [[ -e "$out.stage$n" ]] && return 0
-  local resume=()
-  [[ -e "$out.train" ]] && resume=(--resume)
-  "$ban" train --data "$work/split/train" --out "$out" --log "$out.log.jsonl" --lr "$lr" --max-minutes "$minutes" "${resume[@]}" "$@"
-  touch "$out.stage$n"
-}
+source "$root/scripts/train_stage.sh"
+stage() { train_stage "$ban" "$work/split/train" "$@"; }  # stage OUT N LR MINUTES ARGS...
 aug=(--rotate 0.3 --extremity-share 0.5)
 lstm=$work/lstm-cmu31.pt
 stage "$lstm" 1 1e-3 55 --architecture lstm --preset cpu --hidden 192 "${aug[@]}"
