@@ -136,7 +136,7 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
     o.ban.model_path = model_path;
     // The model set's own members (DefaultFiller), unless baseline_dir has retrained ones of
     // that set (lstm-<tag>.pt, sr-l1-<tag>.json).
-    const std::string tag = model_path.empty() ? "cmu31" : describe_model_file(model_path).tag;
+    const std::string tag = model_path.empty() ? "cmu31" : model_tag(model_path);
     if (const fs::path p = fs::path(baseline_dir) / ("lstm-" + tag + ".pt"); !baseline_dir.empty() && fs::exists(p))
       o.lstm_model = p.string();
     if (const fs::path p = fs::path(baseline_dir) / ("sr-l1-" + tag + ".json"); !baseline_dir.empty() && fs::exists(p))

@@ -39,6 +39,8 @@ TEST_CASE("installed_models: the shipped CMU-31 set with its LSTM and pose dicti
   CHECK(cmu->fps == 30.0);
   CHECK(fs::path(cmu->lstm).filename() == "lstm-cmu31.pt");
   CHECK(fs::path(cmu->dictionary).filename() == "sr-l1-cmu31.json");
+  CHECK(ban::model_tag("/a/b/ban-bn22.pt") == "bn22");
+  CHECK(ban::model_tag("/a/b/model.pt").empty());
 }
 
 TEST_CASE("pick_model: same joints first, then the naming convention, else none with the reason") {

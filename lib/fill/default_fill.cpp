@@ -1,5 +1,6 @@
 #include "ban/fill/default_fill.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 
@@ -35,15 +36,26 @@ class LazyRecoverer final : public GapFiller {
   mutable std::shared_ptr<Recoverer> recoverer_;
 };
 
+// The installed set whose BAN model is `path` (each model file is read once), else the file's
+// own set.
+InstalledModel set_of_file(const std::string& path, const std::vector<InstalledModel>& installed) {
+  std::error_code ec;
+  for (const InstalledModel& m : installed)
+    if (std::filesystem::equivalent(m.ban, path, ec)) return m;
+  return describe_model_file(path);
+}
+
 InstalledModel model_set(const DefaultFillOptions& o) {
-  InstalledModel m = describe_model_file(o.ban.model_path.empty() ? Recoverer::default_model_path() : o.ban.model_path);
+  const std::vector<InstalledModel> installed = installed_models();
+  InstalledModel m =
+      set_of_file(o.ban.model_path.empty() ? Recoverer::default_model_path() : o.ban.model_path, installed);
   // Members the file's folder lacks come from the installed set with the same joints (a BAN
   // model trained elsewhere still gets the shipped LSTM and dictionary of its skeleton); explicit
   // files win.
-  for (const InstalledModel& installed : installed_models()) {
-    if (installed.skeleton.names() != m.skeleton.names()) continue;
-    if (m.lstm.empty()) m.lstm = installed.lstm;
-    if (m.dictionary.empty()) m.dictionary = installed.dictionary;
+  for (const InstalledModel& same : installed) {
+    if (same.skeleton.names() != m.skeleton.names()) continue;
+    if (m.lstm.empty()) m.lstm = same.lstm;
+    if (m.dictionary.empty()) m.dictionary = same.dictionary;
     break;
   }
   if (!o.lstm_model.empty()) m.lstm = o.lstm_model;

@@ -50,11 +50,15 @@ std::string difference(const Motion& clip, const InstalledModel& model) {
 
 }  // namespace
 
+std::string model_tag(const std::string& path) {
+  const std::string stem = fs::path(path).stem().string();
+  return stem.rfind("ban-", 0) == 0 ? stem.substr(4) : "";
+}
+
 InstalledModel describe_model_file(const std::string& path) {
   const fs::path file(path);
-  const std::string stem = file.stem().string();
   InstalledModel m;
-  m.tag = stem.rfind("ban-", 0) == 0 ? stem.substr(4) : "";
+  m.tag = model_tag(path);
   m.ban = path;
   try {
     const nlohmann::json meta = nlohmann::json::parse(read_checkpoint_file(path).at("meta", path));
@@ -88,7 +92,7 @@ std::vector<InstalledModel> installed_models(const std::vector<std::string>& dir
     }
     std::sort(files.begin(), files.end());
     for (const fs::path& f : files) {
-      const std::string tag = f.stem().string().substr(4);
+      const std::string tag = model_tag(f.string());
       if (tags.insert(tag).second) out.push_back(describe_model_file(f.string()));
     }
   }

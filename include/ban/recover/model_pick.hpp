@@ -28,6 +28,8 @@ struct BAN_API InstalledModel {
 // a file of another name has tag "" and no members beside it). CheckpointError / IoError naming
 // the file when it cannot be read.
 BAN_API InstalledModel describe_model_file(const std::string& path);
+// The tag of a model file's name: "cmu31" for ".../ban-cmu31.pt", "" for any other name.
+BAN_API std::string model_tag(const std::string& path);
 
 // The model sets in `dirs` (each a models folder, searched in order; a tag found twice keeps the
 // first); no dirs = the shipped folder (share/ban/models next to libban_core), then every folder
