@@ -231,3 +231,28 @@ TEST_CASE("the ensemble refuses bad members and options") {
   ban::Motion empty = ban::Motion::make(chain(2), 10, 30.0, false);
   CHECK_THROWS_AS(ok.fill(empty), ban::DataError);
 }
+
+TEST_CASE("pick_best gives each gap the fill of its best member alone, not a mean") {
+  const ban::Motion truth = sines(4, 300);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 2);
+  // Errors 0.2 and 0.3: both within keep_within of the best, so the mean takes both ...
+  auto better = std::make_shared<TruthFiller>(truth, 0.2, "better");
+  auto worse = std::make_shared<TruthFiller>(truth, 0.3, "worse");
+  ban::EnsembleOptions o;
+  o.prior_seconds = 0.0;
+  std::vector<ban::EnsembleGap> report;
+  const ban::Motion mean = ban::EnsembleFiller({{worse}, {better}}, o).fill(damaged, &report);
+  REQUIRE(report.size() == 1);
+  CHECK(report[0].weights[0] > 0.2);
+  CHECK(max_missing_error(truth, damaged, mean) > 0.2 + 1e-6);
+  // ... and pick_best takes the better one only: its fill exactly.
+  o.pick_best = true;
+  report.clear();
+  const ban::Motion picked = ban::EnsembleFiller({{worse}, {better}}, o).fill(damaged, &report);
+  require_contract(damaged, picked);
+  REQUIRE(report.size() == 1);
+  CHECK(report[0].weights[0] == 0.0);
+  CHECK(report[0].weights[1] == 1.0);
+  CHECK(max_missing_error(truth, damaged, picked) == Approx(0.2));
+}

@@ -63,6 +63,19 @@ InstalledModel model_set(const DefaultFillOptions& o) {
   return m;
 }
 
+// The rigid-body and pattern fills as partial members: a gap (or the frames of one) without
+// donors is left to the other members, not given the linear fill under these fills' priors.
+void add_donor_fills(std::vector<EnsembleMember>& members) {
+  RigidBodyOptions rigid;
+  rigid.linear_fallback = false;
+  members.emplace_back(std::make_shared<RigidBodyFiller>(rigid), 0.01, 0.01, "rigid-body");
+  members.back().partial = true;
+  PatternOptions pattern;
+  pattern.linear_fallback = false;
+  members.emplace_back(std::make_shared<PatternFiller>(pattern), 0.015, 0.03, "pattern");
+  members.back().partial = true;
+}
+
 }  // namespace
 
 std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options) {
@@ -72,8 +85,7 @@ std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& option
   classical.emplace_back(std::make_shared<SrL1Filler>(), 0.03, 0.01, "sr-l1");
   classical.emplace_back(std::make_shared<PcaFiller>(), 0.04, 0.04, "pca");
   classical.emplace_back(std::make_shared<LrmcFiller>(), 0.04, 0.04, "lrmc");
-  classical.emplace_back(std::make_shared<RigidBodyFiller>(), 0.01, 0.01, "rigid-body");
-  classical.emplace_back(std::make_shared<PatternFiller>(), 0.015, 0.03, "pattern");
+  add_donor_fills(classical);
   classical.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
   classical.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
   classical.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
@@ -107,10 +119,7 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
                          "sr-l1");
     members.back().cost = 4.0;
   }
-  if (options.rigid_body) {
-    members.emplace_back(std::make_shared<RigidBodyFiller>(), 0.01, 0.01, "rigid-body");
-    members.emplace_back(std::make_shared<PatternFiller>(), 0.015, 0.03, "pattern");
-  }
+  if (options.rigid_body) add_donor_fills(members);
   members.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
   members.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
   members.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");

@@ -69,31 +69,36 @@ double clip_metres(const Motion& m) {
   return metres_per(m.unit);
 }
 
-// Squared-error sums of each member over a set of probes, and the sample count.
+// Squared-error sums of each member over a set of probes, the probe frames, and per member the
+// frames it filled (a partial member may leave some unfilled: they do not count for it).
 struct ProbeScore {
   std::vector<double> sse;
+  std::vector<std::size_t> filled;
   std::size_t frames = 0;
   void add(const std::vector<Motion>& probe_fills, const Motion& truth, const Interval& p) {
-    if (sse.empty()) sse.assign(probe_fills.size(), 0.0);
+    if (sse.empty()) sse.assign(probe_fills.size(), 0.0), filled.assign(probe_fills.size(), 0);
     for (std::size_t k = 0; k < probe_fills.size(); ++k) {
       for (std::size_t f = p.first; f < p.first + p.length; ++f) {
+        if (!probe_fills[k].is_observed(f, p.joint)) continue;
         for (int a = 0; a < 3; ++a) {
           const double d = probe_fills[k].at(f, p.joint, a) - truth.at(f, p.joint, a);
           sse[k] += d * d;
         }
+        ++filled[k];
       }
     }
     frames += p.length;
   }
   void add(const ProbeScore& other) {
     if (other.frames == 0) return;
-    if (sse.empty()) sse.assign(other.sse.size(), 0.0);
-    for (std::size_t k = 0; k < sse.size(); ++k) sse[k] += other.sse[k];
+    if (sse.empty()) sse.assign(other.sse.size(), 0.0), filled.assign(other.sse.size(), 0);
+    for (std::size_t k = 0; k < sse.size(); ++k) sse[k] += other.sse[k], filled[k] += other.filled[k];
     frames += other.frames;
   }
-  std::vector<double> rmse() const {
-    std::vector<double> r(sse.size());
-    for (std::size_t k = 0; k < sse.size(); ++k) r[k] = std::sqrt(sse[k] / (3.0 * static_cast<double>(frames)));
+  std::vector<double> rmse() const {  // NaN for a member that filled none of the probe frames
+    std::vector<double> r(sse.size(), std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t k = 0; k < sse.size(); ++k)
+      if (filled[k] > 0) r[k] = std::sqrt(sse[k] / (3.0 * static_cast<double>(filled[k])));
     return r;
   }
 };
@@ -110,6 +115,16 @@ std::vector<double> inverse_square_weights(const std::vector<double>& expected, 
     sum += w[k];
   }
   for (double& v : w) v /= sum;
+  return w;
+}
+
+// All the weight on the member with the lowest expected error (the first of equals).
+std::vector<double> pick_best_weights(const std::vector<double>& expected) {
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < expected.size(); ++k)
+    if (expected[k] < expected[best] || !(expected[best] == expected[best])) best = k;
+  std::vector<double> w(expected.size(), 0.0);
+  w[best] = 1.0;
   return w;
 }
 
@@ -132,12 +147,34 @@ Motion checked_fill(const EnsembleMember& member, const Motion& clip, const Moti
   if (filled.frames() != damaged.frames() || filled.joints() != damaged.joints()) {
     throw InternalError("ensemble member '" + member.name + "' returned a clip of another shape", damaged.source);
   }
+  if (!member.partial && filled.observed_count() != filled.observed.size()) {
+    throw InternalError("ensemble member '" + member.name + "' left samples missing (mark it partial)",
+                        damaged.source);
+  }
   return filled;
 }
 
-// The gap's samples in `out`: the members' fills weighted, marked observed.
-void blend_gap(const Interval& gap, const std::vector<double>& weights, const std::vector<Motion>& fills, Motion& out) {
-  for (std::size_t f = gap.first; f < gap.first + gap.length; ++f) {
+// The gap's weights for frame f: `weights` when every weighted member filled it; else
+// weights over the members that did (`weigh` of the expected errors with the others at +inf).
+template <typename Weigh>
+std::vector<double> frame_weights(const EnsembleGap& g, std::size_t f, const std::vector<Motion>& fills,
+                                  Weigh weigh) {
+  std::vector<double> expected = g.expected_rmse;
+  bool all = true;
+  for (std::size_t k = 0; k < fills.size(); ++k) {
+    if (fills[k].is_observed(f, g.joint)) continue;
+    expected[k] = std::numeric_limits<double>::infinity();
+    all = all && !(g.weights[k] > 0.0);
+  }
+  return all ? g.weights : weigh(expected);
+}
+
+// The gap's samples in `out`: the members' fills weighted (per frame, over the members that
+// filled it), marked observed.
+template <typename Weigh>
+void blend_gap(const EnsembleGap& gap, const std::vector<Motion>& fills, Weigh weigh, Motion& out) {
+  for (std::size_t f = gap.first; f < gap.first + gap.frames; ++f) {
+    const std::vector<double> weights = frame_weights(gap, f, fills, weigh);
     for (int a = 0; a < 3; ++a) {
       double v = 0.0;
       for (std::size_t k = 0; k < fills.size(); ++k) {
@@ -164,6 +201,8 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
           "ensemble: member priors must be finite, positive at 0 s and not falling with the gap's length");
     }
   }
+  if (std::all_of(members_.begin(), members_.end(), [](const EnsembleMember& m) { return m.partial; }))
+    throw ArgumentError("ensemble: at least one member must fill every sample (not partial)");
   for (auto& m : members_)
     if (m.name.empty()) m.name = m.filler->name();
   const auto& o = options_;
@@ -211,7 +250,7 @@ EnsembleGap EnsembleFiller::gap_weights(const Interval& gap, const ProbeScore* s
   g.first = gap.first;
   g.frames = gap.length;
   g.source = source;
-  const double n = score ? static_cast<double>(score->frames) : 0.0, n0 = options_.prior_seconds * fps;
+  const double n0 = options_.prior_seconds * fps;
   g.probe_frames = score ? score->frames : 0;
   g.probe_rmse = score ? score->rmse() : std::vector<double>(K, std::numeric_limits<double>::quiet_NaN());
   const double seconds = static_cast<double>(gap.length) / fps;
@@ -219,11 +258,17 @@ EnsembleGap EnsembleFiller::gap_weights(const Interval& gap, const ProbeScore* s
     const double prior = members_[k].prior(seconds) / metres;
     // Geometric shrinkage: a slow clip's interpolation error of 2 mm on its probes must not be
     // pulled up to the centimetres its prior expects on average (the squared mean did that).
+    const double n = score ? static_cast<double>(score->filled[k]) : 0.0;  // the frames it was scored on
     const double probe = std::max(g.probe_rmse[k], 1e-12);
     g.expected_rmse.push_back(n > 0 ? std::exp((n * std::log(probe) + n0 * std::log(prior)) / (n + n0)) : prior);
   }
-  g.weights = inverse_square_weights(g.expected_rmse, options_.floor_metres / metres, options_.keep_within);
+  g.weights = weigh(g.expected_rmse, metres);
   return g;
+}
+
+std::vector<double> EnsembleFiller::weigh(const std::vector<double>& expected, double metres) const {
+  return options_.pick_best ? pick_best_weights(expected)
+                            : inverse_square_weights(expected, options_.floor_metres / metres, options_.keep_within);
 }
 
 Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,
@@ -274,7 +319,7 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
                         ? gap_weights(gap, &joint_score[gap.joint], "joint", damaged.fps, metres)
                     : clip_score.frames > 0 ? gap_weights(gap, &clip_score, "clip", damaged.fps, metres)
                                             : gap_weights(gap, nullptr, "prior", damaged.fps, metres);
-    blend_gap(gap, g.weights, used, out);
+    blend_gap(g, used, [&](const std::vector<double>& e) { return weigh(e, metres); }, out);
     if (report) report->push_back(std::move(g));
   }
   if (options_.constrain_bones) (void)constrain_bone_lengths(damaged, out, options_.bones);

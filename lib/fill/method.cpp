@@ -25,10 +25,11 @@ constexpr Named kNames[] = {{FillMethod::Ensemble, "ensemble"}, {FillMethod::Ban
                             {FillMethod::SrL1, "sr-l1"},        {FillMethod::Lrmc, "lrmc"},
                             {FillMethod::Pca, "pca"},           {FillMethod::RigidBody, "rigid-body"},
                             {FillMethod::Pattern, "pattern"},   {FillMethod::Spline, "spline"},
-                            {FillMethod::Linear, "linear"}};
+                            {FillMethod::Linear, "linear"},     {FillMethod::Auto, "auto"}};
 
 void check_spec(const MethodSpec& spec) {
-  const bool network = is_network(spec.method), ensemble = spec.method == FillMethod::Ensemble;
+  const bool network = is_network(spec.method),
+             ensemble = spec.method == FillMethod::Ensemble || spec.method == FillMethod::Auto;
   if (spec.recover.allow_unmatched_joints && !network) {
     throw ArgumentError(
         std::string("allow_unmatched_joints works with the network methods only (ban, lstm, fcnn), not ") +
@@ -95,19 +96,28 @@ std::vector<std::string> member_names(const EnsembleFiller& ensemble) {
   return names;
 }
 
+// "ensemble" / "the classical ensemble", or "auto" / "auto (classical)" when gaps pick one member.
+std::string ensemble_name(bool with_model, const EnsembleOptions& options) {
+  if (options.pick_best) return with_model ? "auto" : "auto (classical)";
+  return with_model ? "ensemble" : "the classical ensemble";
+}
+
 // No installed model fits: the classical ensemble, and LibTorch never loads.
 MethodFill fill_classical_ensemble(const Motion& named, const Motion& damaged, const EnsembleOptions& options,
                                    MethodFill out) {
   const std::shared_ptr<EnsembleFiller> classical = classical_ensemble(options);
   out.motion = classical->fill(named, &out.gaps);
   out.motion.skeleton = damaged.skeleton;
-  out.used = "the classical ensemble";
+  out.used = ensemble_name(false, options);
   out.member_names = member_names(*classical);
+  out.picked = options.pick_best;
   return out;
 }
 
+// The default fill's members; auto: each gap picks one of them instead of averaging.
 MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   DefaultFillOptions o;
+  o.ensemble.pick_best = spec.method == FillMethod::Auto;
   o.ban = spec.recover;
   o.ban.joint_map.clear();  // the clip is renamed once, for every member
   const Motion named = rename_joints(damaged, spec.recover.joint_map);
@@ -124,8 +134,9 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
     const Motion model_order = to_model_order(damaged, filler.model_skeleton(), *map);
     const Motion rest = map->unmapped.empty() ? damaged : filler.classical().fill(damaged);
     out.motion = from_model_order(damaged, filler.fill(model_order, &out.gaps), *map, rest);
-    out.used = "ensemble";
+    out.used = ensemble_name(true, o.ensemble);
     out.member_names = member_names(filler.ensemble());
+    out.picked = o.ensemble.pick_best;
     out.mapping += mapped_note(*map, "the classical ensemble");
     out.mapped = true;
     return out;
@@ -133,8 +144,9 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   out.motion = filler.fill(named, &out.gaps);
   out.motion.skeleton = damaged.skeleton;
   const bool fits = filler.fits_model(named);
-  out.used = fits ? "ensemble" : "the classical ensemble";
+  out.used = ensemble_name(fits, o.ensemble);
   out.member_names = member_names(fits ? filler.ensemble() : filler.classical());
+  out.picked = o.ensemble.pick_best;
   return out;
 }
 
@@ -214,7 +226,7 @@ bool is_network(FillMethod method) noexcept {
 MethodFill fill_with(const Motion& damaged, const MethodSpec& spec) {
   check_spec(spec);
   if (is_network(spec.method)) return fill_network(damaged, spec);
-  if (spec.method == FillMethod::Ensemble) return fill_ensemble(damaged, spec);
+  if (spec.method == FillMethod::Ensemble || spec.method == FillMethod::Auto) return fill_ensemble(damaged, spec);
   MethodFill out;
   out.motion = fill_classical(damaged, spec);
   out.used = to_string(spec.method);

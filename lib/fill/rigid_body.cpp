@@ -99,7 +99,7 @@ Estimate pattern_from(const Motion& m, const Gap& g, std::size_t donor, std::siz
 }
 
 // Writes the blend of the estimates from before (r0) and after (r1) into `out`'s gap frames where
-// at least one side is determined; other frames keep their (linear) fill.
+// at least one side is determined, marked observed; other frames keep what `out` has there.
 void write_blend(const Gap& g, std::optional<std::size_t> r0, const Estimate& e0, std::optional<std::size_t> r1,
                  const Estimate& e1, Motion& out) {
   for (std::size_t i = 0; i < g.length; ++i) {
@@ -110,26 +110,31 @@ void write_blend(const Gap& g, std::optional<std::size_t> r0, const Estimate& e0
     if (a && b) w = static_cast<double>(f - *r0) / static_cast<double>(*r1 - *r0);
     const Vector3d p = a && b ? Vector3d((1.0 - w) * *e0[i] + w * *e1[i]) : (a ? *e0[i] : *e1[i]);
     for (int ax = 0; ax < 3; ++ax) out.at(f, g.joint, ax) = p(ax);
+    out.observed[f * out.joints() + g.joint] = 1;
   }
 }
 
+// Linear fill first (or the clip as it is, without linear_fallback), then the donor estimates.
 template <typename EstimateFn>
-Motion fill_from_donors(const Motion& damaged, const DonorOptions& options, std::size_t count, EstimateFn estimate) {
+Motion fill_from_donors(const Motion& damaged, const DonorOptions& options, std::size_t count, bool linear_fallback,
+                        EstimateFn estimate) {
   fill_detail::require_fillable(damaged);
-  Motion out = LinearFiller().fill(damaged);
+  Motion out = linear_fallback ? LinearFiller().fill(damaged) : damaged;
   std::vector<std::vector<std::size_t>> ranked(damaged.joints());
   std::vector<bool> ranked_done(damaged.joints(), false);
   for (const Gap& g : find_gaps(damaged)) {
     if (!ranked_done[g.joint]) ranked[g.joint] = rank_donors(damaged, g.joint, options), ranked_done[g.joint] = true;
     const std::vector<std::size_t> donors = gap_donors(damaged, g, ranked[g.joint], count);
-    if (donors.size() < count) continue;  // the linear fill stays
+    if (donors.size() < count) continue;  // the linear fill (or the gap) stays
     const auto r0 = reference(damaged, g, donors, -1), r1 = reference(damaged, g, donors, +1);
     const Estimate e0 = r0 ? estimate(damaged, g, donors, *r0) : Estimate(g.length);
     const Estimate e1 = r1 ? estimate(damaged, g, donors, *r1) : Estimate(g.length);
     write_blend(g, r0, e0, r1, e1, out);
   }
-  for (double v : out.positions)
-    if (!std::isfinite(v)) throw InternalError("donor fill produced a non-finite value", damaged.source);
+  for (std::size_t i = 0; i < out.observed.size(); ++i)
+    for (int a = 0; a < 3 && out.observed[i]; ++a)
+      if (!std::isfinite(out.positions[3 * i + a]))
+        throw InternalError("donor fill produced a non-finite value", damaged.source);
   return out;
 }
 
@@ -163,11 +168,11 @@ RigidBodyFiller::RigidBodyFiller(const RigidBodyOptions& options) : options_(opt
 }
 
 Motion RigidBodyFiller::fill(const Motion& damaged) const {
-  return fill_from_donors(damaged, options_.donors, options_.cluster_size, rigid_from);
+  return fill_from_donors(damaged, options_.donors, options_.cluster_size, options_.linear_fallback, rigid_from);
 }
 
 Motion PatternFiller::fill(const Motion& damaged) const {
-  return fill_from_donors(damaged, options_, 1,
+  return fill_from_donors(damaged, options_.donors, 1, options_.linear_fallback,
                           [](const Motion& m, const Gap& g, const std::vector<std::size_t>& donors, std::size_t r) {
                             return pattern_from(m, g, donors.front(), r);
                           });

@@ -36,6 +36,24 @@ if ban convert "$trc" --nan-free -o "$work/gappy.trc" 2>"$work/err"; then fail "
 grep -q "is missing in frame" "$work/err" || fail "--nan-free message: $(cat "$work/err")"
 [[ ! -e "$work/gappy.trc" ]] || fail "--nan-free left an output file"
 
+# ---- recover --method auto: each gap gets one method, named in the report --------------------
+ban corrupt "$markers/cmu41/85_02.c3d" --protocol long-gap:0.5 --seed 3 -o "$work/gappy41.c3d" >/dev/null
+out=$(ban recover "$work/gappy41.c3d" --method auto --report "$work/auto.json" -o "$work/auto.c3d")
+[[ "$out" == *"with auto (classical)"*"each filled by the member with the lowest error on its probes"* ]] \
+  || fail "auto summary: $out"
+python3 - "$work/auto.json" <<'PY' || fail "auto report"
+import json, sys
+gaps = json.load(open(sys.argv[1]))["gaps"]
+assert gaps and all(g["filled"] for g in gaps), gaps
+for g in gaps:
+    method, member = g["method"].split(": ")
+    assert method == "auto (classical)", g
+    weights = dict(w.rsplit(" ", 1) for w in g["weights"].split(", "))
+    assert float(weights[member]) == 1.0 and sum(map(float, weights.values())) == 1.0, g
+print("auto:", [g["method"] for g in gaps])
+PY
+[[ $(ban info "$work/auto.c3d") == *"missing:   0 joint samples"* ]] || fail "auto left gaps"
+
 # ---- convert between every format --------------------------------------------------------------
 ban convert "$markers/samples/trc/opensim__subject01_walk1.trc" -o "$work/walk.c3d" >/dev/null
 ban convert "$work/walk.c3d" -o "$work/walk.trc" >/dev/null

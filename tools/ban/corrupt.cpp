@@ -1,9 +1,10 @@
 // `ban corrupt IN --protocol random|long-gap|observed [--ratio R] [--seconds S] [--joint NAME]
-//  --seed N -o OUT.csv`: damage a clip with a named, seeded protocol (ban/masking.hpp).
+//  --seed N -o OUT.csv|.trc|.c3d`: damage a clip with a named, seeded protocol (ban/masking.hpp).
 #include <fmt/core.h>
 
 #include <cctype>
 #include <filesystem>
+#include <memory>
 
 #include "ban/error.hpp"
 #include "ban/io/csv.hpp"
@@ -13,55 +14,72 @@
 
 namespace ban::cli {
 
+namespace {
+
+struct CorruptArgs {
+  std::string file, asf, protocol = "random", joint, out;
+  double ratio = 0.0, seconds = 0.0;
+  unsigned long long seed = 0;
+};
+
+// The protocol of --protocol, with --ratio, --seconds and --joint applied where they belong.
+MaskProtocol protocol_of(const CorruptArgs& a, const CLI::Option* ratio, const CLI::Option* seconds,
+                         const CLI::Option* joint) {
+  MaskProtocol protocol = parse_mask_protocol(a.protocol);
+  const bool full_spec = a.protocol.find(':') != std::string::npos;
+  auto refuse = [&](const char* option) {
+    throw ArgumentError(fmt::format("{} does not apply to --protocol {}", option, a.protocol));
+  };
+  if (ratio->count()) {
+    if (protocol.kind != MaskProtocol::Kind::RandomJoints || full_spec) refuse("--ratio");
+    protocol = parse_mask_protocol(fmt::format("random:{}", a.ratio));
+  }
+  if (seconds->count()) {
+    if (protocol.kind != MaskProtocol::Kind::LongGap || full_spec) refuse("--seconds");
+    if (!(a.seconds > 0.0)) throw ArgumentError("--seconds must be positive");
+    protocol.seconds = a.seconds;
+  }
+  if (joint->count()) {
+    if (protocol.kind != MaskProtocol::Kind::LongGap || (full_spec && !protocol.joint.empty())) refuse("--joint");
+    protocol.joint = a.joint;
+  }
+  return protocol;
+}
+
+void run_corrupt(const CorruptArgs& a, const MaskProtocol& protocol) {
+  io::LoadOptions options;
+  options.asf = a.asf;
+  // CSV keeps the units its header states (read_motion would convert them to options.unit).
+  std::string ext = std::filesystem::path(a.file).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const Motion motion = ext == ".csv" ? io::read_csv(a.file) : io::read_motion(a.file, options);
+  const Mask mask = make_mask(protocol, motion, static_cast<uint64_t>(a.seed));
+  const Motion damaged = apply_mask(motion, mask);
+  io::write_motion(damaged, a.out);  // by the extension; a C3D from a C3D is a rewrite of it
+  const std::size_t total = motion.frames() * motion.joints();
+  fmt::print("wrote {}: protocol {}, seed {}; {} of {} joint samples missing ({} removed now)\n", a.out,
+             to_string(protocol), a.seed, total - damaged.observed_count(), total,
+             motion.observed_count() - damaged.observed_count());
+}
+
+}  // namespace
+
 void add_corrupt_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand(
-      "corrupt", "Remove joints from a clip with a seeded damage protocol; missing cells become empty CSV cells");
-  static std::string file, asf, protocol_text = "random", joint, out;
-  static double ratio = 0.0, seconds = 0.0;
-  static unsigned long long seed = 0;
-  cmd->add_option("FILE", file, "clip to damage (CSV, AMC or BVH)")->required();
-  cmd->add_option("--protocol", protocol_text,
+  auto* cmd = app.add_subcommand("corrupt",
+                                 "Remove joints from a clip with a seeded damage protocol; missing samples become empty "
+                                 "CSV cells, missing TRC cells or C3D residuals of -1");
+  auto a = std::make_shared<CorruptArgs>();
+  cmd->add_option("FILE", a->file, "clip to damage (CSV, AMC, BVH, C3D or TRC)")->required();
+  cmd->add_option("--protocol", a->protocol,
                   "random | long-gap | observed, or a full spec such as random:0.2 or long-gap:1.5:lhumerus")
       ->capture_default_str();
-  auto* ratio_opt = cmd->add_option("--ratio", ratio, "random: fraction of joints that lose gaps (default 0.4)");
-  auto* seconds_opt = cmd->add_option("--seconds", seconds, "long-gap: gap length in seconds (default 1.0)");
-  auto* joint_opt = cmd->add_option("--joint", joint, "long-gap: the joint to remove (default: a random one)");
-  cmd->add_option("--seed", seed, "random seed (the same seed gives the same damage)")->required();
-  cmd->add_option("--asf", asf, "ASF skeleton for an AMC clip (default: <subject>.asf near the file)");
-  cmd->add_option("-o,--output", out, "CSV to write")->required();
-  cmd->callback([ratio_opt, seconds_opt, joint_opt] {
-    MaskProtocol protocol = parse_mask_protocol(protocol_text);
-    const bool full_spec = protocol_text.find(':') != std::string::npos;
-    auto refuse = [&](const char* option) {
-      throw ArgumentError(fmt::format("{} does not apply to --protocol {}", option, protocol_text));
-    };
-    if (ratio_opt->count()) {
-      if (protocol.kind != MaskProtocol::Kind::RandomJoints || full_spec) refuse("--ratio");
-      protocol = parse_mask_protocol(fmt::format("random:{}", ratio));
-    }
-    if (seconds_opt->count()) {
-      if (protocol.kind != MaskProtocol::Kind::LongGap || full_spec) refuse("--seconds");
-      if (!(seconds > 0.0)) throw ArgumentError("--seconds must be positive");
-      protocol.seconds = seconds;
-    }
-    if (joint_opt->count()) {
-      if (protocol.kind != MaskProtocol::Kind::LongGap || (full_spec && !protocol.joint.empty())) refuse("--joint");
-      protocol.joint = joint;
-    }
-    io::LoadOptions options;
-    options.asf = asf;
-    // CSV keeps the units its header states (read_motion would convert them to options.unit).
-    std::string ext = std::filesystem::path(file).extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    const Motion motion = ext == ".csv" ? io::read_csv(file) : io::read_motion(file, options);
-    const Mask mask = make_mask(protocol, motion, static_cast<uint64_t>(seed));
-    const Motion damaged = apply_mask(motion, mask);
-    io::write_csv(damaged, out);
-    const std::size_t total = motion.frames() * motion.joints();
-    fmt::print("wrote {}: protocol {}, seed {}; {} of {} joint samples missing ({} removed now)\n", out,
-               to_string(protocol), seed, total - damaged.observed_count(), total,
-               motion.observed_count() - damaged.observed_count());
-  });
+  auto* ratio = cmd->add_option("--ratio", a->ratio, "random: fraction of joints that lose gaps (default 0.4)");
+  auto* seconds = cmd->add_option("--seconds", a->seconds, "long-gap: gap length in seconds (default 1.0)");
+  auto* joint = cmd->add_option("--joint", a->joint, "long-gap: the joint to remove (default: a random one)");
+  cmd->add_option("--seed", a->seed, "random seed (the same seed gives the same damage)")->required();
+  cmd->add_option("--asf", a->asf, "ASF skeleton for an AMC clip (default: <subject>.asf near the file)");
+  cmd->add_option("-o,--output", a->out, "CSV, TRC or C3D to write (by the extension)")->required();
+  cmd->callback([a, ratio, seconds, joint] { run_corrupt(*a, protocol_of(*a, ratio, seconds, joint)); });
 }
 
 }  // namespace ban::cli

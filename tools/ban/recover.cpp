@@ -1,5 +1,6 @@
 // `ban recover DAMAGED.csv -o RECOVERED.csv [--model MODEL.pt] [--fps N]
-//              [--method ensemble|ban|lstm|fcnn|sr-l1|lrmc|pca|spline|linear] [--joint-map FILE]
+//              [--method ensemble|auto|ban|lstm|fcnn|sr-l1|lrmc|pca|rigid-body|pattern|spline|linear]
+//              [--joint-map FILE]
 //              [--allow-unmatched-joints]`
 #include <fmt/core.h>
 
@@ -34,6 +35,18 @@ std::string weight_summary(const MethodFill& r) {
   return fmt::format("{} gaps, {} weighted by their own probes; mean weights: {}", r.gaps.size(), probed, s);
 }
 
+// How many gaps each member filled, as "sr-l1 12, rigid-body 3" (auto: one member per gap).
+std::string pick_summary(const MethodFill& r) {
+  std::vector<std::size_t> count(r.member_names.size(), 0);
+  for (const auto& g : r.gaps)
+    for (std::size_t k = 0; k < count.size(); ++k) count[k] += g.weights[k] > 0.5 ? 1 : 0;
+  std::string s;
+  for (std::size_t k = 0; k < count.size(); ++k)
+    if (count[k] > 0) s += fmt::format("{}{} {}", s.empty() ? "" : ", ", r.member_names[k], count[k]);
+  return fmt::format("{} gaps, each filled by the member with the lowest error on its probes: {}", r.gaps.size(),
+                     s.empty() ? "none" : s);
+}
+
 // " (...)" after the method's name in the report line.
 std::string detail(const MethodFill& r, FillMethod method) {
   if (r.network) {
@@ -47,9 +60,10 @@ std::string detail(const MethodFill& r, FillMethod method) {
     }
     return d;
   }
-  if (method != FillMethod::Ensemble) return {};
-  if (r.used == "ensemble") return " (" + weight_summary(r) + ")";
-  return " (the clip's joints are not the model's, so no network: " + weight_summary(r) + ")";
+  if (method != FillMethod::Ensemble && method != FillMethod::Auto) return {};
+  const std::string summary = r.picked ? pick_summary(r) : weight_summary(r);
+  if (r.used == "ensemble" || r.used == "auto") return " (" + summary + ")";
+  return " (the clip's joints are not the model's, so no network: " + summary + ")";
 }
 
 // The names of `damaged`'s joints that are not in `only` (SkeletonError for a name it lacks).
@@ -143,8 +157,9 @@ void add_recover_command(CLI::App& app) {
       cmd->add_option("--fps", a->fps, "frame rate (default: the file's '# fps=' comment; required if absent)");
   cmd->add_option("--method", a->method,
                   "gap filler: " + fill_method_list() +
-                      "; ensemble (the default) is BAN, LSTM, SR-L1 and interpolation weighted per gap by probe gaps "
-                      "of the same clip")
+                      "; ensemble (the default) is BAN, LSTM, SR-L1, the marker fills and interpolation weighted "
+                      "per gap by probe gaps of the same clip; auto gives each gap the one of them with the lowest "
+                      "error on its probes")
       ->capture_default_str();
   cmd->add_option(
          "--blend-seconds", a->spec.recover.boundary_blend_seconds,

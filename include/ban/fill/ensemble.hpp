@@ -42,6 +42,10 @@ struct BAN_API EnsembleOptions {
   double floor_metres = 0.002;
   // Only members whose probe error is within this factor of the best member's are averaged.
   double keep_within = 2.0;
+  // true: each gap takes the fill of the one member with the lowest expected error (ties: the
+  // first member), not a weighted mean (`ban recover --method auto`). keep_within and floor then
+  // play no part in the choice.
+  bool pick_best = false;
   // Gaps whose probes are shorter than this share of the gap borrow the errors measured on all
   // probes of the same joint, then of the whole clip (pooled), before falling back to priors.
   double min_probe_share = 0.5;
@@ -75,6 +79,11 @@ struct BAN_API EnsembleMember {
   double prior_metres_per_second;  // >= 0
   std::string name;                // in reports; empty = filler->name()
   double cost = 1.0;               // relative fill time: with several threads the costliest start first
+  // A partial member may leave samples missing where it has no estimate (the rigid-body fill
+  // of a marker without donors): it is then scored on the probe samples it filled only, and each
+  // gap frame it left is weighted over the members that filled it. A member not marked partial
+  // that leaves a sample missing is an InternalError.
+  bool partial = false;
   double prior(double seconds) const { return prior_metres + prior_metres_per_second * seconds; }
 };
 
@@ -85,7 +94,8 @@ struct BAN_API EnsembleGap {
   std::string source;                            // "probes", "joint", "clip" or "prior"
   std::vector<double> probe_rmse;                // per member (clip units; NaN = not probed)
   std::vector<double> expected_rmse;             // per member, probes and prior together (clip units)
-  std::vector<double> weights;                   // per member, summing to 1
+  std::vector<double> weights;                   // per member, summing to 1 (frames a partial
+                                                 // member left are weighted over the others)
 };
 
 class BAN_API EnsembleFiller : public GapFiller {
@@ -110,6 +120,8 @@ class BAN_API EnsembleFiller : public GapFiller {
   // A gap's expected error per member (probes shrunk towards priors) and its weights.
   EnsembleGap gap_weights(const Interval& gap, const ensemble_detail::ProbeScore* score, const std::string& source,
                           double fps, double metres) const;
+  // The weights of expected errors (clip units; +inf = no fill): pick_best or inverse squares.
+  std::vector<double> weigh(const std::vector<double>& expected, double metres) const;
 
   std::vector<EnsembleMember> members_;
   EnsembleOptions options_;

@@ -21,9 +21,13 @@
 
 namespace ban {
 
-enum class FillMethod { Ensemble, Ban, Lstm, Fcnn, SrL1, Lrmc, Pca, RigidBody, Pattern, Spline, Linear };
+// Ensemble: the default fill, each gap a weighted mean of its members (ban/fill/default_fill.hpp).
+// Auto: the same members, but each gap gets the one member with the lowest expected error at
+// that joint and length, measured on probe gaps of the clip itself (EnsembleOptions::pick_best).
+enum class FillMethod { Ensemble, Ban, Lstm, Fcnn, SrL1, Lrmc, Pca, RigidBody, Pattern, Spline, Linear, Auto };
 
-// "ensemble", "ban", "lstm", "fcnn", "sr-l1", "lrmc", "pca", "rigid-body", "pattern", "spline", "linear".
+// "ensemble", "ban", "lstm", "fcnn", "sr-l1", "lrmc", "pca", "rigid-body", "pattern", "spline",
+// "linear", "auto".
 BAN_API const char* to_string(FillMethod method) noexcept;
 // The name above; ArgumentError listing the names for anything else.
 BAN_API FillMethod parse_fill_method(std::string_view name);
@@ -47,8 +51,9 @@ struct BAN_API MethodFill {
   Motion motion;                          // every sample filled; the clip's own skeleton
   std::string used;                       // the method as reported ("the classical ensemble" for
                                           // a clip the ensemble's model does not fit)
-  std::vector<EnsembleGap> gaps;          // ensemble: how each gap was weighted
-  std::vector<std::string> member_names;  // ensemble: the members gaps[i].weights refer to
+  std::vector<EnsembleGap> gaps;          // ensemble and auto: how each gap was weighted
+  std::vector<std::string> member_names;  // ensemble and auto: the members gaps[i].weights refer to
+  bool picked = false;                    // auto: each gap is one member's fill (weights 1 and 0)
   std::optional<RecoveryStats> network;   // network methods: windows, time, interpolated joints
   // A clip whose joints are not the model's: how its naming convention was recognised and
   // mapped onto the model (ban/convention.hpp) and which joints the model filled and which a

@@ -11,7 +11,8 @@
 //   pattern:    the donor at f plus the marker's offset from the donor at r;
 // each computed from r0 and from r1 and blended linearly across the gap (one side alone when
 // the gap touches the clip's start or end). A gap whose donors are not observed over the whole
-// gap and at a reference frame, or where no donor qualifies, gets the linear fill (LinearFiller).
+// gap and at a reference frame, or where no donor qualifies, gets the linear fill (LinearFiller),
+// or stays missing with linear_fallback off (as an ensemble member: EnsembleMember::partial).
 #pragma once
 
 #include "ban/export.hpp"
@@ -39,6 +40,12 @@ BAN_API std::vector<std::size_t> rank_donors(const Motion& clip, std::size_t joi
 struct BAN_API RigidBodyOptions {
   DonorOptions donors;
   std::size_t cluster_size = 3;  // donors per gap (>= 3), the best ranked observed over the gap
+  bool linear_fallback = true;   // samples without a donor estimate: linear fill (true) or left missing
+};
+
+struct BAN_API PatternOptions {
+  DonorOptions donors;
+  bool linear_fallback = true;  // as in RigidBodyOptions
 };
 
 class BAN_API RigidBodyFiller : public GapFiller {
@@ -53,12 +60,13 @@ class BAN_API RigidBodyFiller : public GapFiller {
 
 class BAN_API PatternFiller : public GapFiller {
  public:
-  explicit PatternFiller(const DonorOptions& options = {}) : options_(options) {}
+  explicit PatternFiller(const PatternOptions& options = {}) : options_(options) {}
+  explicit PatternFiller(const DonorOptions& donors) : options_{donors, true} {}
   std::string name() const override { return "pattern"; }
   Motion fill(const Motion& damaged) const override;
 
  private:
-  DonorOptions options_;
+  PatternOptions options_;
 };
 
 }  // namespace ban
