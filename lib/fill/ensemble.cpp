@@ -148,8 +148,7 @@ Motion checked_fill(const EnsembleMember& member, const Motion& clip, const Moti
     throw InternalError("ensemble member '" + member.name + "' returned a clip of another shape", damaged.source);
   }
   if (!member.partial && filled.observed_count() != filled.observed.size()) {
-    throw InternalError("ensemble member '" + member.name + "' left samples missing (mark it partial)",
-                        damaged.source);
+    throw InternalError("ensemble member '" + member.name + "' left samples missing (mark it partial)", damaged.source);
   }
   return filled;
 }
@@ -157,8 +156,7 @@ Motion checked_fill(const EnsembleMember& member, const Motion& clip, const Moti
 // The gap's weights for frame f: `weights` when every weighted member filled it; else
 // weights over the members that did (`weigh` of the expected errors with the others at +inf).
 template <typename Weigh>
-std::vector<double> frame_weights(const EnsembleGap& g, std::size_t f, const std::vector<Motion>& fills,
-                                  Weigh weigh) {
+std::vector<double> frame_weights(const EnsembleGap& g, std::size_t f, const std::vector<Motion>& fills, Weigh weigh) {
   std::vector<double> expected = g.expected_rmse;
   bool all = true;
   for (std::size_t k = 0; k < fills.size(); ++k) {
@@ -319,7 +317,8 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
                         ? gap_weights(gap, &joint_score[gap.joint], "joint", damaged.fps, metres)
                     : clip_score.frames > 0 ? gap_weights(gap, &clip_score, "clip", damaged.fps, metres)
                                             : gap_weights(gap, nullptr, "prior", damaged.fps, metres);
-    blend_gap(g, used, [&](const std::vector<double>& e) { return weigh(e, metres); }, out);
+    blend_gap(
+        g, used, [&](const std::vector<double>& e) { return weigh(e, metres); }, out);
     if (report) report->push_back(std::move(g));
   }
   if (options_.constrain_bones) (void)constrain_bone_lengths(damaged, out, options_.bones);

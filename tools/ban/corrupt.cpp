@@ -65,9 +65,10 @@ void run_corrupt(const CorruptArgs& a, const MaskProtocol& protocol) {
 }  // namespace
 
 void add_corrupt_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("corrupt",
-                                 "Remove joints from a clip with a seeded damage protocol; missing samples become empty "
-                                 "CSV cells, missing TRC cells or C3D residuals of -1");
+  auto* cmd =
+      app.add_subcommand("corrupt",
+                         "Remove joints from a clip with a seeded damage protocol; missing samples become empty "
+                         "CSV cells, missing TRC cells or C3D residuals of -1");
   auto a = std::make_shared<CorruptArgs>();
   cmd->add_option("FILE", a->file, "clip to damage (CSV, AMC, BVH, C3D or TRC)")->required();
   cmd->add_option("--protocol", a->protocol,
