@@ -108,11 +108,50 @@ SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& o
   return SrL1Filler(training, options);  // subsampled to options.max_atoms poses
 }
 
-std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path,
-                                       const std::string& data_dir, const std::string& baseline_dir,
-                                       double boundary_blend_seconds) {
-  RecoverOptions recover_options;
-  if (boundary_blend_seconds >= 0.0) recover_options.boundary_blend_seconds = boundary_blend_seconds;
+namespace {
+
+// ensemble and auto: the model set's own members, unless baseline_dir has retrained ones of that
+// set (lstm-<tag>.pt, sr-l1-<tag>.json).
+std::shared_ptr<GapFiller> default_fill(const FillerSources& s, bool pick_best) {
+  DefaultFillOptions o;
+  if (s.boundary_blend_seconds) o.ban.boundary_blend_seconds = *s.boundary_blend_seconds;
+  o.ban.model_path = s.model_path;
+  o.ensemble.pick_best = pick_best;
+  const std::string tag = s.model_path.empty() ? "cmu31" : model_tag(s.model_path);
+  const fs::path lstm = fs::path(s.baseline_dir) / ("lstm-" + tag + ".pt");
+  const fs::path dictionary = fs::path(s.baseline_dir) / ("sr-l1-" + tag + ".json");
+  if (!s.baseline_dir.empty() && fs::exists(lstm)) o.lstm_model = lstm.string();
+  if (!s.baseline_dir.empty() && fs::exists(dictionary)) o.dictionary = dictionary.string();
+  if (!pick_best) return std::make_shared<DefaultFiller>(o);
+  return std::make_shared<RenamedFiller>("auto", std::make_shared<DefaultFiller>(o));
+}
+
+// ban (with the blend) and ban-network (the network alone).
+std::shared_ptr<GapFiller> ban_filler(const FillerSources& s, bool network_only) {
+  RecoverOptions o;
+  if (s.boundary_blend_seconds) o.boundary_blend_seconds = *s.boundary_blend_seconds;
+  o.model_path = s.model_path;
+  if (!network_only) return std::make_shared<Recoverer>(o);
+  o.boundary_blend_seconds = 0.0;
+  return std::make_shared<RenamedFiller>("ban-network", std::make_shared<Recoverer>(o));
+}
+
+// lstm and fcnn as published: the network alone.
+std::shared_ptr<GapFiller> baseline_filler(const std::string& name, const FillerSources& s) {
+  RecoverOptions o;
+  o.boundary_blend_seconds = 0.0;
+  o.model_path = baseline_model_path(name, s.baseline_dir);
+  auto filler = std::make_shared<Recoverer>(o);
+  if (filler->name() != name) {
+    throw ArgumentError("method '" + name + "' got a model file of architecture '" + filler->name() + "'",
+                        o.model_path);
+  }
+  return filler;
+}
+
+}  // namespace
+
+std::shared_ptr<GapFiller> make_filler(const std::string& name, const FillerSources& s) {
   if (name == "linear") return std::make_shared<LinearFiller>();
   if (name == "spline") return std::make_shared<SplineFiller>();
   if (name == "lrmc") return std::make_shared<LrmcFiller>();
@@ -120,44 +159,36 @@ std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::strin
   if (name == "rigid-body") return std::make_shared<RigidBodyFiller>();
   if (name == "pattern") return std::make_shared<PatternFiller>();
   if (name == "sr-l1") {
-    if (data_dir.empty()) return std::make_shared<SrL1Filler>();
-    return std::make_shared<SrL1Filler>(sr_l1_from_manifest(data_dir));
+    if (s.data_dir.empty()) return std::make_shared<SrL1Filler>();
+    return std::make_shared<SrL1Filler>(sr_l1_from_manifest(s.data_dir));
   }
-  if (name == "ban" || name == "ban-network") {
-    RecoverOptions o = recover_options;
-    o.model_path = model_path;
-    if (name == "ban") return std::make_shared<Recoverer>(o);
-    o.boundary_blend_seconds = 0.0;
-    return std::make_shared<RenamedFiller>(name, std::make_shared<Recoverer>(o));
-  }
-  if (name == "ensemble") {
-    DefaultFillOptions o;
-    o.ban = recover_options;
-    o.ban.model_path = model_path;
-    // The model set's own members (DefaultFiller), unless baseline_dir has retrained ones of
-    // that set (lstm-<tag>.pt, sr-l1-<tag>.json).
-    const std::string tag = model_path.empty() ? "cmu31" : model_tag(model_path);
-    if (const fs::path p = fs::path(baseline_dir) / ("lstm-" + tag + ".pt"); !baseline_dir.empty() && fs::exists(p))
-      o.lstm_model = p.string();
-    if (const fs::path p = fs::path(baseline_dir) / ("sr-l1-" + tag + ".json"); !baseline_dir.empty() && fs::exists(p))
-      o.dictionary = p.string();
-    return std::make_shared<DefaultFiller>(o);
-  }
-  if (name == "lstm" || name == "fcnn") {
-    RecoverOptions o;  // the published baselines: the network alone
-    o.boundary_blend_seconds = 0.0;
-    o.model_path = baseline_model_path(name, baseline_dir);
-    auto filler = std::make_shared<Recoverer>(o);
-    if (filler->name() != name) {
-      throw ArgumentError("method '" + name + "' got a model file of architecture '" + filler->name() + "'",
-                          o.model_path);
-    }
-    return filler;
-  }
+  if (name == "ban" || name == "ban-network") return ban_filler(s, name == "ban-network");
+  if (name == "ensemble" || name == "auto") return default_fill(s, name == "auto");
+  if (name == "lstm" || name == "fcnn") return baseline_filler(name, s);
   throw ArgumentError(
       "unknown method '" + name +
-      "' (available: ensemble, linear, spline, lrmc, sr-l1, pca, rigid-body, pattern, ban, ban-network, lstm, "
+      "' (available: ensemble, auto, linear, spline, lrmc, sr-l1, pca, rigid-body, pattern, ban, ban-network, lstm, "
       "fcnn)");
+}
+
+std::vector<std::string> expand_protocol_groups(const std::vector<std::string>& list) {
+  static const std::map<std::string, std::vector<std::string>> groups{
+      {"long-gap", {"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2"}},
+      {"random", {"random:0.1", "random:0.2", "random:0.3", "random:0.4"}},
+      {"extremity", {"extremity:0.5", "extremity:1", "extremity:1.5", "extremity:2"}},
+      {"long-random", {"long-random:0.1", "long-random:0.2", "long-random:0.3", "long-random:0.4"}}};
+  std::vector<std::string> out;
+  for (const std::string& p : list) {
+    if (p == "hard") {
+      for (const char* g : {"extremity", "long-random"})
+        out.insert(out.end(), groups.at(g).begin(), groups.at(g).end());
+    } else if (auto it = groups.find(p); it != groups.end()) {
+      out.insert(out.end(), it->second.begin(), it->second.end());
+    } else {
+      out.push_back(p);
+    }
+  }
+  return out;
 }
 
 std::vector<std::string> available_methods(const std::string& model_path, const std::string& baseline_dir) {

@@ -82,3 +82,15 @@ TEST_CASE("eval's extremity and long-random protocols get their own tables; --tu
   CHECK(std::isnan(turned.positions[3]));
   CHECK(ban::turn_about_x(m, 90).positions[2] == Approx(2));  // y -> z
 }
+
+TEST_CASE("ban eval's protocol groups expand in order; other entries are kept as they are") {
+  using V = std::vector<std::string>;
+  CHECK(ban::expand_protocol_groups({"long-gap"}) == V{"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2"});
+  CHECK(ban::expand_protocol_groups({"random:0.2", "extremity:1"}) == V{"random:0.2", "extremity:1"});
+  const V hard = ban::expand_protocol_groups({"hard"});
+  REQUIRE(hard.size() == 8);
+  CHECK(hard.front() == "extremity:0.5");
+  CHECK(hard.back() == "long-random:0.4");
+  CHECK(ban::expand_protocol_groups({"random", "long-gap:3"}).size() == 5);
+  CHECK(ban::expand_protocol_groups({}).empty());
+}

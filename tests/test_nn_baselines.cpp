@@ -352,7 +352,9 @@ TEST_CASE("the trainer trains each baseline; the recoverer fills a real clip wit
   const auto methods = ban::available_methods({}, shelf);
   REQUIRE(std::count(methods.begin(), methods.end(), "lstm") == 1);
   REQUIRE(std::count(methods.begin(), methods.end(), "fcnn") == 0);
-  REQUIRE(ban::make_filler("lstm", {}, {}, shelf)->name() == "lstm");
+  ban::FillerSources sources;
+  sources.baseline_dir = shelf;
+  REQUIRE(ban::make_filler("lstm", sources)->name() == "lstm");
   fs::copy_file(dir + "/lstm.pt", shelf + "/fcnn-cmu31.pt");
-  REQUIRE_THROWS_WITH(ban::make_filler("fcnn", {}, {}, shelf), Catch::Contains("architecture 'lstm'"));
+  REQUIRE_THROWS_WITH(ban::make_filler("fcnn", sources), Catch::Contains("architecture 'lstm'"));
 }

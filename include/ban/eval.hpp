@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,19 +50,40 @@ struct BAN_API EvalResult {
   const EvalCell* find(const std::string& method, const std::string& protocol, const std::string& activity) const;
 };
 
-// A gap filler by name: ensemble, linear, spline, lrmc, sr-l1, pca, ban, ban-network, lstm, fcnn.
-// "ensemble" is the default fill (DefaultFiller) with BAN from `model_path`, the LSTM from
-// baseline_model_path("lstm", baseline_dir) and baseline_dir/sr-l1-cmu31.json when it exists
-// (else the shipped dictionary). BAN
-// uses `model_path` (empty = the shipped default); "ban" is the Recoverer as users get it (with
-// the boundary blend of RecoverOptions::boundary_blend_seconds, or `boundary_blend_seconds` when
-// >= 0), "ban-network" the network alone (no blend). lstm and fcnn, the learned baselines, use
-// baseline_model_path(name, baseline_dir), the network alone as published. SR-L1's dictionary is the
-// train split of `data_dir` (in cm) when given, else each clip's own complete frames.
-// ArgumentError for an unknown name or a model file of another architecture than the name says.
-BAN_API std::shared_ptr<GapFiller> make_filler(const std::string& name, const std::string& model_path = {},
-                                               const std::string& data_dir = {}, const std::string& baseline_dir = {},
-                                               double boundary_blend_seconds = -1.0);
+// What make_filler's methods read, beyond their name.
+struct BAN_API FillerSources {
+  // The BAN model of methods ban, ban-network, ensemble and auto; empty = the shipped default.
+  std::string model_path;
+  // sr-l1: the pose dictionary is the train split of this folder (in cm); empty = each clip's own
+  // complete frames.
+  std::string data_dir;
+  // lstm, fcnn: <name>-cmu31.pt here (empty = the shipped models/baselines); ensemble and auto:
+  // lstm-<tag>.pt and sr-l1-<tag>.json here replace the model set's own when they exist.
+  std::string baseline_dir;
+  // ban: the boundary blend (RecoverOptions::boundary_blend_seconds); empty = the recoverer's default.
+  std::optional<double> boundary_blend_seconds;
+};
+
+// A gap filler by name: ensemble, auto, linear, spline, lrmc, sr-l1, pca, rigid-body, pattern,
+// ban, ban-network, lstm, fcnn. "ensemble" is the default fill (DefaultFiller) of the model set of
+// sources.model_path, "auto" the same with EnsembleOptions::pick_best. "ban" is the Recoverer as
+// users get it (with its boundary blend), "ban-network" the network alone (no blend). lstm and
+// fcnn, the learned baselines, use baseline_model_path(name, baseline_dir), the network alone as
+// published. ArgumentError for an unknown name or a model file of another architecture than the
+// name says.
+BAN_API std::shared_ptr<GapFiller> make_filler(const std::string& name, const FillerSources& sources = {});
+// The positional form of earlier releases; kept for one release.
+[[deprecated("use make_filler(name, FillerSources)")]] inline std::shared_ptr<GapFiller> make_filler(
+    const std::string& name, const std::string& model_path, const std::string& data_dir = {},
+    const std::string& baseline_dir = {}, double boundary_blend_seconds = -1.0) {
+  FillerSources s{model_path, data_dir, baseline_dir, std::nullopt};
+  if (boundary_blend_seconds >= 0.0) s.boundary_blend_seconds = boundary_blend_seconds;
+  return make_filler(name, s);
+}
+// The protocol groups of `ban eval --protocols` expanded: long-gap (0.5, 1, 1.5, 2 s), random
+// (10-40 %), extremity (0.5-2 s), long-random (10-40 %), hard (extremity and long-random); any
+// other entry (long-gap:1.5, random:0.2, ...) is kept as it is.
+BAN_API std::vector<std::string> expand_protocol_groups(const std::vector<std::string>& list);
 // SR-L1 over the fully observed frames of the AMC clips of data_dir's train split, in cm.
 BAN_API SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& options = {});
 

@@ -2,6 +2,8 @@
 // errors over the cells that DAMAGED lacks and TRUTH has (ban/metrics.hpp), in TRUTH's units.
 #include <fmt/core.h>
 
+#include <memory>
+
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -36,31 +38,36 @@ std::string number(double v) { return std::isnan(v) ? std::string("n/a") : fmt::
 
 }  // namespace
 
+// The command's inputs (held by the command, not in statics).
+struct ScoreArgs {
+  std::string truth_file, recovered_file, mask_file, skeleton_file;
+  bool json = false;
+};
+
 void add_score_command(CLI::App& app) {
   auto* cmd =
       app.add_subcommand("score", "Score a recovered clip against the truth over the cells the damaged clip lacks");
-  static std::string truth_file, recovered_file, mask_file, skeleton_file;
-  static bool json = false;
-  cmd->add_option("TRUTH", truth_file, "complete clip (CSV)")->required();
-  cmd->add_option("RECOVERED", recovered_file, "recovered clip (CSV)")->required();
-  cmd->add_option("--mask", mask_file, "the damaged clip given to the recoverer (CSV); its empty cells are scored")
+  auto a = std::make_shared<ScoreArgs>();
+  cmd->add_option("TRUTH", a->truth_file, "complete clip (CSV)")->required();
+  cmd->add_option("RECOVERED", a->recovered_file, "recovered clip (CSV)")->required();
+  cmd->add_option("--mask", a->mask_file, "the damaged clip given to the recoverer (CSV); its empty cells are scored")
       ->required();
-  cmd->add_option("--skeleton", skeleton_file,
+  cmd->add_option("--skeleton", a->skeleton_file,
                   "ASF or BVH file giving the bones (default: the CMU hierarchy for CMU joint names)");
-  cmd->add_flag("--json", json, "print one JSON object instead of text");
-  cmd->callback([] {
-    const Motion plain = io::read_csv(csv_path(truth_file));  // any joint names
-    const Skeleton skeleton = skeleton_for_csv(skeleton_file, plain);
-    const Motion truth = read_as(truth_file, skeleton, nullptr);
-    const Motion recovered = read_as(recovered_file, skeleton, &truth);
-    const Motion damaged = read_as(mask_file, skeleton, &truth);
+  cmd->add_flag("--json", a->json, "print one JSON object instead of text");
+  cmd->callback([a] {
+    const Motion plain = io::read_csv(csv_path(a->truth_file));  // any joint names
+    const Skeleton skeleton = skeleton_for_csv(a->skeleton_file, plain);
+    const Motion truth = read_as(a->truth_file, skeleton, nullptr);
+    const Motion recovered = read_as(a->recovered_file, skeleton, &truth);
+    const Motion damaged = read_as(a->mask_file, skeleton, &truth);
     const Scores s = score(truth, recovered, damaged);
     if (s.entries == 0) {
-      throw DataError("nothing to score: '" + mask_file + "' has no missing cell where '" + truth_file +
+      throw DataError("nothing to score: '" + a->mask_file + "' has no missing cell where '" + a->truth_file +
                       "' is observed");
     }
     const std::string unit = truth.unit == Unit::File ? std::string("file units") : to_string(truth.unit);
-    if (json) {
+    if (a->json) {
       nlohmann::json j;
       auto put = [&](const char* key, double v) { j[key] = std::isnan(v) ? nlohmann::json() : nlohmann::json(v); };
       put("rmse", s.rmse);

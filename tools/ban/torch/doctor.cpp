@@ -1,5 +1,7 @@
 // `ban doctor`: which BLAS serves sgemm in this process, thread counts, data folder.
 #include <fmt/core.h>
+
+#include <memory>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -66,9 +68,9 @@ void run_bench() {
 
 void add_doctor_command(CLI::App& app) {
   auto* cmd = add_torch_subcommand(app, "doctor");
-  static bool bench = false;
-  cmd->add_flag("--bench", bench, "also time sgemm, an LSTM-cell loop and batched attention");
-  cmd->callback([] {
+  auto bench = std::make_shared<bool>(false);
+  cmd->add_flag("--bench", *bench, "also time sgemm, an LSTM-cell loop and batched attention");
+  cmd->callback([bench] {
     ban::apply_thread_policy();
     const ban::RuntimeInfo info = ban::runtime_info();
     fmt::print("libban {}\n", ban::version());
@@ -90,7 +92,7 @@ void add_doctor_command(CLI::App& app) {
     }
     const std::string data = ban::io::default_data_dir();
     const bool has_data = std::filesystem::exists(std::filesystem::path(data) / "cmu" / "manifest.tsv");
-    if (bench) run_bench();
+    if (*bench) run_bench();
     fmt::print("data folder:         {} ({})\n", data,
                has_data ? "cmu/manifest.tsv found" : "not found; set BAN_DATA_DIR");
   });
