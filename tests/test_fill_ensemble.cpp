@@ -159,20 +159,108 @@ TEST_CASE("a gap with no room for probes borrows its joint's probes, then the cl
     CHECK(std::isnan(report[0].probe_rmse[0]));
     CHECK(out.at(50, 0, 1) == Approx(truth.at(50, 0, 1) + (wa * 1 + wb * 2) / (wa + wb)));
   }
-  for (std::size_t f = 40; f < 50; ++f) hide(damaged, f, 1);  // a probed gap elsewhere in the clip
+  // A 10-frame gap elsewhere: its probes are no evidence for a gap ten times longer.
+  for (std::size_t f = 40; f < 50; ++f) hide(damaged, f, 1);
   ban::EnsembleOptions o;
   o.prior_seconds = 0.5;  // 15 frames at 30 fps
-  const ban::EnsembleFiller ensemble(members, o);
   std::vector<ban::EnsembleGap> report;
-  (void)ensemble.fill(damaged, &report);
+  (void)ban::EnsembleFiller(members, o).fill(damaged, &report);
   REQUIRE(report.size() == 2);
-  CHECK(report[0].source == "clip");
+  CHECK(report[0].source == "prior");
   CHECK(report[1].source == "probes");
-  REQUIRE(report[0].probe_frames == 20);
-  // Probe RMSE 1 and 2 cm over 20 frames, shrunk (geometrically) towards the priors with 15
+}
+
+TEST_CASE("a gap without probes of its own takes comparable probes of its joint, then of the clip") {
+  const ban::Motion truth = sines(3, 60);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 50; f < 60; ++f) hide(damaged, f, 1);  // 10 frames: room for probes before it
+  for (std::size_t f = 24; f < 36; ++f) hide(damaged, f, 2);  // 12 frames in the middle: no room
+  auto a = std::make_shared<TruthFiller>(truth, 1.0, "a");
+  auto b = std::make_shared<TruthFiller>(truth, 2.0, "b");
+  ban::EnsembleOptions o;
+  o.guard_fraction = 2.0;  // a probe keeps twice the gap's length away from every gap of its joint
+  o.prior_seconds = 0.5;   // 15 frames at 30 fps
+  o.probes_per_gap = 1;
+  std::vector<ban::EnsembleGap> report;
+  (void)ban::EnsembleFiller({{a, 0.01, 0.0}, {b, 0.005, 0.01}}, o).fill(damaged, &report);
+  REQUIRE(report.size() == 2);
+  const ban::EnsembleGap& own = report[0].joint == 1 ? report[0] : report[1];
+  const ban::EnsembleGap& pooled = report[0].joint == 2 ? report[0] : report[1];
+  CHECK(own.source == "probes");
+  CHECK(pooled.source == "clip");  // joint 1's 10-frame probe: within half of 12 either way
+  REQUIRE(pooled.probe_frames == 10);
+  // Probe RMSE 1 and 2 cm over 10 frames, shrunk (geometrically) towards the priors with 15
   // frames' weight.
-  CHECK(report[0].expected_rmse[0] == Approx(1.0));
-  CHECK(report[0].expected_rmse[1] == Approx(std::exp((20 * std::log(2.0) + 15 * std::log(pb)) / 35)));
+  const double p12 = 0.5 + 12.0 / 30.0;
+  CHECK(pooled.expected_rmse[0] == Approx(1.0));
+  CHECK(pooled.expected_rmse[1] == Approx(std::exp((10 * std::log(2.0) + 15 * std::log(p12)) / 25)));
+}
+
+TEST_CASE("a gap with no room for its own probes borrows probes of its length on other joints") {
+  const ban::Motion truth = sines(3, 100);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 10; f < 90; ++f) hide(damaged, f, 0);  // 80 frames: no room on joint 0
+  auto a = std::make_shared<TruthFiller>(truth, 1.0, "a");
+  auto b = std::make_shared<TruthFiller>(truth, 2.0, "b");
+  ban::EnsembleOptions o;
+  o.prior_seconds = 0.0;
+  std::vector<ban::EnsembleGap> report;
+  (void)ban::EnsembleFiller({{b}, {a}}, o).fill(damaged, &report);
+  REQUIRE(report.size() == 1);
+  CHECK(report[0].source == "other joints");
+  CHECK(report[0].probe_frames == 160);  // joints 1 and 2, 80 frames each
+  CHECK(report[0].probe_rmse[0] == Approx(2.0));
+  CHECK(report[0].probe_rmse[1] == Approx(1.0));
+  CHECK(report[0].weights[1] > report[0].weights[0]);
+  // Each member filled the copy with the borrowed probes hidden, and the clip itself (no probe of
+  // its own was placed, so there is no probed copy to take the real gap from).
+  CHECK(a->calls == 2);
+  CHECK(a->seen.front().observed_count() == 300 - 80 - 160);
+  o.borrow_probes = false;
+  report.clear();
+  (void)ban::EnsembleFiller({{b}, {a}}, o).fill(damaged, &report);
+  CHECK(report[0].source == "prior");
+}
+
+TEST_CASE("a partial member is weighted only where it filled, and scored only on what it filled") {
+  const ban::Motion truth = sines(3, 300);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 1);
+  // Leaves every missing sample of frames >= 150 unfilled, with a tiny error elsewhere.
+  class HalfFiller : public ban::GapFiller {
+   public:
+    explicit HalfFiller(ban::Motion truth) : truth_(std::move(truth)) {}
+    std::string name() const override { return "half"; }
+    ban::Motion fill(const ban::Motion& d) const override {
+      ban::Motion out = d;
+      for (std::size_t f = 0; f < d.frames(); ++f)
+        for (std::size_t j = 0; j < d.joints(); ++j)
+          if (!d.is_observed(f, j) && f < 150) {
+            out.observed[f * d.joints() + j] = 1;
+            for (int ax = 0; ax < 3; ++ax) out.at(f, j, ax) = truth_.at(f, j, ax) + 0.01;
+          }
+      return out;
+    }
+
+   private:
+    ban::Motion truth_;
+  };
+  auto half = std::make_shared<HalfFiller>(truth);
+  auto full = std::make_shared<TruthFiller>(truth, 3.0, "full");
+  ban::EnsembleOptions o;
+  o.prior_seconds = 0.0;
+  ban::EnsembleMember partial(half, 0.03, 0.0, "half");
+  partial.partial = true;
+  std::vector<ban::EnsembleGap> report;
+  const ban::Motion out = ban::EnsembleFiller({partial, {full}}, o).fill(damaged, &report);
+  require_contract(damaged, out);
+  REQUIRE(report.size() == 1);
+  CHECK(report[0].weights[0] == 1.0);  // on the frames it filled it was far better
+  CHECK(out.at(145, 1, 0) == Approx(truth.at(145, 1, 0) + 0.01));
+  CHECK(out.at(160, 1, 0) == Approx(truth.at(160, 1, 0) + 3.0));  // left to the full member
+  // Not marked partial, the same member is an error; and an ensemble of partial members only too.
+  REQUIRE_THROWS_WITH(ban::EnsembleFiller({{half}, {full}}, o).fill(damaged), Catch::Contains("left samples missing"));
+  REQUIRE_THROWS_AS(ban::EnsembleFiller({partial}, o), ban::ArgumentError);
 }
 
 TEST_CASE("the ensemble keeps observed values bit for bit and works with real fillers") {

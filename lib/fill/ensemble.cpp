@@ -10,6 +10,7 @@
 #include "../util/parallel.hpp"
 #include "ban/error.hpp"
 #include "ban/fill/gap_policy.hpp"
+#include "ban/fill/rigid_body.hpp"
 
 namespace ban {
 
@@ -48,6 +49,20 @@ class ProbePlanner {
       for (std::ptrdiff_t p = static_cast<std::ptrdiff_t>(first + gap) + g;
            p + L + g <= static_cast<std::ptrdiff_t>(F_); ++p) {
         if (free(j, p - g, p + L + g)) return out = {j, static_cast<std::size_t>(p), length}, true;
+      }
+    }
+    return false;
+  }
+  // The place for a probe of `length` frames on joint j, with `guard` free frames on both sides
+  // (or up to the clip's start or end), whose start is nearest to `start`.
+  bool place_near(std::size_t j, std::size_t start, std::size_t length, std::size_t guard, Interval& out) const {
+    const auto L = static_cast<std::ptrdiff_t>(length), g = static_cast<std::ptrdiff_t>(guard);
+    const auto s = static_cast<std::ptrdiff_t>(start), F = static_cast<std::ptrdiff_t>(F_);
+    for (std::ptrdiff_t d = 0; d <= F; ++d) {
+      for (std::ptrdiff_t p : {s - d, s + d}) {
+        if (p < 0 || p + L > F) continue;
+        if (free(j, std::max<std::ptrdiff_t>(0, p - g), std::min(F, p + L + g)))
+          return out = {j, static_cast<std::size_t>(p), length}, true;
       }
     }
     return false;
@@ -117,6 +132,48 @@ std::vector<double> inverse_square_weights(const std::vector<double>& expected, 
   for (double& v : w) v /= sum;
   return w;
 }
+
+// Scores of probes by length: the summed score of those whose length is in [lo, hi], in
+// O(log n) (prefix sums over the probes sorted by length).
+class ProbePool {
+ public:
+  void add(std::size_t length, const ProbeScore& score) { items_.emplace_back(length, score); }
+  void build() {
+    std::stable_sort(items_.begin(), items_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    prefix_.assign(1, ProbeScore{});
+    for (const auto& [length, score] : items_) {
+      ProbeScore next = prefix_.back();
+      next.add(score);
+      prefix_.push_back(std::move(next));
+    }
+  }
+  ProbeScore within(double lo, double hi) const {
+    const auto a = std::lower_bound(items_.begin(), items_.end(), lo,
+                                    [](const auto& item, double v) { return static_cast<double>(item.first) < v; });
+    const auto b = std::upper_bound(items_.begin(), items_.end(), hi,
+                                    [](double v, const auto& item) { return v < static_cast<double>(item.first); });
+    ProbeScore out;
+    if (b <= a) return out;
+    const ProbeScore &upper = prefix_[static_cast<std::size_t>(b - items_.begin())],
+                     &lower = prefix_[static_cast<std::size_t>(a - items_.begin())];
+    out.sse = upper.sse;
+    out.filled = upper.filled;
+    out.frames = upper.frames - lower.frames;
+    for (std::size_t k = 0; k < out.sse.size() && k < lower.sse.size(); ++k)
+      out.sse[k] -= lower.sse[k], out.filled[k] -= lower.filled[k];
+    return out;
+  }
+
+ private:
+  std::vector<std::pair<std::size_t, ProbeScore>> items_;
+  std::vector<ProbeScore> prefix_;
+};
+
+// Probes for each gap: near it on its own joint, and where those do not fit, of its length on
+// other joints (borrowed; filled in a second probed copy).
+struct ProbePlan {
+  std::vector<std::vector<Interval>> own, borrowed;
+};
 
 // All the weight on the member with the lowest expected error (the first of equals).
 std::vector<double> pick_best_weights(const std::vector<double>& expected) {
@@ -212,18 +269,22 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
 
 Motion EnsembleFiller::fill(const Motion& damaged) const { return fill(damaged, nullptr); }
 
-std::vector<std::vector<Interval>> EnsembleFiller::plan_probes(const Motion& damaged,
-                                                               const std::vector<Interval>& gaps) const {
+std::size_t EnsembleFiller::guard_frames(const Interval& gap, double fps) const {
+  return static_cast<std::size_t>(
+      std::ceil(std::max(options_.min_guard_seconds * fps, options_.guard_fraction * static_cast<double>(gap.length))));
+}
+
+ProbePlan EnsembleFiller::plan_probes(const Motion& damaged, const std::vector<Interval>& gaps) const {
   ProbePlanner planner(damaged);
-  std::vector<std::vector<Interval>> probes(gaps.size());
-  const double min_guard = options_.min_guard_seconds * damaged.fps;
+  ProbePlan plan;
+  plan.own.resize(gaps.size());
+  plan.borrowed.resize(gaps.size());
   for (std::size_t round = 0; round < options_.probes_per_gap; ++round) {
     const int dir = round % 2 == 0 ? -1 : 1;
     for (std::size_t i = 0; i < gaps.size(); ++i) {
       const Interval& gap = gaps[i];
       if (gap.length >= damaged.frames()) continue;
-      const auto guard = static_cast<std::size_t>(
-          std::ceil(std::max(min_guard, options_.guard_fraction * static_cast<double>(gap.length))));
+      const std::size_t guard = guard_frames(gap, damaged.fps);
       // The gap's own length first, then halves down to min_probe_share of it.
       const double shortest = std::max(1.0, options_.min_probe_share * static_cast<double>(gap.length));
       Interval p;
@@ -234,10 +295,56 @@ std::vector<std::vector<Interval>> EnsembleFiller::plan_probes(const Motion& dam
       }
       if (!ok) continue;
       planner.block(p);
-      probes[i].push_back(p);
+      plan.own[i].push_back(p);
     }
   }
-  return probes;
+  if (options_.borrow_probes) plan_borrowed(damaged, gaps, planner, plan);
+  return plan;
+}
+
+// A probe's length is evidence for a gap's when it is within min_probe_share of it either way.
+bool EnsembleFiller::comparable(std::size_t probe, std::size_t gap) const {
+  const double share = std::max(options_.min_probe_share, 1e-9);
+  return static_cast<double>(probe) >= share * static_cast<double>(gap) &&
+         static_cast<double>(probe) * share <= static_cast<double>(gap);
+}
+
+void EnsembleFiller::plan_borrowed(const Motion& damaged, const std::vector<Interval>& gaps, ProbePlanner& planner,
+                                   ProbePlan& plan) const {
+  std::vector<Interval> planned;
+  for (const auto& list : plan.own) planned.insert(planned.end(), list.begin(), list.end());
+  std::vector<std::vector<std::size_t>> candidates(damaged.joints());
+  std::vector<bool> ranked(damaged.joints(), false);
+  for (std::size_t i = 0; i < gaps.size(); ++i) {
+    const Interval& gap = gaps[i];
+    std::size_t own = 0;
+    for (const Interval& p : plan.own[i]) own += p.length;
+    const bool evidence = static_cast<double>(own) >= options_.min_probe_share * static_cast<double>(gap.length) ||
+                          std::any_of(planned.begin(), planned.end(),
+                                      [&](const Interval& p) { return comparable(p.length, gap.length); });
+    if (evidence || gap.length >= damaged.frames()) continue;
+    if (!ranked[gap.joint]) {  // the joints that move most like it first: its donors, then the rest
+      candidates[gap.joint] = rank_donors(damaged, gap.joint);
+      for (std::size_t k = 0; k < damaged.joints(); ++k)
+        if (k != gap.joint &&
+            std::find(candidates[gap.joint].begin(), candidates[gap.joint].end(), k) == candidates[gap.joint].end())
+          candidates[gap.joint].push_back(k);
+      ranked[gap.joint] = true;
+    }
+    const std::size_t guard = guard_frames(gap, damaged.fps);
+    const double shortest = std::max(1.0, options_.min_probe_share * static_cast<double>(gap.length));
+    for (std::size_t k : candidates[gap.joint]) {
+      if (plan.borrowed[i].size() >= options_.probes_per_gap) break;
+      Interval p;
+      bool ok = false;
+      for (std::size_t length = gap.length; static_cast<double>(length) >= shortest && !ok; length /= 2)
+        ok = planner.place_near(k, gap.first, length, guard, p);
+      if (!ok) continue;
+      planner.block(p);
+      plan.borrowed[i].push_back(p);
+      planned.push_back(p);
+    }
+  }
 }
 
 EnsembleGap EnsembleFiller::gap_weights(const Interval& gap, const ProbeScore* score, const std::string& source,
@@ -269,20 +376,17 @@ std::vector<double> EnsembleFiller::weigh(const std::vector<double>& expected, d
                             : inverse_square_weights(expected, options_.floor_metres / metres, options_.keep_within);
 }
 
-Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,
-                            std::vector<double>* member_seconds) const {
-  damaged.validate();
-  if (damaged.frames() == 0) throw DataError("the clip has no frames", damaged.source);
-  if (damaged.observed_count() == 0) throw DataError("nothing to recover from: every value is missing", damaged.source);
-  const std::size_t J = damaged.joints(), K = members_.size();
-  const std::vector<Interval> gaps = find_gaps(damaged);
-  const std::vector<std::vector<Interval>> probes = plan_probes(damaged, gaps);
-  const Motion probed = hidden(damaged, probes);
-  const bool any_probe = probed.observed != damaged.observed;
-
-  // ---- every member fills the probed copy (and the clip itself unless single_pass) ------------
-  std::vector<Motion> fills(any_probe && options_.single_pass ? 0 : K), probe_fills(any_probe ? K : 0);
-  std::vector<double> seconds(K, 0.0);
+// Every member's fill of the probed copy, of the borrowed-probe copy (when there is one) and of
+// the clip itself (unless single_pass), costliest members first, on options_.threads threads.
+EnsembleFiller::Fills EnsembleFiller::fill_members(const Motion& damaged, const Motion& probed,
+                                                   const Motion& borrowed) const {
+  const std::size_t K = members_.size();
+  const bool any_probe = probed.observed != damaged.observed, any_borrowed = borrowed.observed != damaged.observed;
+  Fills out;
+  out.probed.resize(any_probe ? K : 0);
+  out.borrowed.resize(any_borrowed ? K : 0);
+  out.clip.resize(any_probe && options_.single_pass ? 0 : K);
+  out.seconds.assign(K, 0.0);
   std::vector<std::size_t> order(K);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
@@ -290,33 +394,67 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
   detail::parallel_for(K, options_.threads, [&](std::size_t i) {
     const std::size_t k = order[i];
     const auto started = std::chrono::steady_clock::now();
-    if (any_probe) probe_fills[k] = checked_fill(members_[k], probed, damaged);
-    if (!fills.empty()) fills[k] = checked_fill(members_[k], damaged, damaged);
-    seconds[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (any_probe) out.probed[k] = checked_fill(members_[k], probed, damaged);
+    if (any_borrowed) out.borrowed[k] = checked_fill(members_[k], borrowed, damaged);
+    if (!out.clip.empty()) out.clip[k] = checked_fill(members_[k], damaged, damaged);
+    out.seconds[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   });
-  if (member_seconds) *member_seconds = seconds;
-  const std::vector<Motion>& used = any_probe && options_.single_pass ? probe_fills : fills;
+  return out;
+}
 
-  // ---- per-gap weights from the probes (pooled per joint, then per clip, when too few) --------
-  std::vector<ProbeScore> gap_score(gaps.size()), joint_score(J);
-  ProbeScore clip_score;
+// What a gap's weights come from, in order: its own probes ("probes"); probes of a comparable
+// length on its joint near other gaps ("joint"); probes of its length on other joints
+// ("other joints"); comparable probes anywhere in the clip ("clip"); else the priors.
+std::pair<ProbeScore, std::string> EnsembleFiller::evidence(const Interval& gap, const ProbeScore& own,
+                                                            const ProbeScore& borrowed, const ProbePool& joint,
+                                                            const ProbePool& clip) const {
+  const double L = static_cast<double>(gap.length), share = std::max(options_.min_probe_share, 1e-9);
+  if (own.frames > 0 && static_cast<double>(own.frames) >= options_.min_probe_share * L) return {own, "probes"};
+  if (ProbeScore s = joint.within(share * L, L / share); s.frames > 0) return {s, "joint"};
+  if (borrowed.frames > 0) return {borrowed, "other joints"};
+  if (ProbeScore s = clip.within(share * L, L / share); s.frames > 0) return {s, "clip"};
+  return {ProbeScore{}, "prior"};
+}
+
+Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,
+                            std::vector<double>* member_seconds) const {
+  damaged.validate();
+  if (damaged.frames() == 0) throw DataError("the clip has no frames", damaged.source);
+  if (damaged.observed_count() == 0) throw DataError("nothing to recover from: every value is missing", damaged.source);
+  const std::vector<Interval> gaps = find_gaps(damaged);
+  const ProbePlan plan = plan_probes(damaged, gaps);
+  const Fills fills = fill_members(damaged, hidden(damaged, plan.own), hidden(damaged, plan.borrowed));
+  if (member_seconds) *member_seconds = fills.seconds;
+  const std::vector<Motion>& used = fills.clip.empty() ? fills.probed : fills.clip;
+
+  // ---- each probe scored once; pools by length per joint and over the clip ---------------------
+  std::vector<ProbeScore> own(gaps.size()), borrowed(gaps.size());
+  std::vector<ProbePool> joint_pool(damaged.joints());
+  ProbePool clip_pool;
   for (std::size_t i = 0; i < gaps.size(); ++i) {
-    for (const Interval& p : probes[i]) gap_score[i].add(probe_fills, damaged, p);
-    joint_score[gaps[i].joint].add(gap_score[i]);
-    clip_score.add(gap_score[i]);
+    for (const Interval& p : plan.own[i]) {
+      ProbeScore s;
+      s.add(fills.probed, damaged, p);
+      own[i].add(s);
+      joint_pool[p.joint].add(p.length, s);
+      clip_pool.add(p.length, s);
+    }
+    for (const Interval& p : plan.borrowed[i]) {
+      ProbeScore s;
+      s.add(fills.borrowed, damaged, p);
+      borrowed[i].add(s);
+      clip_pool.add(p.length, s);
+    }
   }
+  for (ProbePool& pool : joint_pool) pool.build();
+  clip_pool.build();
+
   double metres = clip_metres(damaged);
   if (!(metres > 0.0)) metres = 1.0;  // unknown unit: read as metres
   Motion out = damaged;
   for (std::size_t i = 0; i < gaps.size(); ++i) {
-    const Interval& gap = gaps[i];
-    const bool own = gap_score[i].frames > 0 && static_cast<double>(gap_score[i].frames) >=
-                                                    options_.min_probe_share * static_cast<double>(gap.length);
-    EnsembleGap g = own ? gap_weights(gap, &gap_score[i], "probes", damaged.fps, metres)
-                    : joint_score[gap.joint].frames > 0
-                        ? gap_weights(gap, &joint_score[gap.joint], "joint", damaged.fps, metres)
-                    : clip_score.frames > 0 ? gap_weights(gap, &clip_score, "clip", damaged.fps, metres)
-                                            : gap_weights(gap, nullptr, "prior", damaged.fps, metres);
+    const auto [score, source] = evidence(gaps[i], own[i], borrowed[i], joint_pool[gaps[i].joint], clip_pool);
+    EnsembleGap g = gap_weights(gaps[i], score.frames > 0 ? &score : nullptr, source, damaged.fps, metres);
     blend_gap(
         g, used, [&](const std::vector<double>& e) { return weigh(e, metres); }, out);
     if (report) report->push_back(std::move(g));

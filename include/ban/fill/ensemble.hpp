@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ban/fill/bone_constraint.hpp"
@@ -26,6 +27,9 @@ struct Gap;  // ban/fill/gap_policy.hpp
 namespace ensemble_detail {
 using Interval = Gap;  // a gap or a probe: joint, first frame, length
 struct ProbeScore;
+struct ProbePlan;
+class ProbePlanner;
+class ProbePool;
 }  // namespace ensemble_detail
 
 struct BAN_API EnsembleOptions {
@@ -46,9 +50,14 @@ struct BAN_API EnsembleOptions {
   // first member), not a weighted mean (`ban recover --method auto`). keep_within and floor then
   // play no part in the choice.
   bool pick_best = false;
-  // Gaps whose probes are shorter than this share of the gap borrow the errors measured on all
-  // probes of the same joint, then of the whole clip (pooled), before falling back to priors.
+  // A gap whose own probes cover less than this share of its length takes the errors measured on
+  // probes of a comparable length (within this share either way): on its joint near other gaps,
+  // then on other joints (borrow_probes), then anywhere in the clip, before the priors.
   double min_probe_share = 0.5;
+  // Where no comparable probe fits on the gap's own joint (a clip barely longer than the gap),
+  // probes of its length go on other joints (the ones that move most like it first, near the
+  // gap in time), filled by every member in a second probed copy of the clip.
+  bool borrow_probes = true;
   // How many seconds of probe samples the prior counts as (see EnsembleMember). 0 = probes alone.
   double prior_seconds = 0.25;
   // true: each member fills only the probed copy, and the real gaps take their values from that
@@ -91,7 +100,7 @@ struct BAN_API EnsembleMember {
 struct BAN_API EnsembleGap {
   std::size_t joint = 0, first = 0, frames = 0;  // frames [first, first + frames) of joint
   std::size_t probe_frames = 0;                  // probe samples this gap's weights come from
-  std::string source;                            // "probes", "joint", "clip" or "prior"
+  std::string source;                            // "probes", "joint", "other joints", "clip" or "prior"
   std::vector<double> probe_rmse;                // per member (clip units; NaN = not probed)
   std::vector<double> expected_rmse;             // per member, probes and prior together (clip units)
   std::vector<double> weights;                   // per member, summing to 1 (frames a partial
@@ -115,8 +124,22 @@ class BAN_API EnsembleFiller : public GapFiller {
 
  private:
   using Interval = ensemble_detail::Interval;
-  // Up to probes_per_gap probe stretches per gap, alternating before and after it.
-  std::vector<std::vector<Interval>> plan_probes(const Motion& damaged, const std::vector<Interval>& gaps) const;
+  using ProbeScore = ensemble_detail::ProbeScore;
+  using ProbePool = ensemble_detail::ProbePool;
+  struct Fills {
+    std::vector<Motion> probed, borrowed, clip;  // per member; clip empty when single_pass
+    std::vector<double> seconds;
+  };
+  // Up to probes_per_gap probe stretches per gap, alternating before and after it, and the
+  // borrowed probes of gaps with none of a comparable length.
+  ensemble_detail::ProbePlan plan_probes(const Motion& damaged, const std::vector<Interval>& gaps) const;
+  void plan_borrowed(const Motion& damaged, const std::vector<Interval>& gaps, ensemble_detail::ProbePlanner& planner,
+                     ensemble_detail::ProbePlan& plan) const;
+  std::size_t guard_frames(const Interval& gap, double fps) const;
+  bool comparable(std::size_t probe_length, std::size_t gap_length) const;
+  Fills fill_members(const Motion& damaged, const Motion& probed, const Motion& borrowed) const;
+  std::pair<ProbeScore, std::string> evidence(const Interval& gap, const ProbeScore& own, const ProbeScore& borrowed,
+                                              const ProbePool& joint, const ProbePool& clip) const;
   // A gap's expected error per member (probes shrunk towards priors) and its weights.
   EnsembleGap gap_weights(const Interval& gap, const ensemble_detail::ProbeScore* score, const std::string& source,
                           double fps, double metres) const;
