@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "ban/error.hpp"
 
@@ -34,6 +35,28 @@ Unit parse_unit(std::string_view text) {
   if (t == "in" || t == "inch" || t == "inches") return Unit::Inch;
   if (t == "file") return Unit::File;
   throw ArgumentError("unknown length unit '" + std::string(text) + "' (use mm, cm, m, in or file)");
+}
+
+namespace {
+constexpr std::pair<UpAxis, const char*> kUpNames[] = {{UpAxis::PosX, "+x"}, {UpAxis::NegX, "-x"},
+                                                       {UpAxis::PosY, "+y"}, {UpAxis::NegY, "-y"},
+                                                       {UpAxis::PosZ, "+z"}, {UpAxis::NegZ, "-z"}};
+}  // namespace
+
+const char* to_string(UpAxis up) noexcept {
+  for (const auto& [axis, name] : kUpNames)
+    if (axis == up) return name;
+  return "unknown";
+}
+
+UpAxis parse_up_axis(std::string_view text) {
+  std::string t(text);
+  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (t.size() == 1) t = "+" + t;
+  for (const auto& [axis, name] : kUpNames)
+    if (t == name) return axis;
+  if (t == "unknown") return UpAxis::Unknown;
+  throw ArgumentError("unknown up axis '" + std::string(text) + "' (use +x, -x, +y, -y, +z or -z)");
 }
 
 double metres_per(Unit unit) {

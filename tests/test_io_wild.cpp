@@ -137,8 +137,8 @@ TEST_CASE("Wild: an AMC numbered from 135 keeps first_frame and writes it as the
   std::ostringstream out;
   ban::io::write_csv(m, out);
   const std::vector<std::string> lines = lines_of(out.str());
-  REQUIRE(lines.size() == 3 + 1 + 224);  // # fps, # units, # file_unit_metres, header, rows
-  CHECK(lines[4].rfind("135,", 0) == 0);
+  REQUIRE(lines.size() == 4 + 1 + 224);  // # fps, # units, # file_unit_metres, # up, header, rows
+  CHECK(lines[5].rfind("135,", 0) == 0);
   CHECK(lines.back().rfind("358,", 0) == 0);
 
   const std::string path = put(ban::test::scratch_dir("io_wild_csv"), "35_01.csv", out.str());

@@ -25,6 +25,17 @@ BAN_API Unit parse_unit(std::string_view text);
 // Metres per one `unit` (File is not a physical unit: throws ArgumentError).
 BAN_API double metres_per(Unit unit);
 
+// The world axis that points up in a clip's coordinates. BVH and ASF/AMC are Y-up by their
+// conventions; C3D states it (POINT:Y_SCREEN, the axis drawn upwards: "+Z" for most labs); CSV
+// may say it in a '# up=+z' comment; TRC does not say. Unknown = not stated (ban/up_axis.hpp
+// detects it where it matters).
+enum class UpAxis { Unknown, PosX, NegX, PosY, NegY, PosZ, NegZ };
+
+// "+x", "-x", "+y", "-y", "+z", "-z" or "unknown".
+BAN_API const char* to_string(UpAxis up) noexcept;
+// "+x"/"x"/"X"/"+X", "-x", ... and "unknown"; ArgumentError otherwise.
+BAN_API UpAxis parse_up_axis(std::string_view text);
+
 struct BAN_API Motion {
   Skeleton skeleton;
   double fps = 0.0;
@@ -37,6 +48,8 @@ struct BAN_API Motion {
   std::vector<std::uint8_t> observed;
   // Where the clip came from (a path), for error messages.
   std::string source;
+  // The up axis as the file states it (or its format's convention); Unknown when not stated.
+  UpAxis up = UpAxis::Unknown;
   // The number of frame 0 as the source numbered it, so that a written file lines up with its
   // source: an AMC's first frame number (1 for most CMU takes, 135 for some), a CSV's first
   // `frame` cell; 0 for formats without frame numbers (BVH) and for new clips. write_csv numbers

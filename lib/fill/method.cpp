@@ -223,13 +223,40 @@ bool is_network(FillMethod method) noexcept {
   return method == FillMethod::Ban || method == FillMethod::Lstm || method == FillMethod::Fcnn;
 }
 
-MethodFill fill_with(const Motion& damaged, const MethodSpec& spec) {
-  check_spec(spec);
+namespace {
+
+// The methods whose result depends on which way is up (trained on Y-up data, or turning poses
+// about y).
+bool needs_y_up(FillMethod method) {
+  return is_network(method) || method == FillMethod::Ensemble || method == FillMethod::Auto ||
+         method == FillMethod::SrL1;
+}
+
+MethodFill fill_as_is(const Motion& damaged, const MethodSpec& spec) {
   if (is_network(spec.method)) return fill_network(damaged, spec);
   if (spec.method == FillMethod::Ensemble || spec.method == FillMethod::Auto) return fill_ensemble(damaged, spec);
   MethodFill out;
   out.motion = fill_classical(damaged, spec);
   out.used = to_string(spec.method);
+  return out;
+}
+
+}  // namespace
+
+MethodFill fill_with(const Motion& damaged, const MethodSpec& spec) {
+  check_spec(spec);
+  if (!needs_y_up(spec.method)) return fill_as_is(damaged, spec);
+  std::string why;
+  const UpAxis up = resolve_up_axis(damaged, spec.up, &why);
+  if (up == UpAxis::PosY) {
+    MethodFill out = fill_as_is(damaged, spec);
+    out.up = why;
+    return out;
+  }
+  MethodFill out = fill_as_is(turn_to_y_up(damaged, up), spec);
+  out.motion = turn_from_y_up(out.motion, up);
+  out.motion.up = damaged.up;
+  out.up = why;
   return out;
 }
 

@@ -570,6 +570,7 @@ Motion parse_amc_buffer(std::string_view bytes, const std::string& source, const
   Motion motion;
   motion.skeleton = asf.skeleton;
   motion.fps = fps;
+  motion.up = UpAxis::PosY;  // the ASF/AMC convention (CMU's data is Y-up)
   motion.unit = Unit::File;
   motion.file_unit_metres = asf.file_unit_metres();
   motion.positions = std::move(positions);

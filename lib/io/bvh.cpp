@@ -263,6 +263,7 @@ Motion parse_bvh_buffer(std::string_view bytes, const std::string& source, const
   Motion motion;
   motion.skeleton = Skeleton(std::move(jnames), std::move(jparents));
   motion.fps = fps;
+  motion.up = UpAxis::PosY;  // BVH's convention
   motion.unit = options.unit;
   motion.file_unit_metres = 0.0;
   motion.source = source;

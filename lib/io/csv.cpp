@@ -56,6 +56,12 @@ void read_comment(std::string_view body, const LineCursor& cur, Motion& motion, 
     if (have_units && u != motion.unit) fail("units given twice with different values");
     motion.unit = u;
     have_units = true;
+  } else if (key == "up") {
+    try {
+      motion.up = parse_up_axis(value);
+    } catch (const ArgumentError&) {
+      fail("unknown up axis " + quote(value) + " (use +x, -x, +y, -y, +z or -z)");
+    }
   } else if (key == "file_unit_metres") {
     double s = 0.0;
     if (!detail::parse_double(value, s) || !(s > 0.0) || !std::isfinite(s)) {
@@ -263,6 +269,11 @@ void write_csv(const Motion& motion, std::ostream& out) {
   if (motion.unit == Unit::File && motion.file_unit_metres > 0.0) {
     text += "# file_unit_metres=";
     detail::append_double(text, motion.file_unit_metres);
+    text += '\n';
+  }
+  if (motion.up != UpAxis::Unknown) {
+    text += "# up=";
+    text += to_string(motion.up);
     text += '\n';
   }
   text += "frame";

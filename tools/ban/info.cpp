@@ -34,6 +34,7 @@ void print_summary(const std::string& file, const Motion& m) {
   fmt::print("units:     {}{}\n", to_string(m.unit),
              m.unit == Unit::File && m.file_unit_metres > 0 ? fmt::format(" (1 unit = {:.6g} m)", m.file_unit_metres)
                                                             : std::string());
+  fmt::print("up axis:   {}\n", m.up == UpAxis::Unknown ? std::string("not stated") : to_string(m.up));
   fmt::print("observed:  {} of {} joint samples ({:.1f} %)\n", seen, total, percent(seen, total));
   fmt::print("missing:   {} joint samples ({:.2f} %)\n", total - seen, percent(total - seen, total));
 }

@@ -94,7 +94,7 @@ void print_open(const Motion& damaged, const std::vector<GapOutcome>& outcomes) 
 // The command's inputs; recovery options are bound straight to the library's MethodSpec, so
 // their defaults are the library's.
 struct RecoverArgs {
-  std::string in, out, method = to_string(MethodSpec{}.method), joint_map, asf, report, mask_out;
+  std::string in, out, method = to_string(MethodSpec{}.method), joint_map, asf, report, mask_out, up;
   double fps = 0.0, max_gap = 0.0;
   std::vector<std::string> only, exclude;
   MethodSpec spec;
@@ -120,6 +120,13 @@ void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI:
   const std::size_t total = damaged.frames() * damaged.joints();
   if (damaged.observed_count() == 0) throw DataError("every cell is missing: nothing to recover from", a.in);
   if (!a.joint_map.empty()) spec.recover.joint_map = read_joint_map(a.joint_map);
+  if (!a.up.empty()) {
+    try {
+      spec.up = parse_up_axis(a.up);
+    } catch (const ArgumentError& e) {
+      throw ArgumentError(std::string("--up: ") + e.what());
+    }
+  }
   if (!a.report.empty()) check_gap_report_path(a.report);
   MethodFill r = fill_with(damaged, spec);
   std::vector<GapOutcome> outcomes;
@@ -133,6 +140,7 @@ void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI:
              detail(r, spec.method), a.out);
   if (!r.model.empty()) fmt::print("model: {}\n", r.model);
   if (!r.mapping.empty()) fmt::print("joints: {}\n", r.mapping);
+  if (!r.up.empty()) fmt::print("up axis: {}\n", r.up);
   print_open(damaged, outcomes);
   if (!a.report.empty()) {
     write_gap_report(gap_report(damaged, r, outcomes), damaged, a.report);
@@ -170,6 +178,9 @@ void add_recover_command(CLI::App& app) {
   cmd->add_flag("--allow-unmatched-joints", a->spec.recover.allow_unmatched_joints,
                 "interpolate clip joints the model does not know instead of failing");
   cmd->add_option("--asf", a->asf, "ASF skeleton when DAMAGED is an AMC file");
+  cmd->add_option("--up", a->up,
+                  "the clip's up axis (+x, -x, +y, -y, +z, -z); default: as the file states it (C3D POINT:Y_SCREEN, "
+                  "CSV '# up='), else +y for a known skeleton, else detected");
   auto* max_gap_option =
       cmd->add_option("--max-gap", a->max_gap, "leave gaps longer than this many seconds missing (and list them)")
           ->check(CLI::PositiveNumber);

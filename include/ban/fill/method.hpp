@@ -18,6 +18,7 @@
 #include "ban/fill/ensemble.hpp"
 #include "ban/motion.hpp"
 #include "ban/recover.hpp"
+#include "ban/up_axis.hpp"
 
 namespace ban {
 
@@ -45,6 +46,11 @@ struct BAN_API MethodSpec {
   // only). The ensemble takes model_path and the blend for its BAN member. joint_map renames the
   // clip's joints to the model's for every method (the result keeps the clip's names).
   RecoverOptions recover;
+  // The clip's up axis; Unknown = resolve_up_axis (ban/up_axis.hpp): the file's statement, else
+  // +y for known skeletons, else detected. The networks, the ensemble and SR-L1 get the clip
+  // turned to Y-up and back (exactly: observed values are untouched); other methods do not
+  // depend on it.
+  UpAxis up = UpAxis::Unknown;
 };
 
 struct BAN_API MethodFill {
@@ -63,6 +69,9 @@ struct BAN_API MethodFill {
   // Ensemble without a model file given: the model set picked for the clip and why, or why none
   // fits (then `used` is the classical ensemble and no network ran).
   std::string model;
+  // Methods that need Y-up (networks, ensemble, auto, sr-l1): the up axis used and where it came
+  // from ("+z (stated by the file)"); empty for the others.
+  std::string up;
 };
 
 // Fills every gap of `damaged` with spec.method. A clip whose joints are not the model's (and no

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -191,6 +192,18 @@ File File::parse(std::string_view bytes, const std::string& source) {
   return file;
 }
 
+// POINT:Y_SCREEN, the axis drawn upwards on screen ("+Z" in most labs): the clip's up axis.
+UpAxis stated_up(const Parameters& parameters) {
+  const Parameter* p = parameters.find("POINT", "Y_SCREEN");
+  if (!p) return UpAxis::Unknown;
+  try {
+    const std::vector<std::string> v = p->strings();
+    return v.empty() ? UpAxis::Unknown : parse_up_axis(detail::trim(v.front()));
+  } catch (const Error&) {  // not a string, or not an axis: not stated
+    return UpAxis::Unknown;
+  }
+}
+
 Motion to_motion(const File& file) {
   const std::size_t np = file.labels.size();
   const std::size_t nf = file.data.layout.frames;
@@ -200,6 +213,7 @@ Motion to_motion(const File& file) {
   if (!detail::parse_unit_name(file.units, m.unit)) m.unit = Unit::File;
   m.source = file.source;
   m.first_frame = file.first_frame;
+  m.up = stated_up(file.parameters);
   m.positions.assign(nf * np * 3, std::numeric_limits<double>::quiet_NaN());
   m.observed.assign(nf * np, 0);
   for (std::size_t f = 0; f < nf; ++f) {
@@ -325,6 +339,13 @@ std::string encode(const Motion& input) {
   ps.set("POINT", Parameter::make_ints("FRAMES", {u16(std::min<long long>(static_cast<long long>(nf), 65535))}, pr,
                                        true, "Number of frames"));
   ps.set("POINT", Parameter::make_strings("UNITS", {units}, 2, "Units of the coordinates"));
+  if (motion->up != UpAxis::Unknown) {  // the screen's y axis is the clip's up axis
+    std::string up = to_string(motion->up);
+    for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    const bool x_up = motion->up == UpAxis::PosX || motion->up == UpAxis::NegX;
+    ps.set("POINT", Parameter::make_strings("X_SCREEN", {x_up ? "+Y" : "+X"}, 2, "Axis drawn to the right"));
+    ps.set("POINT", Parameter::make_strings("Y_SCREEN", {up}, 2, "Axis drawn upwards"));
+  }
   const std::vector<std::string>& names = motion->skeleton.names();
   for (std::size_t k = 0; k * 255 < std::max<std::size_t>(np, 1); ++k) {
     const std::size_t lo = k * 255, hi = std::min(np, lo + 255);
