@@ -59,7 +59,8 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 # other lib/*.cpp is core. tests/scripts/test_core_torch_free.sh checks the rule.
 set(BAN_TORCH_SOURCES
   lib/dataset.cpp lib/eval.cpp lib/masking_tensor.cpp lib/metrics_tensor.cpp lib/motion_tensor.cpp
-  lib/preprocess.cpp lib/runtime.cpp lib/train/checkpoint.cpp lib/train/distributed.cpp lib/train/trainer.cpp)
+  lib/preprocess.cpp lib/runtime.cpp lib/train/batch_sampler.cpp lib/train/checkpoint.cpp lib/train/distributed.cpp
+  lib/train/trainer.cpp)
 file(GLOB_RECURSE BAN_NN_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lib/nn/*.cpp")
 file(GLOB_RECURSE BAN_ALL_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp")
 list(TRANSFORM BAN_TORCH_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")

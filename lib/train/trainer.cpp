@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <numeric>
-#include <random>
 #include <sstream>
 
 #include "ban/dataset.hpp"
@@ -27,6 +26,7 @@
 #include "ban/train/distributed.hpp"
 #include "ban/train/progress.hpp"
 #include "ban/version.hpp"
+#include "batch_sampler.hpp"
 
 namespace ban {
 
@@ -37,13 +37,9 @@ namespace fs = std::filesystem;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::uint64_t mix(std::uint64_t a, std::uint64_t b) {  // splitmix64 of a combination
-  std::uint64_t z = a * 0x9E3779B97F4A7C15ULL + b + 0x632BE59BD9B4E019ULL;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
+using train_detail::expand3;
+using train_detail::mix;
+using train_detail::window_mask;
 
 // The network options of o.architecture() and o.preset() for `inputs` features per frame.
 void preset_options(const TrainerOptions& o, int64_t inputs, ModelInfo& info) {
@@ -125,65 +121,6 @@ void check_resume_compatible(const json& stored, const json& now, const std::str
   }
 }
 
-// Index permutation that swaps left/right joints (ban::mirror_joints).
-std::vector<int64_t> mirror_permutation(const Skeleton& s) {
-  const std::vector<std::size_t> m = mirror_joints(s);  // ban/skeleton.hpp
-  return std::vector<int64_t>(m.begin(), m.end());
-}
-
-// A damage mask [T, J] (true = kept) for a window with `frames` real frames; a long gap hits
-// `joint` (-1 = a random one).
-Tensor window_mask(const MaskProtocol& protocol, int64_t frames, int64_t T, int64_t J, double fps, std::uint64_t seed,
-                   int64_t joint = -1) {
-  Tensor m;
-  if (protocol.kind == MaskProtocol::Kind::LongGap) {
-    m = to_tensor(long_gap_mask(frames, J, LongGapMaskOptions().seconds(protocol.seconds).fps(fps).joint(joint), seed));
-  } else {
-    m = to_tensor(random_joint_mask(frames, J, RandomJointMaskOptions().ratio(protocol.ratio).fps(fps), seed));
-  }
-  if (frames == T) return m;
-  Tensor full = torch::ones({T, J}, torch::kBool);
-  full.slice(0, 0, frames).copy_(m);
-  return full;
-}
-
-// The training mix: half random joints (10-40 %), half one joint missing for 0.5-2 s.
-MaskProtocol training_protocol(std::uint64_t seed, int64_t frames, double fps) {
-  std::mt19937_64 rng(seed);
-  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  const double v = static_cast<double>(rng() >> 11) * 0x1.0p-53;
-  MaskProtocol p;
-  const double seconds = 0.5 + 1.5 * v;
-  if (u < 0.5 && std::lround(seconds * fps) < frames) {
-    p.kind = MaskProtocol::Kind::LongGap;
-    p.seconds = seconds;
-  } else {
-    p.kind = MaskProtocol::Kind::RandomJoints;
-    p.ratio = 0.1 + 0.3 * v;
-  }
-  return p;
-}
-
-// A uniformly random rotation (Shoemake's quaternion method) as a row-major 3x3 matrix.
-std::array<float, 9> random_rotation(std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
-  const double u1 = u(), u2 = 2 * M_PI * u(), u3 = 2 * M_PI * u();
-  const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
-  const double w = a * std::sin(u2), x = a * std::cos(u2), y = b * std::sin(u3), z = b * std::cos(u3);
-  return {static_cast<float>(1 - 2 * (y * y + z * z)), static_cast<float>(2 * (x * y - z * w)),
-          static_cast<float>(2 * (x * z + y * w)),     static_cast<float>(2 * (x * y + z * w)),
-          static_cast<float>(1 - 2 * (x * x + z * z)), static_cast<float>(2 * (y * z - x * w)),
-          static_cast<float>(2 * (x * z - y * w)),     static_cast<float>(2 * (y * z + x * w)),
-          static_cast<float>(1 - 2 * (x * x + y * y))};
-}
-
-struct ValSet {
-  std::vector<std::string> names;
-  std::vector<Tensor> index;  // window indices per protocol
-  std::vector<Tensor> masks;  // [N, T, J] kept-mask per protocol
-};
-
 // ---- data-parallel hooks (ban/train/distributed.hpp) ----------------------------------------
 
 // The stored config of a data-parallel run: batch_size is the global batch (what a resume keeps).
@@ -241,6 +178,572 @@ Tensor rank_part(const nn::LossTerms& terms, const Tensor& loss_mask, const Tens
   return (1.0 - bone_weight) * share[0] * terms.reconstruction + bone_weight * share[1] * terms.bone;
 }
 
+// ---- setup ------------------------------------------------------------------------------------
+
+void check_options(const TrainerOptions& o) {
+  if (o.out().empty()) throw ArgumentError("train: --out is required");
+  if (o.batch_size() <= 0 || o.window() <= 1 || o.stride() <= 0 || !(o.fps() > 0) || !(o.learning_rate() > 0)) {
+    throw ArgumentError("train: batch size, window, stride, fps and learning rate must be positive");
+  }
+  if (o.bone_weight() < 0 || o.bone_weight() >= 1) throw ArgumentError("train: bone weight must be in [0, 1)");
+}
+
+struct RunData {
+  DatasetOptions dopt;      // what the clips were loaded with (split unset)
+  std::vector<Clip> clips;  // this rank's train shards, then the val split
+};
+
+RunData load_data(const TrainerOptions& o, const DataParallel& dp, int64_t shards) {
+  RunData d;
+  d.dopt.root(io::find_manifest_dir(o.data_dir()))
+      .manifests(o.manifests())
+      .fps(o.fps())
+      .unit(Unit::Centimetre)
+      .max_clips(o.max_clips());
+  // Train and val are loaded separately so that max_clips limits each split.
+  d.clips = load_clips(
+      DatasetOptions(d.dopt).split("train").shard_count(shards).shards(dp.held_shards(shards)).shard_seed(o.seed()));
+  for (Clip& c : load_clips(DatasetOptions(d.dopt).split("val"))) d.clips.push_back(std::move(c));
+  return d;
+}
+
+// Where a run starts: its model and training state.
+struct Start {
+  ModelInfo info;
+  Network model;
+  TrainingState state;
+};
+
+Start resume_start(const std::string& state_path, const Skeleton& skeleton, const json& config,
+                   Architecture architecture) {
+  if (!fs::exists(state_path)) throw ArgumentError("--resume: no checkpoint at '" + state_path + "'");
+  LoadedModel loaded = load_checkpoint(state_path, &skeleton);
+  if (!loaded.state) throw CheckpointError("not a resumable checkpoint (no training state)", state_path);
+  check_resume_compatible(json::parse(loaded.state->config_json), config, state_path);
+  if (loaded.info.architecture != architecture) {
+    throw ArgumentError(std::string("--resume with a different 'architecture' (checkpoint: ") +
+                            to_string(loaded.info.architecture) + ", now: " + to_string(architecture) + ")",
+                        state_path);
+  }
+  return {loaded.info, loaded.network, *loaded.state};
+}
+
+Start init_start(const TrainerOptions& o, const Skeleton& skeleton) {
+  LoadedModel loaded = load_checkpoint(o.init(), &skeleton);
+  if (loaded.info.architecture != o.architecture()) {
+    throw ArgumentError(std::string("--init model is of architecture ") + to_string(loaded.info.architecture) +
+                            ", not " + to_string(o.architecture()),
+                        o.init());
+  }
+  if (loaded.info.fps != o.fps()) throw ArgumentError("--init model runs at another fps than --fps", o.init());
+  if (o.architecture() == Architecture::ban && loaded.info.options.window() != o.window()) {
+    throw ArgumentError("--init model has window " + std::to_string(loaded.info.options.window()) + ", not --window " +
+                            std::to_string(o.window()),
+                        o.init());
+  }
+  return {loaded.info, loaded.network, {}};
+}
+
+Start fresh_start(const TrainerOptions& o, const RunData& data, DataParallel& dp) {
+  const Skeleton& skeleton = data.clips.front().motion.skeleton;
+  Start s;
+  preset_options(o, 3 * static_cast<int64_t>(skeleton.size()), s.info);
+  s.info.skeleton = skeleton;
+  s.info.fps = o.fps();
+  s.info.preprocess = data.dopt.preprocess();
+  s.info.preprocess.frame(frame_joints_for(skeleton, s.info.preprocess.frame()));  // as prepare_clip did
+  s.info.normaliser = dp.fit_normaliser(data.clips);
+  torch::manual_seed(static_cast<std::uint64_t>(mix(o.seed(), 0xA11CE)));
+  s.model = make_network(s.info);
+  return s;
+}
+
+// The resumed state, the --init model or a fresh one, in training mode.
+Start start_model(const TrainerOptions& o, const RunData& data, const json& config, DataParallel& dp) {
+  const Skeleton& skeleton = data.clips.front().motion.skeleton;
+  Start s = o.resume()          ? resume_start(o.out() + ".train", skeleton, config, o.architecture())
+            : !o.init().empty() ? init_start(o, skeleton)
+                                : fresh_start(o, data, dp);
+  if (!o.resume()) s.state.config_json = config.dump();
+  s.model.module().train();
+  return s;
+}
+
+void restore_optimizer(torch::optim::Adam& optimizer, const TrainingState& state, double learning_rate) {
+  torch::serialize::InputArchive archive;
+  archive.load_from(state.optimizer.data(), state.optimizer.size());
+  optimizer.load(archive);
+  // The learning rate asked for now wins, so a resumed run can anneal (--lr may change on
+  // resume and is logged). LibTorch 1.13's load() keeps the constructed options (checked);
+  // setting them here keeps that true if a later load() restores the stored ones.
+  for (auto& group : optimizer.param_groups()) {
+    static_cast<torch::optim::AdamOptions&>(group.options()).lr(learning_rate);
+  }
+}
+
+// ---- validation -------------------------------------------------------------------------------
+
+// The fixed validation masks: per protocol the val windows it fits in and their masks.
+struct ValSet {
+  std::vector<std::string> names;
+  std::vector<Tensor> index;  // window indices per protocol
+  std::vector<Tensor> masks;  // [N, T, J] kept-mask per protocol
+};
+
+ValSet fixed_val_masks(const TrainerOptions& o, const MotionWindows& windows, int64_t J) {
+  ValSet val;
+  for (std::size_t p = 0; p < o.val_protocols().size(); ++p) {
+    const MaskProtocol protocol = parse_mask_protocol(o.val_protocols()[p]);
+    std::vector<int64_t> idx;
+    std::vector<Tensor> masks;
+    for (std::size_t i = 0; i < windows.windows().size(); ++i) {
+      const auto& w = windows.windows()[i];
+      if (protocol.kind == MaskProtocol::Kind::LongGap && std::lround(protocol.seconds * o.fps()) >= w.frames) continue;
+      masks.push_back(window_mask(protocol, w.frames, windows.window(), J, o.fps(), mix(o.val_seed(), mix(p, i))));
+      idx.push_back(static_cast<int64_t>(i));
+    }
+    if (idx.empty()) continue;
+    val.names.push_back(to_string(protocol));
+    val.index.push_back(torch::tensor(idx, torch::kLong));
+    val.masks.push_back(torch::stack(masks));
+  }
+  return val;
+}
+
+// Per-window factor from normalised units to centimetres: normaliser scale / clip scale (a).
+Tensor cm_factor(const MotionWindows& w, const Normaliser& normaliser, const std::vector<Clip>& clips) {
+  std::vector<double> f;
+  for (const auto& win : w.windows()) {
+    f.push_back(normaliser.scale() / clips[static_cast<std::size_t>(win.clip)].transform.scale.item<double>());
+  }
+  return torch::tensor(f, torch::kFloat32);
+}
+
+// RMSE (cm) per protocol on the fixed validation masks, of the model and of the bar it must
+// clear (per-window linear interpolation).
+class Validator {
+ public:
+  Validator(const TrainerOptions& o, const MotionWindows& windows, const std::vector<Clip>& clips,
+            const Normaliser& normaliser, const Skeleton& skeleton)
+      : windows_(windows),
+        skeleton_(skeleton),
+        J_(static_cast<int64_t>(skeleton.size())),
+        cm_(windows.windows().empty() ? Tensor() : cm_factor(windows, normaliser, clips)),
+        val_(fixed_val_masks(o, windows, J_)) {}
+
+  bool empty() const { return val_.names.empty(); }
+
+  // The model's scores (empty without validation windows; NaN when the masks remove nothing).
+  std::map<std::string, double> model(Network& model) const {
+    std::map<std::string, double> out;
+    if (empty()) return out;
+    torch::NoGradGuard no_grad;
+    model.module().eval();
+    for (std::size_t p = 0; p < val_.names.size(); ++p) {
+      MetricsAccumulator acc(skeleton_);
+      const int64_t n = val_.index[p].size(0);
+      for (int64_t s = 0; s < n; s += 64) add_part(acc, model, p, s, std::min(n, s + 64));
+      out[val_.names[p]] = acc.total().rmse;
+    }
+    model.module().train();
+    return out;
+  }
+
+  std::map<std::string, double> linear() const {
+    std::map<std::string, double> out;
+    for (std::size_t p = 0; p < val_.names.size(); ++p) {
+      const Tensor x = windows_.data().index_select(0, val_.index[p]);
+      const Tensor obs = windows_.observed().index_select(0, val_.index[p]);
+      const Tensor keep = val_.masks[p] & obs;
+      const Tensor cm = cm_.index_select(0, val_.index[p]).view({-1, 1, 1});
+      MetricsAccumulator acc(skeleton_);
+      add(acc, cm_positions(x, cm), cm_positions(nn::linear_fill(x, expand3(keep, J_)), cm), keep, {}, obs);
+      out[val_.names[p]] = acc.total().rmse;
+    }
+    return out;
+  }
+
+ private:
+  // Protocol p's windows [begin, end) recovered by the model, into acc.
+  void add_part(MetricsAccumulator& acc, Network& model, std::size_t p, int64_t begin, int64_t end) const {
+    const Tensor idx = val_.index[p].slice(0, begin, end);
+    const Tensor x = windows_.data().index_select(0, idx);
+    const Tensor obs = windows_.observed().index_select(0, idx);
+    const Tensor keep = val_.masks[p].slice(0, begin, end) & obs;
+    const Tensor y = model.forward(x, expand3(keep, J_).to(torch::kFloat32));
+    const Tensor cm = cm_.index_select(0, idx).view({-1, 1, 1});
+    add(acc, cm_positions(x, cm), cm_positions(y, cm), keep, {}, obs);
+  }
+  Tensor cm_positions(const Tensor& x, const Tensor& cm) const { return (x * cm).view({-1, windows_.window(), J_, 3}); }
+
+  const MotionWindows& windows_;
+  const Skeleton& skeleton_;
+  int64_t J_;
+  Tensor cm_;
+  ValSet val_;
+};
+
+// The mean over the protocols that scored anything (a protocol whose masks remove nothing from
+// these clips has no RMSE); NaN when none did.
+double mean_scored(const std::map<std::string, double>& scores) {
+  double sum = 0;
+  std::size_t scored = 0;
+  for (const auto& [k, v] : scores) {
+    if (std::isnan(v)) continue;
+    sum += v;
+    ++scored;
+  }
+  return scored ? sum / static_cast<double>(scored) : std::numeric_limits<double>::quiet_NaN();
+}
+
+// "val 4.21 cm (best 4.02)" for the progress line: the mean over every protocol.
+std::string val_text(const std::map<std::string, double>& scores, double best) {
+  double m = 0;
+  for (const auto& [k, v] : scores) m += v / static_cast<double>(scores.size());
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "val %.2f cm (best %.2f)", m, best);
+  return buf;
+}
+
+// ---- one step -----------------------------------------------------------------------------------
+
+// What the loss needs besides the batch: the bones and the way back to the local frame.
+struct LossContext {
+  nn::BoneList bones;
+  Tensor mean;  // [1, 1, 3 J] kFloat32
+  float scale;
+  int64_t J;
+  double bone_weight;
+};
+
+LossContext loss_context(const Skeleton& skeleton, const Normaliser& normaliser, double bone_weight) {
+  LossContext c;
+  for (const auto& [p, ch] : skeleton.bones()) c.bones.emplace_back(p, ch);
+  c.J = static_cast<int64_t>(skeleton.size());
+  c.mean = normaliser.mean().to(torch::kFloat32).reshape({1, 1, 3 * c.J});
+  c.scale = static_cast<float>(normaliser.scale());
+  c.bone_weight = bone_weight;
+  return c;
+}
+
+// Forward and eq. 9 on one batch: this rank's part of the loss (all of it on one process). The
+// bone term is over the frames with every joint known, in the local frame.
+Tensor batch_loss(Network& model, const train_detail::TrainBatch& batch, const LossContext& c, DataParallel& dp) {
+  const Tensor y = model.forward(batch.x, batch.input_mask);
+  const Tensor full = batch.observed.all(-1).view({-1});
+  const bool any_full = c.bone_weight > 0 && full.any().item<bool>();
+  const nn::Unnormalize to_local = [&](const Tensor& z) {
+    return (z * c.scale + c.mean).view({-1, c.J, 3}).index({full}).unsqueeze(0);
+  };
+  const nn::LossTerms terms =
+      nn::joint_loss(y, batch.x, batch.loss_mask, any_full ? c.bones : nn::BoneList{}, to_local,
+                     nn::LossOptions().reconstruction_weight(1.0 - c.bone_weight).bone_weight(c.bone_weight));
+  return dp.world_size() == 1 ? terms.total : rank_part(terms, batch.loss_mask, full, any_full, c.bone_weight, dp);
+}
+
+// ---- bookkeeping --------------------------------------------------------------------------------
+
+// Wall time of this invocation, and in total with the resumed run's.
+struct RunClock {
+  Clock::time_point started = Clock::now();
+  double before = 0;
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - started).count(); }
+  double total() const { return before + elapsed(); }
+};
+
+// The training losses: the mean since the last log record, of the first and the last 10 steps.
+class LossStats {
+ public:
+  void add(double l) {
+    sum_ += l;
+    ++count_;
+    if (first_count_ < 10) {
+      first_sum_ += l;
+      ++first_count_;
+    }
+    recent_[static_cast<std::size_t>(recent_count_++ % 10)] = l;
+  }
+  // The mean since the last call.
+  double take_mean() {
+    const double m = sum_ / static_cast<double>(count_);
+    sum_ = 0;
+    count_ = 0;
+    return m;
+  }
+  double recent_mean() const {
+    const int64_t n = std::min<int64_t>(recent_count_, 10);
+    return std::accumulate(recent_.begin(), recent_.begin() + n, 0.0) / static_cast<double>(n);
+  }
+  double first_mean() const { return first_count_ ? first_sum_ / static_cast<double>(first_count_) : 0.0; }
+
+ private:
+  double sum_ = 0, first_sum_ = 0;
+  int64_t count_ = 0, first_count_ = 0, recent_count_ = 0;
+  std::array<double, 10> recent_{};
+};
+
+// [distributed] per-rank throughput between log records: busy = this rank's own work.
+class Throughput {
+ public:
+  explicit Throughput(double now) : mark_(now) {}
+  void add_step(double busy, double allreduce) {
+    busy_ += busy;
+    allreduce_ += allreduce;
+    ++steps_;
+  }
+  // `record` with the rates since the last call.
+  json take(json record, DataParallel& dp, int64_t batch_size, const RunClock& clock) {
+    const double wall = clock.elapsed() - mark_;
+    const double local = static_cast<double>(steps_) * static_cast<double>(batch_size);
+    record["world_size"] = dp.world_size();
+    record["steps_per_second"] = static_cast<double>(steps_) / wall;
+    record["samples_per_second"] = local * static_cast<double>(dp.world_size()) / wall;
+    record["rank_samples_per_second"] = dp.gather(local / busy_);
+    record["allreduce_bytes"] = dp.allreduce_bytes();
+    record["allreduce_seconds_per_step"] = allreduce_ / static_cast<double>(steps_);  // rank 0's
+    busy_ = 0;
+    allreduce_ = 0;
+    steps_ = 0;
+    mark_ = clock.elapsed();
+    return record;
+  }
+
+ private:
+  double busy_ = 0, allreduce_ = 0, mark_;
+  int64_t steps_ = 0;
+};
+
+// ---- the loop -----------------------------------------------------------------------------------
+
+std::string state_path(const TrainerOptions& o) { return o.out() + ".train"; }
+
+// [distributed] every rank starts from rank 0's weights and step (checked to agree).
+void broadcast_start(DataParallel& dp, Network& model, int64_t step, bool resumed) {
+  std::vector<Tensor> start = model.module().parameters();
+  start.push_back(torch::tensor({static_cast<double>(step)}, torch::kDouble));
+  dp.broadcast_and_check(start, resumed ? "resumed weights and step" : "initial weights");
+}
+
+// The log, opened for append, with the records that precede the first step.
+JsonlLog start_log(const TrainerOptions& o, const DataParallel& dp, const TrainingState& state,
+                   const std::map<std::string, double>& linear_val) {
+  JsonlLog log(dp.is_root() ? o.log_path() : std::string());
+  if (o.resume()) {
+    // Steps after the saved one and before a kill are logged again by this run: readers take
+    // the last record per step (or drop records after a resume's step).
+    log.write(
+        json{{"type", "resume"}, {"step", state.step}, {"seconds", state.seconds}, {"from", state_path(o)}}.dump());
+  }
+  if (!linear_val.empty()) {
+    log.write(
+        json{{"type", "baseline"}, {"method", "linear (per window)"}, {"step", state.step}, {"rmse_cm", linear_val}}
+            .dump());
+  }
+  return log;
+}
+
+// Which windows each step takes: a fixed permutation per epoch (per data shard), so step s
+// always sees the same windows.
+ShardSampler shard_sampler(const TrainerOptions& o, const DataParallel& dp, const MotionWindows& windows,
+                           const std::vector<Clip>& clips, int64_t shards) {
+  std::vector<int64_t> window_shard;
+  for (const auto& w : windows.windows()) window_shard.push_back(clips[static_cast<std::size_t>(w.clip)].shard);
+  const auto N = static_cast<int64_t>(windows.windows().size());
+  return ShardSampler(window_shard, dp.held_shards(shards), per_shard_batch(o, dp, shards, N), o.seed());
+}
+
+train_detail::BatchOptions batch_options(const TrainerOptions& o) {
+  return train_detail::BatchOptions()
+      .seed(o.seed())
+      .fps(o.fps())
+      .mirror(o.mirror())
+      .rotate_probability(o.rotate_probability())
+      .extremity_share(o.extremity_share());
+}
+
+// Steps until a limit or a signal, with the log records, validations (best model kept) and
+// resumable checkpoints along the way.
+class TrainingLoop {
+ public:
+  TrainingLoop(const TrainerOptions& o, DataParallel& dp, const json& config, const RunData& data, Start& start,
+               torch::optim::Adam& optimizer, const MotionWindows& windows, const Validator& validator, JsonlLog log,
+               int64_t shards)
+      : o_(o),
+        dp_(dp),
+        config_(config),
+        data_root_(data.dopt.root()),
+        info_(start.info),
+        model_(start.model),
+        state_(start.state),
+        optimizer_(optimizer),
+        parameters_(start.model.module().parameters()),
+        validator_(validator),
+        log_(std::move(log)),
+        loss_(loss_context(data.clips.front().motion.skeleton, start.info.normaliser, o.bone_weight())),
+        clock_{Clock::now(), start.state.seconds},
+        last_checkpoint_(Clock::now()),
+        progress_(start.state.step, o.max_steps(), o.max_minutes() * 60.0, o.progress() && dp.is_root()),
+        batches_(windows, data.clips.front().motion.skeleton, start.info.normaliser,
+                 shard_sampler(o, dp, windows, data.clips, shards), batch_options(o)),
+        throughput_(clock_.elapsed()) {}
+
+  TrainResult run() {
+    while (!stop_before_step()) after_step(step());
+    progress_.finish();
+    finish();
+    return result();
+  }
+
+ private:
+  // The step limit, or the ranks agreeing to stop (a time limit or signal on any rank).
+  bool stop_before_step() {
+    if (o_.max_steps() > 0 && state_.step >= o_.max_steps()) return true;
+    const StopReason stop = dp_.begin_step(
+        state_.step, o_.max_minutes() > 0 && clock_.elapsed() >= o_.max_minutes() * 60.0, stop_requested());
+    if (stop == StopReason::signal) result_.interrupted = true;
+    return stop != StopReason::none;
+  }
+
+  // One optimiser step; the loss averaged over the ranks.
+  double step() {
+    const double started = clock_.elapsed();
+    const train_detail::TrainBatch batch = batches_.batch(state_.step);
+    torch::manual_seed(train_detail::mix(o_.seed() ^ 0xD0, static_cast<std::uint64_t>(state_.step)) +
+                       static_cast<std::uint64_t>(dp_.rank()));  // dropout
+    const Tensor loss = batch_loss(model_, batch, loss_, dp_);
+    optimizer_.zero_grad();
+    loss.backward();
+    const double busy = clock_.elapsed() - started;
+    const double l = dp_.allreduce_gradients(parameters_, loss.item<double>());  // [distributed]
+    throughput_.add_step(busy, clock_.elapsed() - started - busy);
+    optimizer_.step();
+    ++state_.step;
+    if (!std::isfinite(l))
+      throw DataError("training diverged: loss is not finite at step " + std::to_string(state_.step));
+    return l;
+  }
+
+  void after_step(double l) {
+    stats_.add(l);
+    result_.last_loss = stats_.recent_mean();
+    if (state_.step % o_.log_every() == 0) {
+      log_.write(throughput_
+                     .take(json{{"type", "step"},
+                                {"step", state_.step},
+                                {"loss", stats_.take_mean()},
+                                {"lr", o_.learning_rate()},
+                                {"seconds", clock_.total()}},
+                           dp_, o_.batch_size(), clock_)
+                     .dump());
+    }
+    if (o_.val_every() > 0 && state_.step % o_.val_every() == 0) {
+      validate();
+      if (!result_.last_validation.empty()) val_text_ = val_text(result_.last_validation, state_.best_score);
+    }
+    progress_.update(state_.step, l, val_text_);
+    if (std::chrono::duration<double>(Clock::now() - last_checkpoint_).count() >= o_.checkpoint_seconds()) save_state();
+  }
+
+  // Rank 0: scores the model, keeps it when it is the best so far, logs.
+  void validate() {
+    if (!dp_.is_root()) return;
+    const std::map<std::string, double> scores = validator_.model(model_);
+    if (scores.empty()) return;
+    const double mean_rmse = mean_scored(scores);
+    const bool best = mean_rmse < state_.best_score;
+    if (best) save_best(scores, mean_rmse);
+    result_.last_validation = scores;
+    log_.write(json{{"type", "val"},
+                    {"step", state_.step},
+                    {"rmse_cm", scores},
+                    {"mean_rmse_cm", mean_rmse},
+                    {"best", best},
+                    {"seconds", clock_.total()}}
+                   .dump());
+  }
+
+  void save_best(const std::map<std::string, double>& scores, double mean_rmse) {
+    state_.best_score = mean_rmse;
+    state_.best_step = state_.step;
+    ModelInfo best_info = info_;
+    best_info.training_json =
+        json{{"steps", state_.step},          {"seconds", clock_.total()}, {"val_rmse_cm", scores},
+             {"val_mean_rmse_cm", mean_rmse}, {"config", config_},         {"data", "CMU train split of " + data_root_}}
+            .dump();
+    save_checkpoint(o_.out(), best_info, model_);
+  }
+
+  // Rank 0: the resumable checkpoint (weights, Adam state, progress).
+  void save_state() {
+    if (!dp_.is_root()) return;
+    state_.seconds = clock_.total();
+    torch::serialize::OutputArchive archive;
+    optimizer_.save(archive);
+    std::ostringstream os;
+    archive.save_to(os);
+    state_.optimizer = os.str();
+    info_.training_json = json{
+        {"steps", state_.step},
+        {"seconds", state_.seconds},
+        {"best_step", state_.best_step},
+        {"config", config_}}.dump();
+    save_checkpoint(state_path(o_), info_, model_, &state_);
+    last_checkpoint_ = Clock::now();
+  }
+
+  void finish() {
+    // Always leave a best model behind: validate once more unless this step was just validated.
+    if (!result_.interrupted && (o_.val_every() <= 0 || state_.step % o_.val_every() != 0 || !fs::exists(o_.out())))
+      validate();
+    if (dp_.is_root() && !fs::exists(o_.out()) && validator_.empty()) {
+      ModelInfo final_info = info_;
+      final_info.training_json =
+          json{{"steps", state_.step}, {"config", config_}, {"note", "no validation windows"}}.dump();
+      save_checkpoint(o_.out(), final_info, model_);
+    }
+    save_state();
+    log_.write(json{{"type", "end"},
+                    {"step", state_.step},
+                    {"seconds", state_.seconds},
+                    {"interrupted", result_.interrupted},
+                    {"best_mean_rmse_cm", std::isfinite(state_.best_score) ? json(state_.best_score) : json(nullptr)}}
+                   .dump());
+  }
+
+  TrainResult result() const {
+    TrainResult r = result_;
+    r.step = state_.step;
+    r.rank = dp_.rank();
+    r.world_size = dp_.world_size();
+    r.seconds = state_.seconds;
+    r.best_score = state_.best_score;
+    r.best_step = state_.best_step;
+    r.first_loss = stats_.first_mean();
+    return r;
+  }
+
+  const TrainerOptions& o_;
+  DataParallel& dp_;
+  const json& config_;
+  const std::string data_root_;
+  ModelInfo& info_;
+  Network& model_;
+  TrainingState& state_;
+  torch::optim::Adam& optimizer_;
+  const std::vector<Tensor> parameters_;
+  const Validator& validator_;
+  JsonlLog log_;
+  const LossContext loss_;
+  const RunClock clock_;
+  Clock::time_point last_checkpoint_;
+  ProgressLine progress_;
+  const train_detail::BatchSampler batches_;
+  Throughput throughput_;
+  LossStats stats_;
+  TrainResult result_;
+  std::string val_text_;
+};
+
 }  // namespace
 
 const char* to_string(Preset preset) noexcept {
@@ -263,421 +766,29 @@ Preset parse_preset(const std::string& text) {
 
 TrainResult train(const TrainerOptions& o) {
   apply_thread_policy();
-  if (o.out().empty()) throw ArgumentError("train: --out is required");
-  if (o.batch_size() <= 0 || o.window() <= 1 || o.stride() <= 0 || !(o.fps() > 0) || !(o.learning_rate() > 0)) {
-    throw ArgumentError("train: batch size, window, stride, fps and learning rate must be positive");
-  }
-  if (o.bone_weight() < 0 || o.bone_weight() >= 1) throw ArgumentError("train: bone weight must be in [0, 1)");
-  const Architecture architecture = o.architecture();
-  const std::string state_path = o.out() + ".train";
+  check_options(o);
   DataParallel dp(resolve_identity(o.distributed()));  // [distributed] one process unless configured
   const int64_t shards = o.data_shards() > 0 ? o.data_shards() : dp.world_size();
   const json config = with_world(options_to_json(o), dp, shards);
   dp.check_same_options(shared_options(config, o));
 
-  // ---- data --------------------------------------------------------------------------------
-  DatasetOptions dopt;
-  dopt.root(io::find_manifest_dir(o.data_dir()))
-      .manifests(o.manifests())
-      .fps(o.fps())
-      .unit(Unit::Centimetre)
-      .max_clips(o.max_clips());
-  // Train and val are loaded separately so that max_clips limits each split.
-  std::vector<Clip> clips = load_clips(
-      DatasetOptions(dopt).split("train").shard_count(shards).shards(dp.held_shards(shards)).shard_seed(o.seed()));
-  for (Clip& c : load_clips(DatasetOptions(dopt).split("val"))) clips.push_back(std::move(c));
-  const Skeleton skeleton = clips.front().motion.skeleton;
-  const int64_t J = static_cast<int64_t>(skeleton.size()), D = 3 * J, T = o.window();
+  const RunData data = load_data(o, dp, shards);
+  Start start = start_model(o, data, config, dp);
+  torch::optim::Adam optimizer(start.model.module().parameters(), torch::optim::AdamOptions(o.learning_rate()));
+  if (o.resume()) restore_optimizer(optimizer, start.state, o.learning_rate());
+  broadcast_start(dp, start.model, start.state.step, o.resume());
 
-  // ---- model, optimizer, state (fresh or resumed) --------------------------------------------
-  ModelInfo info;
-  Network model;
-  TrainingState state;
-  state.config_json = config.dump();
-  if (o.resume()) {
-    if (!fs::exists(state_path)) throw ArgumentError("--resume: no checkpoint at '" + state_path + "'");
-    LoadedModel loaded = load_checkpoint(state_path, &skeleton);
-    if (!loaded.state) throw CheckpointError("not a resumable checkpoint (no training state)", state_path);
-    check_resume_compatible(json::parse(loaded.state->config_json), config, state_path);
-    if (loaded.info.architecture != architecture) {
-      throw ArgumentError(std::string("--resume with a different 'architecture' (checkpoint: ") +
-                              to_string(loaded.info.architecture) + ", now: " + to_string(architecture) + ")",
-                          state_path);
-    }
-    info = loaded.info;
-    model = loaded.network;
-    state = *loaded.state;
-  } else if (!o.init().empty()) {
-    LoadedModel loaded = load_checkpoint(o.init(), &skeleton);
-    if (loaded.info.architecture != architecture) {
-      throw ArgumentError(std::string("--init model is of architecture ") + to_string(loaded.info.architecture) +
-                              ", not " + to_string(architecture),
-                          o.init());
-    }
-    if (loaded.info.fps != o.fps()) throw ArgumentError("--init model runs at another fps than --fps", o.init());
-    if (architecture == Architecture::ban && loaded.info.options.window() != o.window()) {
-      throw ArgumentError("--init model has window " + std::to_string(loaded.info.options.window()) +
-                              ", not --window " + std::to_string(o.window()),
-                          o.init());
-    }
-    info = loaded.info;
-    model = loaded.network;
-  } else {
-    preset_options(o, D, info);
-    info.skeleton = skeleton;
-    info.fps = o.fps();
-    info.preprocess = dopt.preprocess();
-    info.preprocess.frame(frame_joints_for(skeleton, info.preprocess.frame()));  // as prepare_clip did
-    info.normaliser = dp.fit_normaliser(clips);
-    torch::manual_seed(static_cast<std::uint64_t>(mix(o.seed(), 0xA11CE)));
-    model = make_network(info);
-  }
-  model.module().train();
-  torch::optim::Adam optimizer(model.module().parameters(), torch::optim::AdamOptions(o.learning_rate()));
-  if (o.resume()) {
-    torch::serialize::InputArchive archive;
-    archive.load_from(state.optimizer.data(), state.optimizer.size());
-    optimizer.load(archive);
-    // The learning rate asked for now wins, so a resumed run can anneal (--lr may change on
-    // resume and is logged). LibTorch 1.13's load() keeps the constructed options (checked);
-    // setting them here keeps that true if a later load() restores the stored ones.
-    for (auto& group : optimizer.param_groups()) {
-      static_cast<torch::optim::AdamOptions&>(group.options()).lr(o.learning_rate());
-    }
-  }
+  const int64_t T = o.window();
+  const MotionWindows train_windows(data.clips, start.info.normaliser, WindowOptions().window(T).stride(o.stride()),
+                                    "train");
+  const MotionWindows val_windows(data.clips, start.info.normaliser, WindowOptions().window(T).stride(T), "val");
+  if (train_windows.windows().empty()) throw DataError("no training windows", data.dopt.root());
+  const Validator validator(o, val_windows, data.clips, start.info.normaliser, data.clips.front().motion.skeleton);
+  const std::map<std::string, double> linear_val = validator.linear();
 
-  // [distributed] every rank starts from rank 0's weights and step (checked to agree).
-  const std::vector<Tensor> parameters = model.module().parameters();
-  {
-    std::vector<Tensor> start = parameters;
-    start.push_back(torch::tensor({static_cast<double>(state.step)}, torch::kDouble));
-    dp.broadcast_and_check(start, o.resume() ? "resumed weights and step" : "initial weights");
-  }
-
-  MotionWindows train_windows(clips, info.normaliser, WindowOptions().window(T).stride(o.stride()), "train");
-  MotionWindows val_windows(clips, info.normaliser, WindowOptions().window(T).stride(T), "val");
-  const auto N = static_cast<int64_t>(train_windows.windows().size());
-  if (N == 0) throw DataError("no training windows", dopt.root());
-
-  // Per-window factor from normalised units to centimetres: normaliser scale / clip scale (a).
-  auto cm_factor = [&](const MotionWindows& w) {
-    std::vector<double> f;
-    for (const auto& win : w.windows()) {
-      f.push_back(info.normaliser.scale() / clips[static_cast<std::size_t>(win.clip)].transform.scale.item<double>());
-    }
-    return torch::tensor(f, torch::kFloat32);
-  };
-  const Tensor val_cm = val_windows.windows().empty() ? Tensor() : cm_factor(val_windows);
-
-  // ---- fixed validation masks ------------------------------------------------------------------
-  ValSet val;
-  for (std::size_t p = 0; p < o.val_protocols().size(); ++p) {
-    const MaskProtocol protocol = parse_mask_protocol(o.val_protocols()[p]);
-    std::vector<int64_t> idx;
-    std::vector<Tensor> masks;
-    for (std::size_t i = 0; i < val_windows.windows().size(); ++i) {
-      const auto& w = val_windows.windows()[i];
-      if (protocol.kind == MaskProtocol::Kind::LongGap && std::lround(protocol.seconds * o.fps()) >= w.frames) continue;
-      masks.push_back(window_mask(protocol, w.frames, T, J, o.fps(), mix(o.val_seed(), mix(p, i))));
-      idx.push_back(static_cast<int64_t>(i));
-    }
-    if (idx.empty()) continue;
-    val.names.push_back(to_string(protocol));
-    val.index.push_back(torch::tensor(idx, torch::kLong));
-    val.masks.push_back(torch::stack(masks));
-  }
-
-  const std::vector<int64_t> mirror = mirror_permutation(skeleton);
-  const std::vector<std::size_t> extremities = extremity_joints(skeleton);  // ban/masking.hpp
-  const Tensor mirror_index = torch::tensor(mirror, torch::kLong);
-  const Tensor mean = info.normaliser.mean().to(torch::kFloat32).reshape({1, 1, D});
-  const float norm_scale = static_cast<float>(info.normaliser.scale());
-  nn::BoneList bones;
-  for (const auto& [p, c] : skeleton.bones()) bones.emplace_back(p, c);
-
-  auto expand3 = [&](const Tensor& m) {
-    return m.unsqueeze(-1).expand({m.size(0), m.size(1), J, 3}).reshape({m.size(0), m.size(1), D});
-  };
-
-  // Mean RMSE (cm) per protocol on the fixed validation masks.
-  auto validate = [&]() {
-    std::map<std::string, double> out;
-    if (val.names.empty()) return out;
-    torch::NoGradGuard no_grad;
-    model.module().eval();
-    for (std::size_t p = 0; p < val.names.size(); ++p) {
-      MetricsAccumulator acc(skeleton);
-      const int64_t n = val.index[p].size(0);
-      for (int64_t s = 0; s < n; s += 64) {
-        const Tensor idx = val.index[p].slice(0, s, std::min(n, s + 64));
-        const Tensor x = val_windows.data().index_select(0, idx);
-        const Tensor obs = val_windows.observed().index_select(0, idx);
-        const Tensor keep = val.masks[p].slice(0, s, std::min(n, s + 64)) & obs;
-        const Tensor m3 = expand3(keep).to(torch::kFloat32);
-        const Tensor y = model.forward(x, m3);
-        const Tensor cm = val_cm.index_select(0, val.index[p].slice(0, s, std::min(n, s + 64))).view({-1, 1, 1});
-        add(acc, (x * cm).view({-1, T, J, 3}), (y * cm).view({-1, T, J, 3}), keep, {}, obs);
-      }
-      out[val.names[p]] = acc.total().rmse;  // NaN when the masks remove nothing
-    }
-    model.module().train();
-    return out;
-  };
-
-  // The same masks filled by per-window linear interpolation: the bar the model must clear.
-  std::map<std::string, double> linear_val;
-  for (std::size_t p = 0; p < val.names.size(); ++p) {
-    const Tensor x = val_windows.data().index_select(0, val.index[p]);
-    const Tensor obs = val_windows.observed().index_select(0, val.index[p]);
-    const Tensor keep = val.masks[p] & obs;
-    const Tensor cm = val_cm.index_select(0, val.index[p]).view({-1, 1, 1});
-    MetricsAccumulator acc(skeleton);
-    add(acc, (x * cm).view({-1, T, J, 3}), (nn::linear_fill(x, expand3(keep)) * cm).view({-1, T, J, 3}), keep, {}, obs);
-    linear_val[val.names[p]] = acc.total().rmse;
-  }
-
-  JsonlLog log(dp.is_root() ? o.log_path() : std::string());
-  if (o.resume()) {
-    // Steps after the saved one and before a kill are logged again by this run: readers take
-    // the last record per step (or drop records after a resume's step).
-    log.write(json{{"type", "resume"}, {"step", state.step}, {"seconds", state.seconds}, {"from", state_path}}.dump());
-  }
-  if (!linear_val.empty()) {
-    log.write(
-        json{{"type", "baseline"}, {"method", "linear (per window)"}, {"step", state.step}, {"rmse_cm", linear_val}}
-            .dump());
-  }
+  JsonlLog log = start_log(o, dp, start.state, linear_val);
   install_stop_handlers();
-  TrainResult result;
-  const auto started = Clock::now();
-  const double seconds_before = state.seconds;
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
-  auto last_checkpoint = Clock::now();
-  auto save_state = [&] {
-    if (!dp.is_root()) return;
-    state.seconds = seconds_before + elapsed();
-    torch::serialize::OutputArchive archive;
-    optimizer.save(archive);
-    std::ostringstream os;
-    archive.save_to(os);
-    state.optimizer = os.str();
-    info.training_json = json{
-        {"steps", state.step},
-        {"seconds", state.seconds},
-        {"best_step", state.best_step},
-        {"config", config}}.dump();
-    save_checkpoint(state_path, info, model, &state);
-    last_checkpoint = Clock::now();
-  };
-  auto run_validation = [&] {
-    if (!dp.is_root()) return;
-    auto scores = validate();
-    if (scores.empty()) return;
-    // The mean over the protocols that scored anything (a protocol whose masks remove nothing
-    // from these clips has no RMSE).
-    double mean_rmse = 0;
-    std::size_t scored = 0;
-    for (const auto& [k, v] : scores) {
-      if (std::isnan(v)) continue;
-      mean_rmse += v;
-      ++scored;
-    }
-    mean_rmse = scored ? mean_rmse / static_cast<double>(scored) : std::numeric_limits<double>::quiet_NaN();
-    const bool best = mean_rmse < state.best_score;
-    if (best) {
-      state.best_score = mean_rmse;
-      state.best_step = state.step;
-      ModelInfo best_info = info;
-      best_info.training_json = json{{"steps", state.step},   {"seconds", seconds_before + elapsed()},
-                                     {"val_rmse_cm", scores}, {"val_mean_rmse_cm", mean_rmse},
-                                     {"config", config},      {"data", "CMU train split of " + dopt.root()}}
-                                    .dump();
-      save_checkpoint(o.out(), best_info, model);
-    }
-    result.last_validation = scores;
-    log.write(json{{"type", "val"},
-                   {"step", state.step},
-                   {"rmse_cm", scores},
-                   {"mean_rmse_cm", mean_rmse},
-                   {"best", best},
-                   {"seconds", seconds_before + elapsed()}}
-                  .dump());
-  };
-
-  ProgressLine progress(state.step, o.max_steps(), o.max_minutes() * 60.0, o.progress() && dp.is_root());
-  std::vector<int64_t> window_shard;
-  for (const auto& w : train_windows.windows()) window_shard.push_back(clips[static_cast<std::size_t>(w.clip)].shard);
-  const ShardSampler sampler(window_shard, dp.held_shards(shards), per_shard_batch(o, dp, shards, N), o.seed());
-  // [distributed] per-rank throughput between log records: busy = this rank's own work.
-  double busy_seconds = 0, allreduce_seconds = 0, wall_mark = elapsed();
-  int64_t steps_since_log = 0;
-  auto throughput = [&](json record) {
-    const double wall = elapsed() - wall_mark;
-    const double local = static_cast<double>(steps_since_log) * static_cast<double>(o.batch_size());
-    record["world_size"] = dp.world_size();
-    record["steps_per_second"] = static_cast<double>(steps_since_log) / wall;
-    record["samples_per_second"] = local * static_cast<double>(dp.world_size()) / wall;
-    record["rank_samples_per_second"] = dp.gather(local / busy_seconds);
-    record["allreduce_bytes"] = dp.allreduce_bytes();
-    record["allreduce_seconds_per_step"] = allreduce_seconds / static_cast<double>(steps_since_log);  // rank 0's
-    busy_seconds = 0;
-    allreduce_seconds = 0;
-    steps_since_log = 0;
-    wall_mark = elapsed();
-    return record;
-  };
-  double loss_sum = 0, first_sum = 0;
-  int64_t loss_count = 0, first_count = 0, recent_count = 0;
-  std::array<double, 10> recent{};
-  std::string val_text;
-  while (true) {
-    if (o.max_steps() > 0 && state.step >= o.max_steps()) break;
-    // [distributed] the ranks stop together (a time limit or signal on any rank).
-    const StopReason stop =
-        dp.begin_step(state.step, o.max_minutes() > 0 && elapsed() >= o.max_minutes() * 60.0, stop_requested());
-    if (stop == StopReason::time_limit) break;
-    if (stop == StopReason::signal) {
-      result.interrupted = true;
-      break;
-    }
-    const double step_started = elapsed();
-    // Batch: a fixed permutation per epoch (per data shard), so step s always sees the same
-    // windows; a window's slot in the global batch seeds its mask and augmentation.
-    const BatchPlan plan = sampler.plan(state.step);
-    const std::vector<int64_t>& idx = plan.windows;
-    const auto B = static_cast<int64_t>(idx.size());
-    const Tensor index = torch::tensor(idx, torch::kLong);
-    Tensor x = train_windows.data().index_select(0, index);
-    Tensor obs = train_windows.observed().index_select(0, index);
-    std::vector<Tensor> masks;
-    std::vector<int64_t> flip, turned;
-    std::vector<Tensor> rotations;
-    for (int64_t b = 0; b < B; ++b) {
-      const auto& w = train_windows.windows()[static_cast<std::size_t>(idx[static_cast<std::size_t>(b)])];
-      const std::uint64_t s =
-          mix(o.seed() ^ 0x5EED, mix(static_cast<std::uint64_t>(state.step),
-                                     static_cast<std::uint64_t>(plan.slots[static_cast<std::size_t>(b)])));
-      int64_t joint = -1;
-      const double pick = static_cast<double>(mix(s, 0xE7) >> 11) * 0x1.0p-53;
-      if (!extremities.empty() && pick < o.extremity_share()) {
-        joint = static_cast<int64_t>(extremities[static_cast<std::size_t>(mix(s, 0xE8) % extremities.size())]);
-      }
-      masks.push_back(window_mask(training_protocol(s, w.frames, o.fps()), w.frames, T, J, o.fps(), s + 1, joint));
-      if (o.mirror() && (s >> 7) % 2 == 1) flip.push_back(b);
-      const double turn = static_cast<double>(mix(s, 0x207) >> 11) * 0x1.0p-53;
-      if (turn < o.rotate_probability()) {
-        turned.push_back(b);
-        const auto r = random_rotation(mix(s, 0x208));
-        rotations.push_back(torch::tensor(std::vector<float>(r.begin(), r.end())).view({3, 3}));
-      }
-    }
-    if (!turned.empty()) {
-      // Rotate about the root (the local frame's origin): un-normalise, p -> R p, normalise.
-      const Tensor ti = torch::tensor(turned, torch::kLong);
-      const Tensor R = torch::stack(rotations);  // [n, 3, 3]
-      Tensor local = (x.index_select(0, ti) * norm_scale + mean).view({-1, T * J, 3});
-      local = torch::bmm(local, R.transpose(1, 2));
-      x.index_copy_(0, ti, (local.view({-1, T, D}) - mean) / norm_scale);
-    }
-    if (!flip.empty()) {
-      // Mirror in the local frame: x -> -x and swap left/right joints (un-normalise first, as
-      // the mean pose is not symmetric).
-      const Tensor fi = torch::tensor(flip, torch::kLong);
-      Tensor local = (x.index_select(0, fi) * norm_scale + mean).view({-1, T, J, 3});
-      local = local.index_select(2, mirror_index);
-      local.select(3, 0).neg_();
-      x.index_copy_(0, fi, ((local.view({-1, T, D}) - mean) / norm_scale));
-      obs.index_copy_(0, fi, obs.index_select(0, fi).index_select(2, mirror_index));
-    }
-    const Tensor keep = torch::stack(masks) & obs;
-    const Tensor m3 = expand3(keep).to(torch::kFloat32);
-    // Entries missing in the truth (padding) are neither input nor target: mark them "kept" for
-    // the loss, which only scores entries that are not kept.
-    const Tensor loss_mask = expand3(keep | ~obs).to(torch::kFloat32);
-
-    torch::manual_seed(mix(o.seed() ^ 0xD0, static_cast<std::uint64_t>(state.step)) +
-                       static_cast<std::uint64_t>(dp.rank()));
-    const Tensor y = model.forward(x, m3);
-    // Eq. 9; the bone term over the frames with every joint known, in the local frame.
-    const Tensor full = obs.all(-1).view({-1});
-    const bool any_full = o.bone_weight() > 0 && full.any().item<bool>();
-    const nn::Unnormalize to_local = [&](const Tensor& z) {
-      return (z * norm_scale + mean).view({-1, J, 3}).index({full}).unsqueeze(0);
-    };
-    const nn::LossTerms terms =
-        nn::joint_loss(y, x, loss_mask, any_full ? bones : nn::BoneList{}, to_local,
-                       nn::LossOptions().reconstruction_weight(1.0 - o.bone_weight()).bone_weight(o.bone_weight()));
-    const Tensor loss =
-        dp.world_size() == 1 ? terms.total : rank_part(terms, loss_mask, full, any_full, o.bone_weight(), dp);
-    optimizer.zero_grad();
-    loss.backward();
-    const double busy_step = elapsed() - step_started;
-    busy_seconds += busy_step;
-    const double l = dp.allreduce_gradients(parameters, loss.item<double>());  // [distributed]
-    allreduce_seconds += elapsed() - step_started - busy_step;
-    optimizer.step();
-    ++state.step;
-    ++steps_since_log;
-
-    if (!std::isfinite(l))
-      throw DataError("training diverged: loss is not finite at step " + std::to_string(state.step));
-    loss_sum += l;
-    ++loss_count;
-    if (first_count < 10) {
-      first_sum += l;
-      ++first_count;
-    }
-    recent[static_cast<std::size_t>(recent_count++ % 10)] = l;
-    result.last_loss = std::accumulate(recent.begin(), recent.begin() + std::min<int64_t>(recent_count, 10), 0.0) /
-                       static_cast<double>(std::min<int64_t>(recent_count, 10));
-    if (state.step % o.log_every() == 0) {
-      log.write(throughput(json{{"type", "step"},
-                                {"step", state.step},
-                                {"loss", loss_sum / static_cast<double>(loss_count)},
-                                {"lr", o.learning_rate()},
-                                {"seconds", seconds_before + elapsed()}})
-                    .dump());
-      loss_sum = 0;
-      loss_count = 0;
-    }
-    if (o.val_every() > 0 && state.step % o.val_every() == 0) {
-      run_validation();
-      if (!result.last_validation.empty()) {
-        double m = 0;
-        for (const auto& [k, v] : result.last_validation) m += v / static_cast<double>(result.last_validation.size());
-        char buf[64];
-        std::snprintf(buf, sizeof buf, "val %.2f cm (best %.2f)", m, state.best_score);
-        val_text = buf;
-      }
-    }
-    progress.update(state.step, l, val_text);
-    if (std::chrono::duration<double>(Clock::now() - last_checkpoint).count() >= o.checkpoint_seconds()) save_state();
-  }
-  progress.finish();
-  // Always leave a best model behind: validate once more unless this step was just validated.
-  if (!result.interrupted && (o.val_every() <= 0 || state.step % o.val_every() != 0 || !fs::exists(o.out())))
-    run_validation();
-  if (dp.is_root() && !fs::exists(o.out()) && val.names.empty()) {
-    ModelInfo final_info = info;
-    final_info.training_json =
-        json{{"steps", state.step}, {"config", config}, {"note", "no validation windows"}}.dump();
-    save_checkpoint(o.out(), final_info, model);
-  }
-  save_state();
-  log.write(json{{"type", "end"},
-                 {"step", state.step},
-                 {"seconds", state.seconds},
-                 {"interrupted", result.interrupted},
-                 {"best_mean_rmse_cm", std::isfinite(state.best_score) ? json(state.best_score) : json(nullptr)}}
-                .dump());
-  result.step = state.step;
-  result.rank = dp.rank();
-  result.world_size = dp.world_size();
-  result.seconds = state.seconds;
-  result.best_score = state.best_score;
-  result.best_step = state.best_step;
-  result.first_loss = first_count ? first_sum / static_cast<double>(first_count) : 0.0;
-  return result;
+  return TrainingLoop(o, dp, config, data, start, optimizer, train_windows, validator, std::move(log), shards).run();
 }
 
 }  // namespace ban
