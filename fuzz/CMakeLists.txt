@@ -35,6 +35,7 @@ set(BAN_FUZZ_CORE_SOURCES
   ${BAN_ROOT}/lib/motion.cpp
   ${BAN_ROOT}/lib/io/text.cpp
   ${BAN_ROOT}/lib/io/asf_amc.cpp
+  ${BAN_ROOT}/lib/io/asf_kinematics.cpp
   ${BAN_ROOT}/lib/io/bvh.cpp
   ${BAN_ROOT}/lib/io/csv.cpp
   ${BAN_ROOT}/lib/io/trc.cpp
