@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <type_traits>
 #include <vector>
@@ -324,8 +325,10 @@ void save_checkpoint(const std::string& path, const ModelInfo& info, const Netwo
   write_checkpoint_file(path, sections);
 }
 
-LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& source, const Skeleton* expected) {
-  const CheckpointSections sections = parse_checkpoint(bytes, source);
+namespace {
+
+// The container's "meta" section as JSON, checked to be libban model metadata of this version.
+json read_meta(const CheckpointSections& sections, const std::string& source) {
   json meta;
   try {
     meta = json::parse(sections.at("meta", source));
@@ -338,9 +341,12 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
   if (meta_version != kMetaVersion) {
     throw CheckpointError("model metadata version " + std::to_string(meta_version) + " is not supported", source);
   }
-  LoadedModel out;
-  ModelInfo& info = out.info;
-  info.library_version = field<std::string>(meta, "library_version", source);
+  return meta;
+}
+
+// The architecture and its network options; info.options carries the input size and window
+// for every architecture.
+void read_network_options(const json& meta, const std::string& source, ModelInfo& info) {
   // Files written before the architecture field existed hold BAN.
   if (meta.contains("architecture")) {
     try {
@@ -351,18 +357,22 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
   }
   if (info.architecture == Architecture::ban) {
     info.options = options_from(field<json>(meta, "model", source), source);
-  } else {
-    int64_t window = 0;
-    int64_t inputs = 0;
-    if (info.architecture == Architecture::lstm) {
-      info.lstm = lstm_from(field<json>(meta, "model", source), source, window);
-      inputs = info.lstm.input_size();
-    } else {
-      info.fcnn = fcnn_from(field<json>(meta, "model", source), source, window);
-      inputs = info.fcnn.input_size();
-    }
-    info.options = ModelOptions(inputs, window);
+    return;
   }
+  int64_t window = 0;
+  int64_t inputs = 0;
+  if (info.architecture == Architecture::lstm) {
+    info.lstm = lstm_from(field<json>(meta, "model", source), source, window);
+    inputs = info.lstm.input_size();
+  } else {
+    info.fcnn = fcnn_from(field<json>(meta, "model", source), source, window);
+    inputs = info.fcnn.input_size();
+  }
+  info.options = ModelOptions(inputs, window);
+}
+
+// Skeleton, frame rate, preprocessing, normaliser and training metadata.
+void read_data_options(const json& meta, const std::string& source, ModelInfo& info) {
   const json sk = field<json>(meta, "skeleton", source);
   try {
     info.skeleton =
@@ -381,6 +391,14 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
     throw CheckpointError("model file has invalid normalisation statistics: " + e.message(), source);
   }
   info.training_json = field<json>(meta, "training", source).dump();
+}
+
+// Everything the metadata says, checked to agree with itself.
+ModelInfo info_from_meta(const json& meta, const std::string& source) {
+  ModelInfo info;
+  info.library_version = field<std::string>(meta, "library_version", source);
+  read_network_options(meta, source, info);
+  read_data_options(meta, source, info);
   const std::size_t J = info.skeleton.size();
   if (J * 3 != static_cast<std::size_t>(info.options.input_size()) ||
       static_cast<std::size_t>(info.normaliser.joints()) != J) {
@@ -389,31 +407,33 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
                               std::to_string(info.normaliser.joints()) + " normaliser joints",
                           source);
   }
-  if (expected && *expected != info.skeleton) {
-    std::string missing, extra;
-    for (const auto& n : expected->names())
-      if (!info.skeleton.find(n)) missing += (missing.empty() ? "" : ", ") + n;
-    for (const auto& n : info.skeleton.names())
-      if (!expected->find(n)) extra += (extra.empty() ? "" : ", ") + n;
-    std::string what = "the model was trained for another skeleton";
-    if (!missing.empty()) what += "; joints the model does not know: " + missing;
-    if (!extra.empty()) what += "; joints the model expects: " + extra;
-    if (missing.empty() && extra.empty()) what += " (same joints, different order or parents)";
-    throw SkeletonError(what, source);
-  }
+  return info;
+}
 
-  // The weights section holds every parameter as float32, so options that need far more
-  // parameters than it has bytes are corrupt (min_weight_bytes).
-  const std::string& w = sections.at("weights", source);
-  {
-    const double min_bytes = min_weight_bytes(info);
-    if (min_bytes > static_cast<double>(w.size())) {
-      throw CheckpointError(
-          "model weights (" + std::to_string(w.size()) + " bytes) are too small for the model options", source);
-    }
+// SkeletonError listing the differences unless the model's skeleton is `expected`.
+void check_skeleton(const Skeleton& model, const Skeleton& expected, const std::string& source) {
+  if (expected == model) return;
+  std::string missing, extra;
+  for (const auto& n : expected.names())
+    if (!model.find(n)) missing += (missing.empty() ? "" : ", ") + n;
+  for (const auto& n : model.names())
+    if (!expected.find(n)) extra += (extra.empty() ? "" : ", ") + n;
+  std::string what = "the model was trained for another skeleton";
+  if (!missing.empty()) what += "; joints the model does not know: " + missing;
+  if (!extra.empty()) what += "; joints the model expects: " + extra;
+  if (missing.empty() && extra.empty()) what += " (same joints, different order or parents)";
+  throw SkeletonError(what, source);
+}
+
+// A fresh network of info's options, refused before construction when the weights section
+// `weights` is too small for them (min_weight_bytes).
+Network construct_network(const ModelInfo& info, const std::string& weights, const std::string& source) {
+  if (min_weight_bytes(info) > static_cast<double>(weights.size())) {
+    throw CheckpointError(
+        "model weights (" + std::to_string(weights.size()) + " bytes) are too small for the model options", source);
   }
   try {
-    out.network = make_network(info);
+    return make_network(info);
   } catch (const Error& e) {
     throw CheckpointError("model file has invalid model options: " + e.message(), source);
   } catch (const c10::Error& e) {
@@ -421,12 +441,16 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
   } catch (const std::bad_alloc&) {
     throw CheckpointError("model file asks for a model too large to allocate", source);
   }
+}
+
+// The weights section into `network`, every parameter's shape kept.
+void load_weights(Network& network, const std::string& weights, const std::string& source) {
   try {
     torch::serialize::InputArchive archive;
-    archive.load_from(w.data(), w.size());
+    archive.load_from(weights.data(), weights.size());
     // Module::load replaces tensors whatever their shape, so check shapes against the options.
     std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
-    torch::nn::Module& module = out.network.module();
+    torch::nn::Module& module = network.module();
     for (const auto& p : module.named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
     module.load(archive);
     auto params = module.named_parameters();
@@ -445,27 +469,45 @@ LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& s
     // not a c10::Error), e.g. "Unknown type name '__tnrch__...'".
     throw CheckpointError(std::string("model weights are not a readable torch archive: ") + e.what(), source);
   }
+}
+
+// The "trainer" and "optimizer" sections of a resumable checkpoint; none in a model file.
+std::optional<TrainingState> read_training_state(const CheckpointSections& sections, const std::string& source) {
+  const std::string* trainer = sections.find("trainer");
+  if (!trainer) return std::nullopt;
+  json t;
+  try {
+    t = json::parse(*trainer);
+  } catch (const json::exception&) {
+    throw CheckpointError("training state is not valid JSON", source);
+  }
+  TrainingState st;
+  st.step = field<int64_t>(t, "step", source);
+  st.seconds = field<double>(t, "seconds", source);
+  st.best_score = t.contains("best_score") && t["best_score"].is_number() ? t["best_score"].get<double>()
+                                                                          : std::numeric_limits<double>::infinity();
+  st.best_step = field<int64_t>(t, "best_step", source);
+  st.config_json = field<json>(t, "config", source).dump();
+  st.optimizer = sections.at("optimizer", source);
+  if (st.step < 0) throw CheckpointError("training state has a negative step", source);
+  return st;
+}
+
+}  // namespace
+
+LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& source, const Skeleton* expected) {
+  const CheckpointSections sections = parse_checkpoint(bytes, source);
+  LoadedModel out;
+  out.info = info_from_meta(read_meta(sections, source), source);
+  if (expected) check_skeleton(out.info.skeleton, *expected, source);
+  // The weights section holds every parameter as float32, so options that need far more
+  // parameters than it has bytes are corrupt (min_weight_bytes).
+  const std::string& weights = sections.at("weights", source);
+  out.network = construct_network(out.info, weights, source);
+  load_weights(out.network, weights, source);
   out.network.module().eval();
   out.model = out.network.ban();
-
-  if (const std::string* trainer = sections.find("trainer")) {
-    json t;
-    try {
-      t = json::parse(*trainer);
-    } catch (const json::exception&) {
-      throw CheckpointError("training state is not valid JSON", source);
-    }
-    TrainingState st;
-    st.step = field<int64_t>(t, "step", source);
-    st.seconds = field<double>(t, "seconds", source);
-    st.best_score = t.contains("best_score") && t["best_score"].is_number() ? t["best_score"].get<double>()
-                                                                            : std::numeric_limits<double>::infinity();
-    st.best_step = field<int64_t>(t, "best_step", source);
-    st.config_json = field<json>(t, "config", source).dump();
-    st.optimizer = sections.at("optimizer", source);
-    if (st.step < 0) throw CheckpointError("training state has a negative step", source);
-    out.state = std::move(st);
-  }
+  out.state = read_training_state(sections, source);
   return out;
 }
 
