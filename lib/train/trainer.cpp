@@ -15,7 +15,7 @@
 #include "ban/dataset.hpp"
 #include "ban/error.hpp"
 #include "ban/io/manifest.hpp"
-#include "ban/masking_tensor.hpp"
+#include "ban/masking.hpp"
 #include "ban/metrics_tensor.hpp"
 #include "ban/nn/input_fill.hpp"
 #include "ban/nn/loss.hpp"
@@ -608,7 +608,7 @@ class TrainingLoop {
   double step() {
     const double started = clock_.elapsed();
     const train_detail::TrainBatch batch = batches_.batch(state_.step);
-    torch::manual_seed(train_detail::mix(o_.seed() ^ 0xD0, static_cast<std::uint64_t>(state_.step)) +
+    torch::manual_seed(mix(o_.seed() ^ 0xD0, static_cast<std::uint64_t>(state_.step)) +
                        static_cast<std::uint64_t>(dp_.rank()));  // dropout
     const Tensor loss = batch_loss(model_, batch, loss_, dp_);
     optimizer_.zero_grad();
