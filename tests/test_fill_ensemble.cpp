@@ -344,3 +344,48 @@ TEST_CASE("pick_best gives each gap the fill of its best member alone, not a mea
   CHECK(report[0].weights[1] == 1.0);
   CHECK(max_missing_error(truth, damaged, picked) == Approx(0.2));
 }
+
+TEST_CASE("a member's fill is left out of the gap frames where it jumps or leaves the clip's box") {
+  const ban::Motion truth = sines(3, 300);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 1);
+  // Exact on the probes (elsewhere in the clip), but the real gap gets a 500 cm spike.
+  class Exploding : public ban::GapFiller {
+   public:
+    explicit Exploding(ban::Motion truth) : truth_(std::move(truth)) {}
+    std::string name() const override { return "exploding"; }
+    ban::Motion fill(const ban::Motion& d) const override {
+      ban::Motion out = d;
+      for (std::size_t f = 0; f < d.frames(); ++f)
+        for (std::size_t j = 0; j < d.joints(); ++j)
+          if (!d.is_observed(f, j)) {
+            out.observed[f * d.joints() + j] = 1;
+            for (int ax = 0; ax < 3; ++ax) out.at(f, j, ax) = truth_.at(f, j, ax) + (f == 155 ? 500.0 : 0.0);
+          }
+      return out;
+    }
+
+   private:
+    ban::Motion truth_;
+  };
+  auto exploding = std::make_shared<Exploding>(truth);
+  auto steady = std::make_shared<TruthFiller>(truth, 0.5, "steady");
+  ban::EnsembleOptions o;
+  o.prior_seconds = 0.0;
+  std::vector<ban::EnsembleGap> report;
+  const ban::Motion out = ban::EnsembleFiller({{exploding}, {steady}}, o).fill(damaged, &report);
+  REQUIRE(report.size() == 1);
+  CHECK(report[0].probe_rmse[0] == Approx(0.0).margin(1e-12));            // the probes could not tell
+  CHECK(report[0].implausible_frames == std::vector<std::size_t>{3, 0});  // frames 154-156
+  CHECK(report[0].weights[0] > 0.9);                                      // elsewhere in the gap it was trusted
+  CHECK(out.at(155, 1, 0) == Approx(truth.at(155, 1, 0) + 0.5));
+  CHECK(out.at(150, 1, 0) == Approx(truth.at(150, 1, 0)).margin(0.01));
+  CHECK(max_missing_error(truth, damaged, out) < 1.0);
+  // With the check off, the spike goes through.
+  o.plausible_speed = 0.0;
+  o.plausible_margin = 0.0;
+  report.clear();
+  const ban::Motion raw = ban::EnsembleFiller({{exploding}, {steady}}, o).fill(damaged, &report);
+  CHECK(report[0].implausible_frames == std::vector<std::size_t>{0, 0});
+  CHECK(max_missing_error(truth, damaged, raw) > 100.0);
+}

@@ -175,6 +175,33 @@ struct ProbePlan {
   std::vector<std::vector<Interval>> own, borrowed;
 };
 
+// What a plausible fill stays within (EnsembleOptions::plausible_speed, plausible_margin).
+struct Limits {
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  double max_step = 0.0;  // the fastest observed frame-to-frame move of any joint
+};
+
+Limits clip_limits(const Motion& m, double margin) {
+  Limits l;
+  for (int a = 0; a < 3; ++a) l.lo[a] = INFINITY, l.hi[a] = -INFINITY;
+  const std::size_t J = m.joints();
+  for (std::size_t f = 0; f < m.frames(); ++f) {
+    for (std::size_t j = 0; j < J; ++j) {
+      if (!m.is_observed(f, j)) continue;
+      double step = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        l.lo[a] = std::min(l.lo[a], m.at(f, j, a)), l.hi[a] = std::max(l.hi[a], m.at(f, j, a));
+        if (f > 0 && m.is_observed(f - 1, j)) step += std::pow(m.at(f, j, a) - m.at(f - 1, j, a), 2);
+      }
+      l.max_step = std::max(l.max_step, std::sqrt(step));
+    }
+  }
+  double size = 0.0;
+  for (int a = 0; a < 3; ++a) size = std::max(size, l.hi[a] - l.lo[a]);
+  for (int a = 0; a < 3; ++a) l.lo[a] -= margin * size, l.hi[a] += margin * size;
+  return l;
+}
+
 // All the weight on the member with the lowest expected error (the first of equals).
 std::vector<double> pick_best_weights(const std::vector<double>& expected) {
   std::size_t best = 0;
@@ -210,26 +237,38 @@ Motion checked_fill(const EnsembleMember& member, const Motion& clip, const Moti
   return filled;
 }
 
-// The gap's weights for frame f: `weights` when every weighted member filled it; else
-// weights over the members that did (`weigh` of the expected errors with the others at +inf).
+// Per member, the gap's frames (offsets from gap.first) where its fill is implausible.
+using FrameFlags = std::vector<std::vector<std::uint8_t>>;
+
+// The gap's weights for frame f: `weights` when every weighted member filled it plausibly; else
+// weights over the members that did (`weigh` of the expected errors with the others at +inf);
+// when none did plausibly, over those that filled it at all.
 template <typename Weigh>
-std::vector<double> frame_weights(const EnsembleGap& g, std::size_t f, const std::vector<Motion>& fills, Weigh weigh) {
-  std::vector<double> expected = g.expected_rmse;
-  bool all = true;
+std::vector<double> frame_weights(const EnsembleGap& g, std::size_t f, const std::vector<Motion>& fills,
+                                  const FrameFlags& bad, Weigh weigh) {
+  std::vector<double> expected = g.expected_rmse, filled = g.expected_rmse;
+  bool all = true, any = false;
   for (std::size_t k = 0; k < fills.size(); ++k) {
-    if (fills[k].is_observed(f, g.joint)) continue;
+    const bool has = fills[k].is_observed(f, g.joint), ok = has && !bad[k][f - g.first];
+    if (!has) filled[k] = std::numeric_limits<double>::infinity();
+    if (ok) {
+      any = true;
+      continue;
+    }
     expected[k] = std::numeric_limits<double>::infinity();
     all = all && !(g.weights[k] > 0.0);
   }
-  return all ? g.weights : weigh(expected);
+  if (all) return g.weights;
+  return weigh(any ? expected : filled);
 }
 
 // The gap's samples in `out`: the members' fills weighted (per frame, over the members that
-// filled it), marked observed.
+// filled it plausibly), marked observed.
 template <typename Weigh>
-void blend_gap(const EnsembleGap& gap, const std::vector<Motion>& fills, Weigh weigh, Motion& out) {
+void blend_gap(const EnsembleGap& gap, const std::vector<Motion>& fills, const FrameFlags& bad, Weigh weigh,
+               Motion& out) {
   for (std::size_t f = gap.first; f < gap.first + gap.frames; ++f) {
-    const std::vector<double> weights = frame_weights(gap, f, fills, weigh);
+    const std::vector<double> weights = frame_weights(gap, f, fills, bad, weigh);
     for (int a = 0; a < 3; ++a) {
       double v = 0.0;
       for (std::size_t k = 0; k < fills.size(); ++k) {
@@ -268,6 +307,32 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
 }
 
 Motion EnsembleFiller::fill(const Motion& damaged) const { return fill(damaged, nullptr); }
+
+ensemble_detail::FrameFlags EnsembleFiller::implausible(const Interval& gap, const std::vector<Motion>& fills,
+                                                        const Motion& damaged, const Limits& limits) const {
+  const double speed = options_.plausible_speed * limits.max_step;
+  const bool check_speed = options_.plausible_speed > 0 && limits.max_step > 0,
+             check_box = options_.plausible_margin > 0;
+  FrameFlags bad(fills.size(), std::vector<std::uint8_t>(gap.length, 0));
+  for (std::size_t k = 0; k < fills.size(); ++k) {
+    const Motion& m = fills[k];
+    for (std::size_t i = 0; i < gap.length; ++i) {
+      const std::size_t f = gap.first + i;
+      if (!m.is_observed(f, gap.joint)) continue;
+      for (int a = 0; a < 3; ++a) {
+        const double v = m.at(f, gap.joint, a);
+        if (check_box && (v < limits.lo[a] || v > limits.hi[a])) bad[k][i] = 1;
+      }
+      // A step faster than any the clip shows: both of its frames (within the gap) are suspect.
+      if (!check_speed || i + 1 >= gap.length || !m.is_observed(f + 1, gap.joint)) continue;
+      double step = 0.0;
+      for (int a = 0; a < 3; ++a) step += std::pow(m.at(f + 1, gap.joint, a) - m.at(f, gap.joint, a), 2);
+      if (std::sqrt(step) > speed) bad[k][i] = bad[k][i + 1] = 1;
+    }
+  }
+  (void)damaged;
+  return bad;
+}
 
 std::size_t EnsembleFiller::guard_frames(const Interval& gap, double fps) const {
   return static_cast<std::size_t>(
@@ -451,12 +516,16 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
 
   double metres = clip_metres(damaged);
   if (!(metres > 0.0)) metres = 1.0;  // unknown unit: read as metres
+  const Limits limits = clip_limits(damaged, std::max(options_.plausible_margin, 0.0));
   Motion out = damaged;
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     const auto [score, source] = evidence(gaps[i], own[i], borrowed[i], joint_pool[gaps[i].joint], clip_pool);
     EnsembleGap g = gap_weights(gaps[i], score.frames > 0 ? &score : nullptr, source, damaged.fps, metres);
+    const FrameFlags bad = implausible(gaps[i], used, damaged, limits);
+    for (const auto& flags : bad)
+      g.implausible_frames.push_back(static_cast<std::size_t>(std::count(flags.begin(), flags.end(), 1)));
     blend_gap(
-        g, used, [&](const std::vector<double>& e) { return weigh(e, metres); }, out);
+        g, used, bad, [&](const std::vector<double>& e) { return weigh(e, metres); }, out);
     if (report) report->push_back(std::move(g));
   }
   if (options_.constrain_bones) (void)constrain_bone_lengths(damaged, out, options_.bones);

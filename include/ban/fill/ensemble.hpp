@@ -12,6 +12,7 @@
 #include "ban/export.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <utility>
@@ -28,6 +29,7 @@ namespace ensemble_detail {
 using Interval = Gap;  // a gap or a probe: joint, first frame, length
 struct ProbeScore;
 struct ProbePlan;
+struct Limits;
 class ProbePlanner;
 class ProbePool;
 }  // namespace ensemble_detail
@@ -58,6 +60,13 @@ struct BAN_API EnsembleOptions {
   // probes of its length go on other joints (the ones that move most like it first, near the
   // gap in time), filled by every member in a second probed copy of the clip.
   bool borrow_probes = true;
+  // Plausibility: a member's fill is left out of a gap frame where it leaves the box of the
+  // clip's observed positions grown by plausible_margin of its size on each side, or moves to or
+  // from it faster than plausible_speed times the fastest observed step of any joint in the clip
+  // (an exploding fill; the frame's weights are then over the other members). When no member
+  // passes at a frame, none is left out there. 0 disables either check.
+  double plausible_speed = 3.0;
+  double plausible_margin = 0.25;
   // How many seconds of probe samples the prior counts as (see EnsembleMember). 0 = probes alone.
   double prior_seconds = 0.25;
   // true: each member fills only the probed copy, and the real gaps take their values from that
@@ -103,6 +112,7 @@ struct BAN_API EnsembleGap {
   std::string source;                            // "probes", "joint", "other joints", "clip" or "prior"
   std::vector<double> probe_rmse;                // per member (clip units; NaN = not probed)
   std::vector<double> expected_rmse;             // per member, probes and prior together (clip units)
+  std::vector<std::size_t> implausible_frames;   // per member: gap frames the plausibility check left out
   std::vector<double> weights;                   // per member, summing to 1 (frames a partial
                                                  // member left are weighted over the others)
 };
@@ -132,6 +142,10 @@ class BAN_API EnsembleFiller : public GapFiller {
   };
   // Up to probes_per_gap probe stretches per gap, alternating before and after it, and the
   // borrowed probes of gaps with none of a comparable length.
+  // Per member, the frames of `gap` where its fill fails the plausibility check (EnsembleOptions).
+  std::vector<std::vector<std::uint8_t>> implausible(const Interval& gap, const std::vector<Motion>& fills,
+                                                     const Motion& damaged,
+                                                     const ensemble_detail::Limits& limits) const;
   ensemble_detail::ProbePlan plan_probes(const Motion& damaged, const std::vector<Interval>& gaps) const;
   void plan_borrowed(const Motion& damaged, const std::vector<Interval>& gaps, ensemble_detail::ProbePlanner& planner,
                      ensemble_detail::ProbePlan& plan) const;
