@@ -35,6 +35,6 @@ cp "$root/models/baselines/fcnn-cmu31.pt" "$work/baselines/fcnn-cmu31.pt"
 cp "$work/sr-l1-cmu31.json" "$work/baselines/sr-l1-cmu31.json"
 time "$ban" eval --data "$work/split/test" --split val --repeats 2 \
   --protocols long-gap,extremity,random:0.2,random:0.4,long-random:0.2,long-random:0.4 \
-  --methods ensemble,ban,lstm,sr-l1,lrmc,pca,spline,linear --model "$banm" --baselines "$work/baselines" \
+  --methods ensemble,auto,ban,lstm,sr-l1,lrmc,pca,rigid-body,pattern,spline,linear --model "$banm" --baselines "$work/baselines" \
   --out "$work/heldout"
 echo "results: $work/heldout/results.md"
