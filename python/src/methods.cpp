@@ -20,6 +20,7 @@ MethodFill fill_with(const ban::Motion& damaged, const MethodOptions& options) {
   spec.recover.joint_map = options.joint_map;
   spec.recover.allow_unmatched_joints = options.allow_unmatched_joints;
   if (options.blend_seconds >= 0.0) spec.recover.boundary_blend_seconds = options.blend_seconds;
+  if (!options.up.empty()) spec.up = ban::parse_up_axis(options.up);
   ban::MethodFill r = ban::fill_with(damaged, spec);
   MethodFill out{std::move(r.motion), std::move(r.used), {}, std::move(r.mapping)};
   if (r.mapped) return out;  // the ensemble's gaps index the model's joints, not the clip's

@@ -14,11 +14,12 @@
 namespace banpy {
 
 struct MethodOptions {
-  std::string method = "ensemble";               // ensemble, ban, lstm, fcnn, sr-l1, lrmc, pca, spline, linear
+  std::string method = "ensemble";               // one of method_names()
   std::string model;                             // ban / lstm / fcnn: model file; empty = the shipped one
   std::map<std::string, std::string> joint_map;  // renames the clip's joints (every method)
   bool allow_unmatched_joints = false;           // ban / lstm / fcnn only
   double blend_seconds = -1.0;                   // < 0: RecoverOptions' default
+  std::string up;                                // "+z", "y", ...; empty = as the clip states it (MethodSpec::up)
 };
 
 // How the ensemble weighted one gap: its members' names and weights.

@@ -92,8 +92,10 @@ py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcom
 
 Recovery recover(const ban::Motion& damaged, const std::string& method, const std::optional<std::string>& model,
                  const py::object& max_gap, const std::map<std::string, std::string>& joint_map,
-                 bool allow_unmatched_joints, const std::optional<double>& blend_seconds) {
+                 bool allow_unmatched_joints, const std::optional<double>& blend_seconds,
+                 const std::optional<std::string>& up) {
   MethodOptions options;
+  if (up) options.up = *up;
   options.method = method;
   if (model) options.model = *model;
   options.joint_map = joint_map;
@@ -164,8 +166,9 @@ PYBIND11_MODULE(_core, m) {
         "Writes by extension: .csv, .trc, .c3d (atomically: nothing is written on error).");
   m.def("recover", &banpy::recover, py::arg("motion"), py::arg("method") = "ensemble", py::arg("model") = py::none(),
         py::arg("max_gap") = py::none(), py::kw_only(), py::arg("joint_map") = std::map<std::string, std::string>{},
-        py::arg("allow_unmatched_joints") = false, py::arg("blend_seconds") = py::none(),
+        py::arg("allow_unmatched_joints") = false, py::arg("blend_seconds") = py::none(), py::arg("up") = py::none(),
         "Fills the gaps of `motion` with `method` (one of ban.methods; the default is the ensemble, as "
-        "`ban recover`). max_gap: seconds; longer gaps stay missing and are reported as left open. The GIL is "
-        "released while filling.");
+        "`ban recover`). max_gap: seconds; longer gaps stay missing and are reported as left open. up: the clip's "
+        "up axis ('+z', 'y', ...; default: as the file states it, else +y for a known skeleton, else detected). "
+        "The GIL is released while filling.");
 }

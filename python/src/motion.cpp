@@ -162,6 +162,9 @@ void define_motion(py::module_& module) {
       .def_property_readonly("fps", [](const ban::Motion& m) { return m.fps; })
       .def_property_readonly("units", [](const ban::Motion& m) { return std::string(ban::to_string(m.unit)); })
       .def_property_readonly(
+          "up", [](const ban::Motion& m) { return std::string(ban::to_string(m.up)); },
+          "the up axis the file states ('+z', '+y', ...), or 'unknown'")
+      .def_property_readonly(
           "file_unit_metres", [](const ban::Motion& m) { return m.file_unit_metres; },
           "metres per file unit when units == 'file' and the size is known, else 0")
       .def_property_readonly("frames", &ban::Motion::frames)

@@ -225,3 +225,17 @@ def test_recover_cmu_bvh_through_the_model(data_dir):
         assert "24 joints through the model" in r.mapping
         assert r.filled[100:220, j].all() and r.filled.sum() == 120
         assert err(r) < err(spline), (method, err(r), err(spline))
+
+
+def test_up_axis_is_read_and_can_be_given(data_dir, damaged):
+    """C3D states its up axis; ban.recover takes up= and refuses a bad one."""
+    c3d = ban.read(str(data_dir / "markers" / "cmu41" / "01_01.c3d"))
+    assert c3d.up == "+z"
+    assert damaged.up == "+y"  # ASF/AMC's convention
+    same = ban.recover(damaged, method="sr-l1", up="+y")
+    default = ban.recover(damaged, method="sr-l1")
+    assert np.array_equal(same.motion.positions, default.motion.positions)
+    turned = ban.recover(damaged, method="sr-l1", up="z")
+    assert not np.allclose(turned.motion.positions, default.motion.positions, equal_nan=True)
+    with pytest.raises(ban.ArgumentError, match="up axis"):
+        ban.recover(damaged, method="sr-l1", up="sideways")
