@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <functional>
+#include <optional>
 #include <memory>
 
 #include "ban/error.hpp"
@@ -57,6 +59,33 @@ class FailingFiller : public ban::GapFiller {
  public:
   std::string name() const override { return "failing"; }
   ban::Motion fill(const ban::Motion& damaged) const override { throw ban::DataError("cannot fill", damaged.source); }
+};
+
+// Fills a missing sample of frame f with the truth plus offset(f), or leaves it missing where
+// offset(f) is empty (a partial member).
+class OffsetFiller : public ban::GapFiller {
+ public:
+  using Offset = std::function<std::optional<double>(std::size_t)>;
+  OffsetFiller(ban::Motion truth, std::string name, Offset offset)
+      : truth_(std::move(truth)), name_(std::move(name)), offset_(std::move(offset)) {}
+  std::string name() const override { return name_; }
+  ban::Motion fill(const ban::Motion& d) const override {
+    ban::Motion out = d;
+    for (std::size_t f = 0; f < d.frames(); ++f) {
+      const std::optional<double> off = offset_(f);
+      for (std::size_t j = 0; j < d.joints() && off; ++j) {
+        if (d.is_observed(f, j)) continue;
+        out.observed[f * d.joints() + j] = 1;
+        for (int ax = 0; ax < 3; ++ax) out.at(f, j, ax) = truth_.at(f, j, ax) + *off;
+      }
+    }
+    return out;
+  }
+
+ private:
+  ban::Motion truth_;
+  std::string name_;
+  Offset offset_;
 };
 
 }  // namespace
@@ -227,25 +256,8 @@ TEST_CASE("a partial member is weighted only where it filled, and scored only on
   ban::Motion damaged = truth;
   for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 1);
   // Leaves every missing sample of frames >= 150 unfilled, with a tiny error elsewhere.
-  class HalfFiller : public ban::GapFiller {
-   public:
-    explicit HalfFiller(ban::Motion truth) : truth_(std::move(truth)) {}
-    std::string name() const override { return "half"; }
-    ban::Motion fill(const ban::Motion& d) const override {
-      ban::Motion out = d;
-      for (std::size_t f = 0; f < d.frames(); ++f)
-        for (std::size_t j = 0; j < d.joints(); ++j)
-          if (!d.is_observed(f, j) && f < 150) {
-            out.observed[f * d.joints() + j] = 1;
-            for (int ax = 0; ax < 3; ++ax) out.at(f, j, ax) = truth_.at(f, j, ax) + 0.01;
-          }
-      return out;
-    }
-
-   private:
-    ban::Motion truth_;
-  };
-  auto half = std::make_shared<HalfFiller>(truth);
+  auto half = std::make_shared<OffsetFiller>(
+      truth, "half", [](std::size_t f) { return f < 150 ? std::optional<double>(0.01) : std::nullopt; });
   auto full = std::make_shared<TruthFiller>(truth, 3.0, "full");
   ban::EnsembleOptions o;
   o.prior_seconds = 0.0;
@@ -350,25 +362,8 @@ TEST_CASE("a member's fill is left out of the gap frames where it jumps or leave
   ban::Motion damaged = truth;
   for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 1);
   // Exact on the probes (elsewhere in the clip), but the real gap gets a 500 cm spike.
-  class Exploding : public ban::GapFiller {
-   public:
-    explicit Exploding(ban::Motion truth) : truth_(std::move(truth)) {}
-    std::string name() const override { return "exploding"; }
-    ban::Motion fill(const ban::Motion& d) const override {
-      ban::Motion out = d;
-      for (std::size_t f = 0; f < d.frames(); ++f)
-        for (std::size_t j = 0; j < d.joints(); ++j)
-          if (!d.is_observed(f, j)) {
-            out.observed[f * d.joints() + j] = 1;
-            for (int ax = 0; ax < 3; ++ax) out.at(f, j, ax) = truth_.at(f, j, ax) + (f == 155 ? 500.0 : 0.0);
-          }
-      return out;
-    }
-
-   private:
-    ban::Motion truth_;
-  };
-  auto exploding = std::make_shared<Exploding>(truth);
+  auto exploding = std::make_shared<OffsetFiller>(
+      truth, "exploding", [](std::size_t f) { return std::optional<double>(f == 155 ? 500.0 : 0.0); });
   auto steady = std::make_shared<TruthFiller>(truth, 0.5, "steady");
   ban::EnsembleOptions o;
   o.prior_seconds = 0.0;
