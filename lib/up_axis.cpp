@@ -9,6 +9,7 @@
 
 #include "ban/convention.hpp"
 #include "ban/error.hpp"
+#include "util/check.hpp"
 
 namespace ban {
 
@@ -57,7 +58,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 UpDetection detect_up_axis(const Motion& clip, double min_ratio) {
-  if (!(min_ratio >= 1.0)) throw ArgumentError("detect_up_axis: min_ratio must be >= 1");
+  BAN_CHECK(min_ratio >= 1.0, ArgumentError, "detect_up_axis: min_ratio must be >= 1, got {}", min_ratio);
   std::array<std::vector<double>, 3> extents;
   for (std::size_t f = 0; f < clip.frames(); ++f) {
     std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "ban/error.hpp"
+#include "../util/check.hpp"
 
 namespace ban {
 
@@ -85,9 +86,9 @@ std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled, const 
 
 BoneConstraintFiller::BoneConstraintFiller(std::shared_ptr<const GapFiller> inner, BoneConstraintOptions options)
     : inner_(std::move(inner)), options_(options) {
-  if (!inner_) throw ArgumentError("bone constraint: no filler");
-  if (!(options_.stiffness > 0.0 && options_.stiffness <= 1.0))
-    throw ArgumentError("bone constraint: stiffness must be in (0, 1]");
+  BAN_CHECK(inner_, ArgumentError, "bone constraint: no filler");
+  BAN_CHECK(options_.stiffness > 0.0 && options_.stiffness <= 1.0, ArgumentError,
+            "bone constraint: stiffness must be in (0, 1], got {}", options_.stiffness);
 }
 
 Motion BoneConstraintFiller::fill(const Motion& damaged) const {

@@ -11,6 +11,7 @@
 #include "ban/error.hpp"
 #include "ban/fill/gap_policy.hpp"
 #include "ban/fill/rigid_body.hpp"
+#include "../util/check.hpp"
 
 namespace ban {
 
@@ -286,24 +287,26 @@ using namespace ensemble_detail;
 
 EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOptions options, std::string name)
     : members_(std::move(members)), options_(options), name_(std::move(name)) {
-  if (members_.empty()) throw ArgumentError("ensemble: at least one member is needed");
+  BAN_CHECK(!members_.empty(), ArgumentError, "ensemble: at least one member is needed");
   for (const auto& m : members_) {
-    if (!m.filler) throw ArgumentError("ensemble: a member has no filler");
-    if (!(m.prior_metres > 0.0 && std::isfinite(m.prior_metres) && m.prior_metres_per_second >= 0.0 &&
-          std::isfinite(m.prior_metres_per_second))) {
-      throw ArgumentError(
-          "ensemble: member priors must be finite, positive at 0 s and not falling with the gap's length");
-    }
+    BAN_CHECK(m.filler, ArgumentError, "ensemble: member '{}' has no filler", m.name);
+    BAN_CHECK(m.prior_metres > 0.0 && std::isfinite(m.prior_metres) && m.prior_metres_per_second >= 0.0 &&
+                  std::isfinite(m.prior_metres_per_second),
+              ArgumentError,
+              "ensemble: member priors must be finite, positive at 0 s and not falling with the gap's length, got "
+              "{} + {}/s",
+              m.prior_metres, m.prior_metres_per_second);
   }
-  if (std::all_of(members_.begin(), members_.end(), [](const EnsembleMember& m) { return m.partial; }))
-    throw ArgumentError("ensemble: at least one member must fill every sample (not partial)");
+  BAN_CHECK(!std::all_of(members_.begin(), members_.end(), [](const EnsembleMember& m) { return m.partial; }),
+            ArgumentError, "ensemble: at least one member must fill every sample (not partial)");
   for (auto& m : members_)
     if (m.name.empty()) m.name = m.filler->name();
   const auto& o = options_;
-  if (!(o.guard_fraction >= 0 && o.min_guard_seconds >= 0 && o.floor_metres >= 0 && o.keep_within >= 1 &&
-        o.min_probe_share >= 0 && o.min_probe_share <= 1 && o.prior_seconds >= 0)) {
-    throw ArgumentError("ensemble: guard, floor and probe share must be >= 0, keep_within >= 1");
-  }
+  BAN_CHECK(o.guard_fraction >= 0 && o.min_guard_seconds >= 0 && o.floor_metres >= 0 && o.keep_within >= 1 &&
+                o.min_probe_share >= 0 && o.min_probe_share <= 1 && o.prior_seconds >= 0 && o.plausible_speed >= 0 &&
+                o.plausible_margin >= 0,
+            ArgumentError,
+            "ensemble: guard, floor, probe share and plausibility limits must be >= 0, keep_within >= 1");
 }
 
 Motion EnsembleFiller::fill(const Motion& damaged) const { return fill(damaged, nullptr); }

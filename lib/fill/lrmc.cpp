@@ -6,6 +6,7 @@
 
 #include "ban/error.hpp"
 #include "baseline_support.hpp"
+#include "../util/check.hpp"
 
 namespace ban {
 
@@ -95,13 +96,12 @@ MatrixXd apg_complete(const MatrixXd& M, const MatrixXd& W, const LrmcOptions& o
 }  // namespace
 
 LrmcFiller::LrmcFiller(LrmcOptions options) : options_(options) {
-  if (options_.segment_frames == 0) throw ArgumentError("LRMC segment_frames must be at least 1");
-  if (!(options_.tau_factor > 0.0) || !(options_.step_factor > 0.0) || !(options_.tolerance > 0.0) ||
-      options_.max_iterations == 0)
-    throw ArgumentError("LRMC tau_factor, step_factor, tolerance and max_iterations must be positive");
-  if (!(options_.mu_min_ratio > 0.0 && options_.mu_min_ratio <= 1.0) ||
-      !(options_.mu_decay > 0.0 && options_.mu_decay < 1.0))
-    throw ArgumentError("LRMC mu_min_ratio must be in (0, 1] and mu_decay in (0, 1)");
+  const LrmcOptions& o = options_;
+  BAN_CHECK(o.segment_frames > 0, ArgumentError, "LRMC segment_frames must be at least 1");
+  BAN_CHECK(o.tau_factor > 0.0 && o.step_factor > 0.0 && o.tolerance > 0.0 && o.max_iterations > 0, ArgumentError,
+            "LRMC tau_factor, step_factor, tolerance and max_iterations must be positive");
+  BAN_CHECK(o.mu_min_ratio > 0.0 && o.mu_min_ratio <= 1.0 && o.mu_decay > 0.0 && o.mu_decay < 1.0, ArgumentError,
+            "LRMC mu_min_ratio must be in (0, 1] and mu_decay in (0, 1), got {} and {}", o.mu_min_ratio, o.mu_decay);
 }
 
 Motion LrmcFiller::fill(const Motion& damaged) const {

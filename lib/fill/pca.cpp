@@ -7,6 +7,7 @@
 #include "ban/error.hpp"
 #include "ban/fill/interpolate.hpp"
 #include "baseline_support.hpp"
+#include "../util/check.hpp"
 
 namespace ban {
 
@@ -41,10 +42,11 @@ Model fit(const MatrixXd& C, const VectorXd& mean, const VectorXd& w, const PcaF
 }  // namespace
 
 PcaFiller::PcaFiller(PcaFillerOptions options) : options_(options) {
-  if (!(options_.variance_kept > 0.0 && options_.variance_kept <= 1.0))
-    throw ArgumentError("PCA variance_kept must be in (0, 1]");
-  if (!(options_.weight_scale > 0.0) || !(options_.tolerance > 0.0) || options_.max_iterations == 0)
-    throw ArgumentError("PCA weight_scale, tolerance and max_iterations must be positive");
+  const PcaFillerOptions& o = options_;
+  BAN_CHECK(o.variance_kept > 0.0 && o.variance_kept <= 1.0, ArgumentError,
+            "PCA variance_kept must be in (0, 1], got {}", o.variance_kept);
+  BAN_CHECK(o.weight_scale > 0.0 && o.tolerance > 0.0 && o.max_iterations > 0, ArgumentError,
+            "PCA weight_scale, tolerance and max_iterations must be positive");
 }
 
 Motion PcaFiller::fill(const Motion& damaged) const {

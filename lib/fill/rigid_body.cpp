@@ -9,6 +9,7 @@
 #include "ban/fill/gap_policy.hpp"
 #include "ban/fill/interpolate.hpp"
 #include "baseline_support.hpp"
+#include "../util/check.hpp"
 
 namespace ban {
 
@@ -141,7 +142,7 @@ Motion fill_from_donors(const Motion& damaged, const DonorOptions& options, std:
 }  // namespace
 
 std::vector<std::size_t> rank_donors(const Motion& clip, std::size_t joint, const DonorOptions& options) {
-  if (joint >= clip.joints()) throw ArgumentError("rank_donors: no joint " + std::to_string(joint), clip.source);
+  BAN_CHECK_AT(joint < clip.joints(), ArgumentError, clip.source, 0, "rank_donors: no joint {}", joint);
   std::vector<std::pair<double, std::size_t>> scored;
   for (std::size_t k = 0; k < clip.joints(); ++k) {
     if (k == joint) continue;
@@ -164,7 +165,8 @@ std::vector<std::size_t> rank_donors(const Motion& clip, std::size_t joint, cons
 }
 
 RigidBodyFiller::RigidBodyFiller(const RigidBodyOptions& options) : options_(options) {
-  if (options_.cluster_size < 3) throw ArgumentError("rigid-body fill needs a cluster of at least 3 donors");
+  BAN_CHECK(options_.cluster_size >= 3, ArgumentError, "rigid-body fill needs a cluster of at least 3 donors, got {}",
+            options_.cluster_size);
 }
 
 Motion RigidBodyFiller::fill(const Motion& damaged) const {

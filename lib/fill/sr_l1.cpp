@@ -8,6 +8,7 @@
 #include "ban/util/atomic_file.hpp"
 #include "../util/parallel.hpp"
 #include "baseline_support.hpp"
+#include "../util/check.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -20,8 +21,8 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 void check_options(const SrL1Options& o) {
-  if (!(o.lambda > 0.0) || !(o.tolerance > 0.0) || o.max_iterations == 0 || o.max_atoms == 0)
-    throw ArgumentError("SR-L1 lambda, tolerance, max_iterations and max_atoms must be positive");
+  BAN_CHECK(o.lambda > 0.0 && o.tolerance > 0.0 && o.max_iterations > 0 && o.max_atoms > 0, ArgumentError,
+            "SR-L1 lambda, tolerance, max_iterations and max_atoms must be positive");
 }
 
 // Removes each axis' mean over the joints of the rows (3 per joint): the free translation.
