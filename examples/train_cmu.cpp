@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   ban::TrainerOptions options;
   options.data_dir(data)
       .out(out)
-      .preset(ban::Preset::cpu)  // hidden 128, input feeding: see docs/model.md
+      .preset(ban::Preset::Cpu)  // hidden 128, input feeding: see docs/model.md
       .max_minutes(minutes)
       .log_path(out + ".log.jsonl")
       .resume(std::filesystem::exists(out + ".train"));

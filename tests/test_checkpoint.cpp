@@ -16,7 +16,7 @@ ban::ModelInfo small_info() {
   std::vector<std::string> names{"root", "a", "b"};
   info.skeleton = ban::Skeleton(names, {-1, 0, 1});
   info.options = ban::ModelOptions(9, 8).hidden_size(6).attention_size(5).dropout(0.0).mask_as_input(true).input_fill(
-      ban::nn::InputFill::linear);
+      ban::nn::InputFill::Linear);
   info.fps = 30;
   info.normaliser = ban::Normaliser(torch::arange(9, torch::kFloat64).view({3, 3}), 2.5);
   info.training_json = R"({"steps": 3})";
@@ -37,7 +37,7 @@ TEST_CASE("save -> load gives the same options, statistics and outputs") {
   REQUIRE(loaded.info.options.hidden_size() == 6);
   REQUIRE(loaded.info.options.attention_size() == 5);
   REQUIRE(loaded.info.options.mask_as_input());
-  REQUIRE(loaded.info.options.input_fill() == ban::nn::InputFill::linear);
+  REQUIRE(loaded.info.options.input_fill() == ban::nn::InputFill::Linear);
   REQUIRE(loaded.info.normaliser.scale() == 2.5);
   REQUIRE(torch::equal(loaded.info.normaliser.mean(), info.normaliser.mean()));
   REQUIRE(!loaded.state);

@@ -56,7 +56,7 @@ TEST_CASE("cell with current-frame attention matches torch::nn::LSTMCell", "[nn]
   torch::manual_seed(1);
   const int64_t B = 3, T = 5, D = 7, H = 6;
   torch::nn::LSTMCell ref(torch::nn::LSTMCellOptions(D, H));
-  ban::nn::AttentionLSTMCell cell(AttentionLSTMOptions(D, H, 4).attention(AttentionMode::current_frame));
+  ban::nn::AttentionLSTMCell cell(AttentionLSTMOptions(D, H, 4).attention(AttentionMode::CurrentFrame));
   copy_lstm_weights(*cell, ref->weight_ih, ref->weight_hh, ref->bias_ih, ref->bias_hh);
 
   const auto x = torch::randn({B, T, D});
@@ -79,7 +79,7 @@ TEST_CASE("cell with uniform attention is an LSTMCell on the mean frame", "[nn][
   torch::manual_seed(2);
   const int64_t B = 2, T = 6, D = 4, H = 5;
   torch::nn::LSTMCell ref(torch::nn::LSTMCellOptions(D, H));
-  ban::nn::AttentionLSTMCell cell(AttentionLSTMOptions(D, H, 3).attention(AttentionMode::uniform));
+  ban::nn::AttentionLSTMCell cell(AttentionLSTMOptions(D, H, 3).attention(AttentionMode::Uniform));
   copy_lstm_weights(*cell, ref->weight_ih, ref->weight_hh, ref->bias_ih, ref->bias_hh);
   const auto x = torch::randn({B, T, D});
   const auto p = cell->project(x);
@@ -101,7 +101,7 @@ TEST_CASE("bidirectional layer with current-frame attention matches bidirectiona
   torch::manual_seed(3);
   const int64_t B = 4, T = 9, D = 5, H = 8;
   torch::nn::LSTM ref(torch::nn::LSTMOptions(D, H).bidirectional(true).batch_first(true));
-  ban::nn::BidirectionalAttentionLSTM layer(AttentionLSTMOptions(D, H, 3).attention(AttentionMode::current_frame));
+  ban::nn::BidirectionalAttentionLSTM layer(AttentionLSTMOptions(D, H, 3).attention(AttentionMode::CurrentFrame));
   copy_lstm_weights(*layer->forward_layer->cell, ref->named_parameters()["weight_ih_l0"],
                     ref->named_parameters()["weight_hh_l0"], ref->named_parameters()["bias_ih_l0"],
                     ref->named_parameters()["bias_hh_l0"]);
@@ -130,8 +130,8 @@ TEST_CASE("bidirectional layer with current-frame attention matches bidirectiona
 }
 
 TEST_CASE("fused bidirectional path equals the step-by-step autograd reference", "[nn][attention_lstm]") {
-  for (auto feeding : {InputFeeding::attended, InputFeeding::attended_and_current}) {
-    for (auto mode : {AttentionMode::learned, AttentionMode::uniform, AttentionMode::current_frame}) {
+  for (auto feeding : {InputFeeding::Attended, InputFeeding::AttendedAndCurrent}) {
+    for (auto mode : {AttentionMode::Learned, AttentionMode::Uniform, AttentionMode::CurrentFrame}) {
       DYNAMIC_SECTION(ban::nn::to_string(feeding) << " / " << ban::nn::to_string(mode)) {
         torch::manual_seed(4);
         const int64_t B = 3, T = 7, D = 5, H = 6, A = 4;
@@ -191,7 +191,7 @@ TEST_CASE("learned attention weights are a distribution over the frames", "[nn][
 }
 
 TEST_CASE("fused path gradients match central finite differences (double)", "[nn][attention_lstm]") {
-  for (auto feeding : {InputFeeding::attended, InputFeeding::attended_and_current}) {
+  for (auto feeding : {InputFeeding::Attended, InputFeeding::AttendedAndCurrent}) {
     DYNAMIC_SECTION(ban::nn::to_string(feeding)) {
       torch::manual_seed(6);
       const int64_t B = 2, T = 4, D = 3, H = 3, A = 3;
@@ -221,7 +221,7 @@ TEST_CASE("attention LSTM rejects bad shapes and options", "[nn][attention_lstm]
   CHECK_THROWS_AS(layer->forward(torch::zeros({5, 3})), ban::ArgumentError);
   CHECK_THROWS_AS(layer->forward(torch::zeros({2, 0, 3})), ban::ArgumentError);
   CHECK_THROWS_AS(ban::nn::parse_attention_mode("soft"), ban::ArgumentError);
-  CHECK(ban::nn::parse_input_feeding("attended_and_current") == InputFeeding::attended_and_current);
+  CHECK(ban::nn::parse_input_feeding("attended_and_current") == InputFeeding::AttendedAndCurrent);
   std::ostringstream printed;
   printed << *layer;
   CHECK(printed.str().find("BidirectionalAttentionLSTM(input_size=3, hidden_size=4") != std::string::npos);

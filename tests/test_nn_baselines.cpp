@@ -92,7 +92,7 @@ std::pair<double, double> overfit(ban::Network net, int steps) {
 }  // namespace
 
 TEST_CASE("architecture names round-trip; unknown ones are refused") {
-  for (auto a : {ban::Architecture::ban, ban::Architecture::lstm, ban::Architecture::fcnn})
+  for (auto a : {ban::Architecture::Ban, ban::Architecture::Lstm, ban::Architecture::Fcnn})
     REQUIRE(ban::parse_architecture(ban::to_string(a)) == a);
   REQUIRE_THROWS_AS(ban::parse_architecture("gru"), ban::ArgumentError);
 }
@@ -189,7 +189,7 @@ TEST_CASE("Network runs every architecture like the typed module") {
   REQUIRE(torch::equal(ban::Network(lstm).forward(x * mask, mask), lstm->forward(x * mask, mask)));
   REQUIRE(torch::equal(ban::Network(fcnn).forward(x * mask, mask), fcnn->forward(x * mask, mask)));
   REQUIRE(torch::equal(ban::Network(model).forward(x * mask, mask), model->forward(x * mask, mask)));
-  REQUIRE(ban::Network(fcnn).architecture() == ban::Architecture::fcnn);
+  REQUIRE(ban::Network(fcnn).architecture() == ban::Architecture::Fcnn);
   REQUIRE(ban::Network(fcnn).fcnn().get() == fcnn.get());
   REQUIRE(ban::Network(fcnn).lstm().is_empty());
   REQUIRE_FALSE(ban::Network().defined());
@@ -199,7 +199,7 @@ TEST_CASE("Network runs every architecture like the typed module") {
 TEST_CASE("save -> load through the checkpoint gives the same options and identical outputs") {
   const std::string dir = ban::test::scratch_dir("nn_baselines_checkpoint");
   auto [x, mask] = batch(2, 16, 3, 10);
-  for (auto arch : {ban::Architecture::lstm, ban::Architecture::fcnn}) {
+  for (auto arch : {ban::Architecture::Lstm, ban::Architecture::Fcnn}) {
     INFO(ban::to_string(arch));
     torch::manual_seed(12);
     const ban::ModelInfo info = small_info(arch);
@@ -214,7 +214,7 @@ TEST_CASE("save -> load through the checkpoint gives the same options and identi
     REQUIRE(loaded.model.is_empty());  // the typed BAN model exists only for BAN files
     REQUIRE(loaded.info.options.input_size() == 9);
     REQUIRE(loaded.info.options.window() == 16);
-    if (arch == ban::Architecture::lstm) {
+    if (arch == ban::Architecture::Lstm) {
       REQUIRE(loaded.info.lstm.hidden_size() == 12);
       REQUIRE(loaded.info.lstm.num_layers() == 2);
     } else {
@@ -224,7 +224,7 @@ TEST_CASE("save -> load through the checkpoint gives the same options and identi
     REQUIRE(torch::equal(loaded.network.forward(x * mask, mask), net.forward(x * mask, mask)));
     // A network of another architecture than the info says is refused.
     ban::ModelInfo wrong = info;
-    wrong.architecture = arch == ban::Architecture::lstm ? ban::Architecture::fcnn : ban::Architecture::lstm;
+    wrong.architecture = arch == ban::Architecture::Lstm ? ban::Architecture::Fcnn : ban::Architecture::Lstm;
     REQUIRE_THROWS_AS(ban::save_checkpoint(dir + "/wrong.pt", wrong, net), ban::ArgumentError);
   }
   // Damaged metadata: an unknown architecture, weights too small for the options.
@@ -251,7 +251,7 @@ TEST_CASE("BAN files without an architecture field load as BAN; the shipped mode
   const std::string shipped = ban::test::source_dir() + "/models/ban-cmu31.pt";
   REQUIRE(std::filesystem::exists(shipped));
   const ban::LoadedModel model = ban::load_checkpoint(shipped);
-  REQUIRE(model.info.architecture == ban::Architecture::ban);
+  REQUIRE(model.info.architecture == ban::Architecture::Ban);
   REQUIRE_FALSE(model.model.is_empty());
   REQUIRE(model.network.ban().get() == model.model.get());
   REQUIRE(model.info.skeleton.size() == 31);
@@ -259,12 +259,12 @@ TEST_CASE("BAN files without an architecture field load as BAN; the shipped mode
   const std::string state = ban::test::source_dir() + "/models/training/ban-cmu31.pt.train";
   if (std::filesystem::exists(state)) {
     const ban::LoadedModel resumable = ban::load_checkpoint(state);
-    REQUIRE(resumable.info.architecture == ban::Architecture::ban);
+    REQUIRE(resumable.info.architecture == ban::Architecture::Ban);
     REQUIRE(resumable.state.has_value());
   }
   // A BAN file written now, with the field removed, loads the same weights.
   torch::manual_seed(13);
-  ban::ModelInfo info = small_info(ban::Architecture::ban);
+  ban::ModelInfo info = small_info(ban::Architecture::Ban);
   info.options = ban::ModelOptions(9, 16).hidden_size(6).attention_size(5).dropout(0.0);
   ban::Model ban_model(info.options);
   ban_model->eval();
@@ -275,7 +275,7 @@ TEST_CASE("BAN files without an architecture field load as BAN; the shipped mode
   meta.erase("architecture");
   sections.set("meta", meta.dump());
   const ban::LoadedModel old = ban::load_checkpoint_bytes(ban::serialize_checkpoint(sections), "old.pt");
-  REQUIRE(old.info.architecture == ban::Architecture::ban);
+  REQUIRE(old.info.architecture == ban::Architecture::Ban);
   auto [x, mask] = batch(2, 16, 3, 14);
   REQUIRE(torch::equal(old.network.forward(x * mask, mask), ban_model->forward(x * mask, mask)));
 }
@@ -292,7 +292,7 @@ TEST_CASE("the trainer trains each baseline; the recoverer fills a real clip wit
                                               .data_dir(ban::test::cmu_dir())
                                               .out(out)
                                               .architecture(ban::parse_architecture(arch))
-                                              .preset(ban::Preset::tiny)
+                                              .preset(ban::Preset::Tiny)
                                               .window(32)
                                               .batch_size(4)
                                               .max_clips(3)
@@ -310,8 +310,8 @@ TEST_CASE("the trainer trains each baseline; the recoverer fills a real clip wit
         ban::train(ban::TrainerOptions()
                        .data_dir(ban::test::cmu_dir())
                        .out(out)
-                       .architecture(std::string(arch) == "lstm" ? ban::Architecture::fcnn : ban::Architecture::lstm)
-                       .preset(ban::Preset::tiny)
+                       .architecture(std::string(arch) == "lstm" ? ban::Architecture::Fcnn : ban::Architecture::Lstm)
+                       .preset(ban::Preset::Tiny)
                        .window(32)
                        .batch_size(4)
                        .max_clips(3)

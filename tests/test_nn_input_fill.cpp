@@ -21,6 +21,6 @@ TEST_CASE("linear_fill keeps observed entries bit for bit and zeroes empty chann
   REQUIRE(torch::equal(y.masked_select(m), x.masked_select(m)));
   REQUIRE(torch::equal(y.index({1, torch::indexing::Slice(), 2}), torch::zeros({32})));
   REQUIRE(torch::isfinite(y).all().item<bool>());
-  auto z = ban::nn::fill_input(x, m, ban::nn::InputFill::zeros);
+  auto z = ban::nn::fill_input(x, m, ban::nn::InputFill::Zeros);
   REQUIRE(torch::equal(z, x * m));
 }

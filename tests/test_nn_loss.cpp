@@ -19,7 +19,7 @@ TEST_CASE("reconstruction loss counts missing entries only", "[nn][loss]") {
   const auto composed = torch::tensor({{9.0, 4.0, 3.0}, {-7.0, 5.0, 5.0}});
   const auto mask = torch::tensor({{1.0, 0.0, 1.0}, {1.0, 1.0, 0.0}});
   CHECK(ban::nn::reconstruction_loss(composed, target, mask).item<double>() == Approx((4.0 + 1.0) / 2.0));
-  CHECK(ban::nn::reconstruction_loss(composed, target, mask, Normalization::all_entries).item<double>() ==
+  CHECK(ban::nn::reconstruction_loss(composed, target, mask, Normalization::AllEntries).item<double>() ==
         Approx((4.0 + 1.0) / 6.0));
   // Nothing missing: nothing to recover, loss 0 (not NaN).
   CHECK(ban::nn::reconstruction_loss(composed, target, torch::ones_like(mask)).item<double>() == 0.0);

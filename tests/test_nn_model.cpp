@@ -43,8 +43,8 @@ TEST_CASE("presets carry the paper's settings", "[nn][model]") {
   CHECK(paper.hidden_size() == 512);
   CHECK(paper.attention_size() == 64);
   CHECK(paper.dropout() == Approx(0.4));
-  CHECK(paper.input_feeding() == InputFeeding::attended);
-  CHECK(paper.attention() == AttentionMode::learned);
+  CHECK(paper.input_feeding() == InputFeeding::Attended);
+  CHECK(paper.attention() == AttentionMode::Learned);
   CHECK_FALSE(paper.mask_as_input());
   const auto cpu = ModelOptions::cpu(93, 32);
   CHECK(cpu.hidden_size() == 128);
@@ -79,7 +79,7 @@ TEST_CASE("model output shapes, pretty_print and parameter layout", "[nn][model]
 
 TEST_CASE("observed entries of the output are the input, bit for bit", "[nn][model]") {
   torch::manual_seed(7);
-  for (auto feeding : {InputFeeding::attended, InputFeeding::attended_and_current}) {
+  for (auto feeding : {InputFeeding::Attended, InputFeeding::AttendedAndCurrent}) {
     ban::Model model(ModelOptions(9, 12).hidden_size(16).input_feeding(feeding));
     auto batch = make_batch(4, 12, 9);
     // Values whose low bits an arithmetic blend would disturb.
@@ -116,7 +116,7 @@ TEST_CASE("missing entries do not leak into the result", "[nn][model]") {
 
 TEST_CASE("fused and reference model paths agree; gradients match finite differences", "[nn][model]") {
   torch::manual_seed(9);
-  for (auto feeding : {InputFeeding::attended, InputFeeding::attended_and_current}) {
+  for (auto feeding : {InputFeeding::Attended, InputFeeding::AttendedAndCurrent}) {
     DYNAMIC_SECTION(ban::nn::to_string(feeding)) {
       ban::Model model(ModelOptions(4, 5).hidden_size(3).attention_size(3).input_feeding(feeding).mask_as_input(true));
       model->to(torch::kDouble);
@@ -157,7 +157,7 @@ TEST_CASE("fused and reference model paths agree; gradients match finite differe
 
 TEST_CASE("a tiny model fits one batch", "[nn][model]") {
   torch::manual_seed(10);
-  ban::Model model(ModelOptions(6, 16).hidden_size(24).dropout(0.0).input_feeding(InputFeeding::attended_and_current));
+  ban::Model model(ModelOptions(6, 16).hidden_size(24).dropout(0.0).input_feeding(InputFeeding::AttendedAndCurrent));
   const auto batch = make_batch(8, 16, 6, 0.3);
   torch::optim::Adam adam(model->parameters(), torch::optim::AdamOptions(1e-2));
   double first = 0.0, last = 0.0;
@@ -175,7 +175,7 @@ TEST_CASE("a tiny model fits one batch", "[nn][model]") {
 
 TEST_CASE("save and load give identical outputs", "[nn][model]") {
   torch::manual_seed(11);
-  const auto options = ModelOptions(7, 9).hidden_size(12).input_feeding(InputFeeding::attended_and_current);
+  const auto options = ModelOptions(7, 9).hidden_size(12).input_feeding(InputFeeding::AttendedAndCurrent);
   ban::Model model(options);
   model->eval();
   const auto batch = make_batch(3, 9, 7);

@@ -19,7 +19,7 @@ ban::TrainerOptions tiny(const std::string& dir, const std::string& name) {
   return ban::TrainerOptions()
       .data_dir(ban::test::cmu_dir())
       .out(dir + "/" + name + ".pt")
-      .preset(ban::Preset::tiny)
+      .preset(ban::Preset::Tiny)
       .window(32)
       .stride(16)
       .batch_size(8)
@@ -143,7 +143,7 @@ TEST_CASE("a tiny model learns: the training loss falls") {
   const std::string dir = ban::test::scratch_dir("train_learns");
   // With the paper's zero input fill the first losses are large (the missing entries' variance).
   const ban::TrainResult r =
-      ban::train(tiny(dir, "m").max_steps(120).val_every(0).learning_rate(3e-3).input_fill(ban::nn::InputFill::zeros));
+      ban::train(tiny(dir, "m").max_steps(120).val_every(0).learning_rate(3e-3).input_fill(ban::nn::InputFill::Zeros));
   INFO("first " << r.first_loss << " last " << r.last_loss);
   REQUIRE(r.last_loss < 0.8 * r.first_loss);
 }
@@ -169,7 +169,7 @@ TEST_CASE("--init fine-tunes from a model file: its weights and options, a fresh
     REQUIRE((item.value() - pb[item.key()]).abs().max().item<double>() < 1e-9);
   }
   CHECK_THROWS_AS(
-      ban::train(tiny(dir, "bad").max_steps(1).init(dir + "/base.pt.train").architecture(ban::Architecture::lstm)),
+      ban::train(tiny(dir, "bad").max_steps(1).init(dir + "/base.pt.train").architecture(ban::Architecture::Lstm)),
       ban::ArgumentError);
   CHECK_THROWS_AS(ban::train(tiny(dir, "bad2").max_steps(1).init(dir + "/base.pt.train").window(48)),
                   ban::ArgumentError);

@@ -23,11 +23,11 @@ using torch::autograd::variable_list;
 
 const char* to_string(AttentionMode mode) noexcept {
   switch (mode) {
-    case AttentionMode::learned:
+    case AttentionMode::Learned:
       return "learned";
-    case AttentionMode::uniform:
+    case AttentionMode::Uniform:
       return "uniform";
-    case AttentionMode::current_frame:
+    case AttentionMode::CurrentFrame:
       return "current_frame";
   }
   return "?";
@@ -35,22 +35,22 @@ const char* to_string(AttentionMode mode) noexcept {
 
 const char* to_string(InputFeeding feeding) noexcept {
   switch (feeding) {
-    case InputFeeding::attended:
+    case InputFeeding::Attended:
       return "attended";
-    case InputFeeding::attended_and_current:
+    case InputFeeding::AttendedAndCurrent:
       return "attended_and_current";
   }
   return "?";
 }
 
 AttentionMode parse_attention_mode(const std::string& text) {
-  for (auto m : {AttentionMode::learned, AttentionMode::uniform, AttentionMode::current_frame})
+  for (auto m : {AttentionMode::Learned, AttentionMode::Uniform, AttentionMode::CurrentFrame})
     if (text == to_string(m)) return m;
   throw ArgumentError("unknown attention mode '" + text + "' (learned, uniform, current_frame)");
 }
 
 InputFeeding parse_input_feeding(const std::string& text) {
-  for (auto f : {InputFeeding::attended, InputFeeding::attended_and_current})
+  for (auto f : {InputFeeding::Attended, InputFeeding::AttendedAndCurrent})
     if (text == to_string(f)) return f;
   throw ArgumentError("unknown input feeding '" + text + "' (attended, attended_and_current)");
 }
@@ -486,7 +486,7 @@ void AttentionLSTMCellImpl::reset() {
   // torch::nn::LSTM's initialisation: U(-1/sqrt(H), 1/sqrt(H)) for every parameter.
   const double bound = 1.0 / std::sqrt(static_cast<double>(H));
   weight_ih = register_parameter("weight_ih", uniform_init(torch::empty({4 * H, D}), bound));
-  if (options.input_feeding() == InputFeeding::attended_and_current)
+  if (options.input_feeding() == InputFeeding::AttendedAndCurrent)
     weight_current = register_parameter("weight_current", uniform_init(torch::empty({4 * H, D}), bound));
   weight_hh = register_parameter("weight_hh", uniform_init(torch::empty({4 * H, H}), bound));
   bias = register_parameter("bias", uniform_init(torch::empty({4 * H}), bound));
@@ -520,18 +520,18 @@ std::tuple<Tensor, Tensor, Tensor> AttentionLSTMCellImpl::step(const AttentionPr
   if (t < 0 || t >= T) throw ArgumentError("attention LSTM step: frame " + std::to_string(t) + " out of range");
   Tensor attended, alpha;
   switch (options.attention()) {
-    case AttentionMode::learned: {
+    case AttentionMode::Learned: {
       const Tensor q = torch::matmul(torch::cat({h, c}, 1), attention_state.t());  // [B, A]
       const Tensor z = torch::tanh(p.keys + q.unsqueeze(1));                       // [B, T, A]
       alpha = torch::softmax(torch::matmul(z, attention_vector), 1);               // [B, T]
       attended = torch::bmm(alpha.unsqueeze(1), p.values).squeeze(1);              // [B, 4H]
       break;
     }
-    case AttentionMode::uniform:
+    case AttentionMode::Uniform:
       alpha = torch::full({B, T}, 1.0 / static_cast<double>(T), p.values.options());
       attended = p.values.mean(1);
       break;
-    case AttentionMode::current_frame:
+    case AttentionMode::CurrentFrame:
       alpha = torch::zeros({B, T}, p.values.options());
       alpha.select(1, t).fill_(1.0);
       attended = p.values.select(1, t);
@@ -621,8 +621,8 @@ AttentionLSTMOutput BidirectionalAttentionLSTMImpl::forward(const Tensor& memory
   const Tensor memory = memory_in.contiguous();
   const int64_t B = memory.size(0), T = memory.size(1), Din = memory.size(2);
   const int64_t H = options.hidden_size(), G = 4 * H, A = options.attention_size();
-  const bool learned = options.attention() == AttentionMode::learned;
-  const bool feed = options.input_feeding() == InputFeeding::attended_and_current;
+  const bool learned = options.attention() == AttentionMode::Learned;
+  const bool feed = options.input_feeding() == InputFeeding::AttendedAndCurrent;
 
   // All projections of the memory that do not depend on the state, both directions, in one
   // matmul over all frames. With learned attention the attended input is projected per step
@@ -651,9 +651,9 @@ AttentionLSTMOutput BidirectionalAttentionLSTMImpl::forward(const Tensor& memory
   };
   Tensor current;
   if (feed) current = in_step_order(take(G)) + bias;
-  if (options.attention() == AttentionMode::current_frame) {
+  if (options.attention() == AttentionMode::CurrentFrame) {
     current = current.defined() ? current + in_step_order(values) : in_step_order(values) + bias;
-  } else if (options.attention() == AttentionMode::uniform) {
+  } else if (options.attention() == AttentionMode::Uniform) {
     const Tensor mean = values.mean(2).unsqueeze(0);  // [1, 2, B, G]
     current = current.defined() ? current + mean : (mean + bias).expand({T, 2, B, G});
   } else if (!current.defined()) {
@@ -700,7 +700,7 @@ AttentionLSTMOutput BidirectionalAttentionLSTMImpl::forward(const Tensor& memory
     if (learned) {
       alpha = torch::stack({alpha_steps.select(1, 0), alpha_steps.select(1, 1).flip({0})}, 0);  // [2, T, B, T]
       alpha = alpha.permute({2, 0, 1, 3});
-    } else if (options.attention() == AttentionMode::uniform) {
+    } else if (options.attention() == AttentionMode::Uniform) {
       alpha = torch::full({B, 2, T, T}, 1.0 / static_cast<double>(T), memory.options());
     } else {
       alpha = torch::eye(T, memory.options()).expand({B, 2, T, T});

@@ -7,11 +7,11 @@
 
 namespace ban::nn {
 
-const char* to_string(InputFill fill) noexcept { return fill == InputFill::linear ? "linear" : "zeros"; }
+const char* to_string(InputFill fill) noexcept { return fill == InputFill::Linear ? "linear" : "zeros"; }
 
 InputFill parse_input_fill(const std::string& text) {
-  if (text == "zeros") return InputFill::zeros;
-  if (text == "linear") return InputFill::linear;
+  if (text == "zeros") return InputFill::Zeros;
+  if (text == "linear") return InputFill::Linear;
   throw ArgumentError("unknown input fill '" + text + "' (use zeros or linear)");
 }
 
@@ -37,7 +37,7 @@ torch::Tensor linear_fill(const torch::Tensor& x, const torch::Tensor& mask) {
 }
 
 torch::Tensor fill_input(const torch::Tensor& x, const torch::Tensor& mask, InputFill fill) {
-  if (fill == InputFill::linear) return linear_fill(x, mask);
+  if (fill == InputFill::Linear) return linear_fill(x, mask);
   return torch::where(mask.to(torch::kBool), x, torch::zeros_like(x));
 }
 

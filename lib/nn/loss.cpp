@@ -30,7 +30,7 @@ Tensor reconstruction_loss(const Tensor& composed, const Tensor& target, const T
   // a NaN that a caller stored in an unused target entry out of the sum.
   const Tensor diff = at::where(observed, at::zeros({}, composed.options()), composed - target);
   const Tensor squared = (diff * diff).sum();
-  if (normalization == Normalization::all_entries) return squared / static_cast<double>(composed.numel());
+  if (normalization == Normalization::AllEntries) return squared / static_cast<double>(composed.numel());
   const Tensor missing = (~observed).sum().to(composed.scalar_type());
   return squared / missing.clamp_min(1.0);
 }

@@ -6,32 +6,32 @@ namespace ban {
 
 const char* to_string(Architecture architecture) noexcept {
   switch (architecture) {
-    case Architecture::lstm:
+    case Architecture::Lstm:
       return "lstm";
-    case Architecture::fcnn:
+    case Architecture::Fcnn:
       return "fcnn";
-    case Architecture::ban:
+    case Architecture::Ban:
       break;
   }
   return "ban";
 }
 
 Architecture parse_architecture(const std::string& text) {
-  if (text == "ban") return Architecture::ban;
-  if (text == "lstm") return Architecture::lstm;
-  if (text == "fcnn") return Architecture::fcnn;
+  if (text == "ban") return Architecture::Ban;
+  if (text == "lstm") return Architecture::Lstm;
+  if (text == "fcnn") return Architecture::Fcnn;
   throw ArgumentError("unknown architecture '" + text + "' (use ban, lstm or fcnn)");
 }
 
-Network::Network(Model model) : architecture_(Architecture::ban), module_(model.ptr()) {
+Network::Network(Model model) : architecture_(Architecture::Ban), module_(model.ptr()) {
   forward_ = [m = model.ptr()](const torch::Tensor& x, const torch::Tensor& k) { return m->forward_all(x, k); };
 }
 
-Network::Network(MaskedLSTM model) : architecture_(Architecture::lstm), module_(model.ptr()) {
+Network::Network(MaskedLSTM model) : architecture_(Architecture::Lstm), module_(model.ptr()) {
   forward_ = [m = model.ptr()](const torch::Tensor& x, const torch::Tensor& k) { return m->forward_all(x, k); };
 }
 
-Network::Network(WindowFCNN model) : architecture_(Architecture::fcnn), module_(model.ptr()) {
+Network::Network(WindowFCNN model) : architecture_(Architecture::Fcnn), module_(model.ptr()) {
   forward_ = [m = model.ptr()](const torch::Tensor& x, const torch::Tensor& k) { return m->forward_all(x, k); };
 }
 
@@ -50,17 +50,17 @@ torch::nn::Module& Network::module() const {
 }
 
 Model Network::ban() const {
-  if (!defined() || architecture_ != Architecture::ban) return Model(nullptr);
+  if (!defined() || architecture_ != Architecture::Ban) return Model(nullptr);
   return Model(std::dynamic_pointer_cast<ModelImpl>(module_));
 }
 
 MaskedLSTM Network::lstm() const {
-  if (!defined() || architecture_ != Architecture::lstm) return MaskedLSTM(nullptr);
+  if (!defined() || architecture_ != Architecture::Lstm) return MaskedLSTM(nullptr);
   return MaskedLSTM(std::dynamic_pointer_cast<MaskedLSTMImpl>(module_));
 }
 
 WindowFCNN Network::fcnn() const {
-  if (!defined() || architecture_ != Architecture::fcnn) return WindowFCNN(nullptr);
+  if (!defined() || architecture_ != Architecture::Fcnn) return WindowFCNN(nullptr);
   return WindowFCNN(std::dynamic_pointer_cast<WindowFCNNImpl>(module_));
 }
 

@@ -188,13 +188,13 @@ WindowFCNNOptions fcnn_from(const json& j, const std::string& source, int64_t& w
 double min_weight_bytes(const ModelInfo& info) {
   const double d = static_cast<double>(info.options.input_size());
   switch (info.architecture) {
-    case Architecture::lstm: {
+    case Architecture::Lstm: {
       // Per layer and direction weight_hh [4H, H]; the output layer [D, 2H].
       const double h = static_cast<double>(info.lstm.hidden_size());
       const double l = static_cast<double>(info.lstm.num_layers());
       return 4.0 * (2.0 * l * 4.0 * h * h + 2.0 * h * d);
     }
-    case Architecture::fcnn: {
+    case Architecture::Fcnn: {
       // Every layer's weight matrix; the first takes F x D inputs at least, the last gives F x D.
       const auto& hs = info.fcnn.hidden_sizes();
       const double f = static_cast<double>(info.fcnn.frames());
@@ -202,7 +202,7 @@ double min_weight_bytes(const ModelInfo& info) {
       for (std::size_t i = 1; i < hs.size(); ++i) n += static_cast<double>(hs[i - 1]) * static_cast<double>(hs[i]);
       return 4.0 * n;
     }
-    case Architecture::ban:
+    case Architecture::Ban:
       break;
   }
   // Each of the 4 attention-LSTM cells has weight_hh [4H, H] and attention_state [A, 2H]; the
@@ -263,11 +263,11 @@ ModelOptions model_options_from_json(const std::string& text, const std::string&
 
 Network make_network(const ModelInfo& info) {
   switch (info.architecture) {
-    case Architecture::lstm:
+    case Architecture::Lstm:
       return MaskedLSTM(info.lstm);
-    case Architecture::fcnn:
+    case Architecture::Fcnn:
       return WindowFCNN(info.fcnn);
-    case Architecture::ban:
+    case Architecture::Ban:
       break;
   }
   return Model(info.options);
@@ -299,8 +299,8 @@ void save_checkpoint(const std::string& path, const ModelInfo& info, const Netwo
             {"version", kMetaVersion},
             {"library_version", version()},
             {"architecture", to_string(info.architecture)},
-            {"model", info.architecture == Architecture::lstm   ? lstm_json(info.lstm, info.options.window())
-                      : info.architecture == Architecture::fcnn ? fcnn_json(info.fcnn, info.options.window())
+            {"model", info.architecture == Architecture::Lstm   ? lstm_json(info.lstm, info.options.window())
+                      : info.architecture == Architecture::Fcnn ? fcnn_json(info.fcnn, info.options.window())
                                                                 : options_json(info.options)},
             {"skeleton", {{"names", info.skeleton.names()}, {"parents", info.skeleton.parents()}}},
             {"fps", info.fps},
@@ -355,13 +355,13 @@ void read_network_options(const json& meta, const std::string& source, ModelInfo
       throw CheckpointError("model file has an unknown architecture: " + e.message(), source);
     }
   }
-  if (info.architecture == Architecture::ban) {
+  if (info.architecture == Architecture::Ban) {
     info.options = options_from(field<json>(meta, "model", source), source);
     return;
   }
   int64_t window = 0;
   int64_t inputs = 0;
-  if (info.architecture == Architecture::lstm) {
+  if (info.architecture == Architecture::Lstm) {
     info.lstm = lstm_from(field<json>(meta, "model", source), source, window);
     inputs = info.lstm.input_size();
   } else {

@@ -443,7 +443,7 @@ double DataParallel::allreduce_gradients(const std::vector<Tensor>& parameters, 
     works.push_back(impl_->group->allreduce(io));
   }
   Tensor extra =
-      torch::tensor({loss, pending_ == StopReason::time_limit ? 1.0 : 0.0, pending_ == StopReason::signal ? 1.0 : 0.0},
+      torch::tensor({loss, pending_ == StopReason::TimeLimit ? 1.0 : 0.0, pending_ == StopReason::Signal ? 1.0 : 0.0},
                     torch::kDouble);
   std::vector<Tensor> io{extra};
   works.push_back(impl_->group->allreduce(io));
@@ -462,14 +462,14 @@ double DataParallel::allreduce_gradients(const std::vector<Tensor>& parameters, 
     }
   }
   allreduce_bytes_ = total + extra.numel() * 8;
-  agreed_ = extra[2].item<double>() > 0 ? StopReason::signal
-                                        : (extra[1].item<double>() > 0 ? StopReason::time_limit : StopReason::none);
+  agreed_ = extra[2].item<double>() > 0 ? StopReason::Signal
+                                        : (extra[1].item<double>() > 0 ? StopReason::TimeLimit : StopReason::None);
   return extra[0].item<double>();
 }
 
 StopReason DataParallel::begin_step(int64_t done, bool time_up, bool signal) {
   step_ = done;
-  const StopReason local = time_up ? StopReason::time_limit : (signal ? StopReason::signal : StopReason::none);
+  const StopReason local = time_up ? StopReason::TimeLimit : (signal ? StopReason::Signal : StopReason::None);
   if (world_size() == 1) return local;
   pending_ = local;
   return agreed_;

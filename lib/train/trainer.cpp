@@ -47,23 +47,23 @@ void preset_options(const TrainerOptions& o, int64_t inputs, ModelInfo& info) {
   info.architecture = o.architecture();
   const nn::InputFill fill = o.input_fill();
   ModelOptions m(inputs, o.window());
-  if (info.architecture == Architecture::lstm) {
-    MaskedLSTMOptions l = preset == Preset::paper ? MaskedLSTMOptions::paper(inputs) : MaskedLSTMOptions::cpu(inputs);
-    if (preset == Preset::tiny) l.hidden_size(16).num_layers(1).dropout(0.0);
+  if (info.architecture == Architecture::Lstm) {
+    MaskedLSTMOptions l = preset == Preset::Paper ? MaskedLSTMOptions::paper(inputs) : MaskedLSTMOptions::cpu(inputs);
+    if (preset == Preset::Tiny) l.hidden_size(16).num_layers(1).dropout(0.0);
     if (o.hidden_size() > 0) l.hidden_size(o.hidden_size());
     if (o.dropout() >= 0) l.dropout(o.dropout());
     info.lstm = l.mask_as_input(o.mask_as_input()).input_fill(fill).residual(o.residual());
-  } else if (info.architecture == Architecture::fcnn) {
-    WindowFCNNOptions f = preset == Preset::paper ? WindowFCNNOptions::paper(inputs) : WindowFCNNOptions::cpu(inputs);
-    if (preset == Preset::tiny) f.frames(16).hidden_sizes({32}).dropout(0.0);
+  } else if (info.architecture == Architecture::Fcnn) {
+    WindowFCNNOptions f = preset == Preset::Paper ? WindowFCNNOptions::paper(inputs) : WindowFCNNOptions::cpu(inputs);
+    if (preset == Preset::Tiny) f.frames(16).hidden_sizes({32}).dropout(0.0);
     if (o.frames() > 0) f.frames(o.frames());
     if (o.hidden_size() > 0) f.hidden_sizes(std::vector<int64_t>(f.hidden_sizes().size(), o.hidden_size()));
     if (o.dropout() >= 0) f.dropout(o.dropout());
     info.fcnn = f.mask_as_input(o.mask_as_input()).input_fill(fill).residual(o.residual());
   } else {
-    if (preset == Preset::cpu)
+    if (preset == Preset::Cpu)
       m = ModelOptions::cpu(inputs, o.window());
-    else if (preset == Preset::paper)
+    else if (preset == Preset::Paper)
       m = ModelOptions::paper(inputs, o.window());
     else
       m = ModelOptions(inputs, o.window()).hidden_size(16).attention_size(16).dropout(0.0);
@@ -236,7 +236,7 @@ Start init_start(const TrainerOptions& o, const Skeleton& skeleton) {
                         o.init());
   }
   if (loaded.info.fps != o.fps()) throw ArgumentError("--init model runs at another fps than --fps", o.init());
-  if (o.architecture() == Architecture::ban && loaded.info.options.window() != o.window()) {
+  if (o.architecture() == Architecture::Ban && loaded.info.options.window() != o.window()) {
     throw ArgumentError("--init model has window " + std::to_string(loaded.info.options.window()) + ", not --window " +
                             std::to_string(o.window()),
                         o.init());
@@ -600,8 +600,8 @@ class TrainingLoop {
     if (o_.max_steps() > 0 && state_.step >= o_.max_steps()) return true;
     const StopReason stop = dp_.begin_step(
         state_.step, o_.max_minutes() > 0 && clock_.elapsed() >= o_.max_minutes() * 60.0, stop_requested());
-    if (stop == StopReason::signal) result_.interrupted = true;
-    return stop != StopReason::none;
+    if (stop == StopReason::Signal) result_.interrupted = true;
+    return stop != StopReason::None;
   }
 
   // One optimiser step; the loss averaged over the ranks.
@@ -748,18 +748,18 @@ class TrainingLoop {
 
 const char* to_string(Preset preset) noexcept {
   switch (preset) {
-    case Preset::paper:
+    case Preset::Paper:
       return "paper";
-    case Preset::tiny:
+    case Preset::Tiny:
       return "tiny";
-    case Preset::cpu:
+    case Preset::Cpu:
       break;
   }
   return "cpu";
 }
 
 Preset parse_preset(const std::string& text) {
-  for (Preset p : {Preset::cpu, Preset::paper, Preset::tiny})
+  for (Preset p : {Preset::Cpu, Preset::Paper, Preset::Tiny})
     if (text == to_string(p)) return p;
   throw ArgumentError("unknown preset '" + text + "' (use cpu, paper or tiny)");
 }

@@ -42,8 +42,8 @@ struct BAN_API AttentionLSTMOptions {
   TORCH_ARG(int64_t, hidden_size);
   // Rows of W and U, length of v (the paper's T: W in R^{T x 2m}).
   TORCH_ARG(int64_t, attention_size);
-  TORCH_ARG(InputFeeding, input_feeding) = InputFeeding::attended;
-  TORCH_ARG(AttentionMode, attention) = AttentionMode::learned;
+  TORCH_ARG(InputFeeding, input_feeding) = InputFeeding::Attended;
+  TORCH_ARG(AttentionMode, attention) = AttentionMode::Learned;
 };
 
 // The memory projections a cell needs, computed once per sequence (not per step).

@@ -57,7 +57,7 @@ struct BAN_API MaskedLSTMOptions {
   // Feed the mask as D extra input channels.
   TORCH_ARG(bool, mask_as_input) = true;
   // What the network sees at missing entries (ban/nn/input_fill.hpp).
-  TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::linear;
+  TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::Linear;
   // Missing entries = filled input + network output (as ban::Model's residual option).
   TORCH_ARG(bool, residual) = true;
 };
@@ -100,7 +100,7 @@ struct BAN_API WindowFCNNOptions {
   // Feed the mask as input_size / 3 extra channels per frame (one per joint: the three
   // coordinates of a joint are observed or missing together in libban's masks).
   TORCH_ARG(bool, mask_as_input) = true;
-  TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::linear;
+  TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::Linear;
   TORCH_ARG(bool, residual) = true;
 };
 

@@ -4,7 +4,7 @@
 // Observed entries of the composed output are the truth itself, so only missing entries
 // contribute; by default the squared error is averaged over the missing entries (so the loss
 // does not shrink as the missing rate falls, and matches the evaluation's RMSE over n_p missing
-// entries). `Normalization::all_entries` averages over every entry instead.
+// entries). `Normalization::AllEntries` averages over every entry instead.
 //
 // Bone length (eq. 8) compares, per frame and bone, the length of the recovered bone with the
 // true one, on un-normalised positions [B, T, J, 3]; squared differences averaged over B, T and
@@ -23,13 +23,19 @@
 
 namespace ban::nn {
 
-enum class Normalization { missing_entries, all_entries };
+enum class Normalization {
+  MissingEntries,
+  AllEntries,
+  // The old lowercase spellings: deprecated, kept for one release.
+  missing_entries [[deprecated("use MissingEntries")]] = MissingEntries,
+  all_entries [[deprecated("use AllEntries")]] = AllEntries,
+};
 
 struct BAN_API LossOptions {
   // lambda_rec and lambda_bone of eq. 9 (10-fold cross-validated in the paper).
   TORCH_ARG(double, reconstruction_weight) = 0.95;
   TORCH_ARG(double, bone_weight) = 0.05;
-  TORCH_ARG(Normalization, normalization) = Normalization::missing_entries;
+  TORCH_ARG(Normalization, normalization) = Normalization::MissingEntries;
   // Added under the square root of bone lengths so that zero-length bones have a gradient.
   TORCH_ARG(double, length_epsilon) = 1e-12;
 };
@@ -46,11 +52,11 @@ struct BAN_API LossTerms {
   torch::Tensor bone;            // eq. 8 (0 when bone_weight is 0 or there are no bones)
 };
 
-// Eq. 7. composed, target, mask: same shape; mask non-zero = observed. With missing_entries and
+// Eq. 7. composed, target, mask: same shape; mask non-zero = observed. With MissingEntries and
 // no missing entry at all the loss is 0 (there is nothing to recover).
 BAN_API torch::Tensor reconstruction_loss(const torch::Tensor& composed, const torch::Tensor& target,
                                           const torch::Tensor& mask,
-                                          Normalization normalization = Normalization::missing_entries);
+                                          Normalization normalization = Normalization::MissingEntries);
 
 // Per-frame bone lengths: positions [..., J, 3] -> [..., bones].
 BAN_API torch::Tensor bone_lengths(const torch::Tensor& positions, const BoneList& bones, double epsilon = 1e-12);

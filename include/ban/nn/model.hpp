@@ -54,16 +54,16 @@ struct BAN_API ModelOptions {
   // Feed the mask as D extra input channels to the encoder.
   TORCH_ARG(bool, mask_as_input) = false;
   // Attended input only (paper, literal) or [attended; current] (input feeding).
-  TORCH_ARG(nn::InputFeeding, input_feeding) = nn::InputFeeding::attended;
+  TORCH_ARG(nn::InputFeeding, input_feeding) = nn::InputFeeding::Attended;
   // What the network sees at missing entries: 0 (the paper, X_cor = X * M) or the linear
   // interpolation between the nearest observed frames (ban/nn/input_fill.hpp).
-  TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::zeros;
+  TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::Zeros;
   // Reconstruct the missing entries as (filled input + network output) instead of the network
   // output alone: with the linear input fill, an untrained model already equals linear
   // interpolation, and training learns the correction (see docs/model.md).
   TORCH_ARG(bool, residual) = false;
-  // learned (BAN); uniform / current_frame pin the attention (tests, ablations).
-  TORCH_ARG(nn::AttentionMode, attention) = nn::AttentionMode::learned;
+  // Learned (BAN); Uniform / CurrentFrame pin the attention (tests, ablations).
+  TORCH_ARG(nn::AttentionMode, attention) = nn::AttentionMode::Learned;
 };
 
 struct BAN_API ModelOutput {

@@ -47,7 +47,7 @@ class BAN_API Network {
   WindowFCNN fcnn() const;
 
  private:
-  Architecture architecture_ = Architecture::ban;
+  Architecture architecture_ = Architecture::Ban;
   std::shared_ptr<torch::nn::Module> module_;
   std::function<ModelOutput(const torch::Tensor&, const torch::Tensor&)> forward_;
 };

@@ -25,7 +25,7 @@ namespace ban {
 // Everything about a trained model except its weights.
 struct BAN_API ModelInfo {
   // Which network the weights are for. Files written before the field existed hold BAN.
-  Architecture architecture = Architecture::ban;
+  Architecture architecture = Architecture::Ban;
   // BAN's options. For every architecture, options.input_size() is the features per frame and
   // options.window() the training window T (the recoverer cuts clips into windows of T).
   ModelOptions options{93, 64};

@@ -63,7 +63,15 @@ BAN_API ProcessIdentity resolve_identity(const DistributedOptions& options,
                                          const char* (*getenv)(const char*) = nullptr);
 
 // Why the ranks agreed to stop before the step limit.
-enum class StopReason { none, time_limit, signal };
+enum class StopReason {
+  None,
+  TimeLimit,
+  Signal,
+  // The old lowercase spellings: deprecated, kept for one release.
+  none [[deprecated("use None")]] = None,
+  time_limit [[deprecated("use TimeLimit")]] = TimeLimit,
+  signal [[deprecated("use Signal")]] = Signal,
+};
 
 // One step's windows: indices into the rank's training windows and each one's slot in the
 // global batch (the slot seeds its mask and augmentation).
@@ -132,7 +140,7 @@ class BAN_API DataParallel {
   struct Impl;
   ProcessIdentity id_;
   std::unique_ptr<Impl> impl_;
-  StopReason pending_ = StopReason::none, agreed_ = StopReason::none;
+  StopReason pending_ = StopReason::None, agreed_ = StopReason::None;
   int64_t allreduce_bytes_ = 0, step_ = -1;  // step_: steps done before this one; -1 = start-up
 };
 

@@ -26,9 +26,17 @@
 
 namespace ban {
 
-// The network sizes a run starts from, per architecture: `cpu` (BAN: hidden 128, the shipped
-// models), `paper` (the paper's sizes) or `tiny` (tests).
-enum class Preset { cpu, paper, tiny };
+// The network sizes a run starts from, per architecture: `Cpu` (BAN: hidden 128, the shipped
+// models), `Paper` (the paper's sizes) or `Tiny` (tests); named "cpu", "paper", "tiny".
+enum class Preset {
+  Cpu,
+  Paper,
+  Tiny,
+  // The old lowercase spellings: deprecated, kept for one release.
+  cpu [[deprecated("use Cpu")]] = Cpu,
+  paper [[deprecated("use Paper")]] = Paper,
+  tiny [[deprecated("use Tiny")]] = Tiny,
+};
 BAN_API const char* to_string(Preset preset) noexcept;  // "cpu" | "paper" | "tiny"
 BAN_API Preset parse_preset(const std::string& text);   // ArgumentError for anything else
 
@@ -36,8 +44,8 @@ struct BAN_API TrainerOptions {
   TORCH_ARG(std::string, data_dir);                           // folder with manifest.tsv (or holding cmu/manifest.tsv)
   TORCH_ARG(std::vector<std::string>, manifests) = {};        // instead of manifest.tsv: DatasetOptions::manifests
   TORCH_ARG(std::string, out);                                // model file (best by validation)
-  TORCH_ARG(Architecture, architecture) = Architecture::ban;  // BAN or a learned baseline
-  TORCH_ARG(Preset, preset) = Preset::cpu;
+  TORCH_ARG(Architecture, architecture) = Architecture::Ban;  // BAN or a learned baseline
+  TORCH_ARG(Preset, preset) = Preset::Cpu;
   TORCH_ARG(int64_t, max_steps) = 0;   // 0 = no step limit
   TORCH_ARG(double, max_minutes) = 0;  // 0 = no time limit (this invocation's wall time)
   TORCH_ARG(std::string, log_path);    // JSONL log; empty = none
@@ -55,9 +63,9 @@ struct BAN_API TrainerOptions {
   TORCH_ARG(int64_t, hidden_size) = 0;  // 0 = the preset's (fcnn: every hidden layer)
   TORCH_ARG(double, dropout) = -1;      // < 0 = the preset's (BAN: the paper's 0.4)
   TORCH_ARG(int64_t, frames) = 0;       // fcnn: frames per network window; 0 = the preset's
-  TORCH_ARG(nn::InputFeeding, input_feeding) = nn::InputFeeding::attended_and_current;  // attended: the paper
+  TORCH_ARG(nn::InputFeeding, input_feeding) = nn::InputFeeding::AttendedAndCurrent;  // attended: the paper
   TORCH_ARG(bool, mask_as_input) = true;
-  TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::linear;  // zeros: the paper
+  TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::Linear;  // zeros: the paper
   TORCH_ARG(bool, residual) = true;                              // missing entries = filled input + network output
   TORCH_ARG(bool, mirror) = true;                                // left/right mirrored copies as augmentation
   // Probability that a training window is turned by one random rotation (uniform on SO(3), so

@@ -48,9 +48,9 @@ void add_train_command(CLI::App& app) {
                   "folder; repeatable, e.g. --manifest manifest.tsv --manifest manifest-extra.tsv");
   cmd->add_option("--out", o->out(), "model file to write (best by validation); MODEL.pt.train is the resumable state")
       ->required();
-  add_enum(cmd, "--architecture", o->architecture(), {Architecture::ban, Architecture::lstm, Architecture::fcnn},
+  add_enum(cmd, "--architecture", o->architecture(), {Architecture::Ban, Architecture::Lstm, Architecture::Fcnn},
            "ban, or a learned baseline: lstm (masked bidirectional LSTM), fcnn (window FCNN); see docs/baselines.md");
-  add_enum(cmd, "--preset", o->preset(), {Preset::cpu, Preset::paper, Preset::tiny},
+  add_enum(cmd, "--preset", o->preset(), {Preset::Cpu, Preset::Paper, Preset::Tiny},
            "network sizes: cpu, paper or tiny");
   cmd->add_option("--max-steps", o->max_steps(), "stop after this many steps in total (0 = no limit)");
   cmd->add_option("--max-minutes", o->max_minutes(), "stop after this many minutes of this run (0 = no limit)");
@@ -71,9 +71,9 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.95));
   cmd->add_option("--frames", o->frames(), "fcnn: frames per network window (0 = the preset's, 64)");
   add_enum(cmd, "--input-feeding", o->input_feeding(),
-           {nn::InputFeeding::attended, nn::InputFeeding::attended_and_current},
+           {nn::InputFeeding::Attended, nn::InputFeeding::AttendedAndCurrent},
            "attended (the paper) or attended_and_current");
-  add_enum(cmd, "--input-fill", o->input_fill(), {nn::InputFill::linear, nn::InputFill::zeros},
+  add_enum(cmd, "--input-fill", o->input_fill(), {nn::InputFill::Linear, nn::InputFill::Zeros},
            "what the network sees at missing entries: linear or zeros (the paper)");
   cmd->add_option("--rotate", o->rotate_probability(),
                   "probability that a training window is turned by a random 3-D rotation (upside down too)")
