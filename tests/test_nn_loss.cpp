@@ -11,7 +11,7 @@
 
 using ban::nn::BoneList;
 using ban::nn::LossOptions;
-using ban::nn::Normalization;
+using ban::nn::Normalisation;
 
 TEST_CASE("reconstruction loss counts missing entries only", "[nn][loss]") {
   // 2 x 3 entries; missing: (0,1) error 2, (1,2) error -1; observed entries differ but must not count.
@@ -19,7 +19,7 @@ TEST_CASE("reconstruction loss counts missing entries only", "[nn][loss]") {
   const auto composed = torch::tensor({{9.0, 4.0, 3.0}, {-7.0, 5.0, 5.0}});
   const auto mask = torch::tensor({{1.0, 0.0, 1.0}, {1.0, 1.0, 0.0}});
   CHECK(ban::nn::reconstruction_loss(composed, target, mask).item<double>() == Approx((4.0 + 1.0) / 2.0));
-  CHECK(ban::nn::reconstruction_loss(composed, target, mask, Normalization::AllEntries).item<double>() ==
+  CHECK(ban::nn::reconstruction_loss(composed, target, mask, Normalisation::AllEntries).item<double>() ==
         Approx((4.0 + 1.0) / 6.0));
   // Nothing missing: nothing to recover, loss 0 (not NaN).
   CHECK(ban::nn::reconstruction_loss(composed, target, torch::ones_like(mask)).item<double>() == 0.0);
@@ -68,18 +68,18 @@ TEST_CASE("joint loss weights the two terms 0.95 / 0.05 on un-normalised positio
   const auto mask = torch::tensor({1.0, 1.0, 1.0, 1.0, 1.0, 0.0}).view({1, 1, 6});
   auto composed = target.clone();
   composed[0][0][5] = 1.2;  // z of joint 1 wrong: position (3, 4, 12), bone 13 instead of 5
-  const ban::nn::Unnormalize unnormalize = [](const torch::Tensor& x) { return (x * 10.0).view({1, 1, 2, 3}); };
+  const ban::nn::Unnormalise unnormalise = [](const torch::Tensor& x) { return (x * 10.0).view({1, 1, 2, 3}); };
   const BoneList bones = {{0, 1}};
-  const auto terms = ban::nn::joint_loss(composed, target, mask, bones, unnormalize);
+  const auto terms = ban::nn::joint_loss(composed, target, mask, bones, unnormalise);
   CHECK(terms.reconstruction.item<double>() == Approx(1.44));
   CHECK(terms.bone.item<double>() == Approx(64.0));
   CHECK(terms.total.item<double>() == Approx(0.95 * 1.44 + 0.05 * 64.0));
-  const auto custom = ban::nn::joint_loss(composed, target, mask, bones, unnormalize,
+  const auto custom = ban::nn::joint_loss(composed, target, mask, bones, unnormalise,
                                           LossOptions().reconstruction_weight(1.0).bone_weight(0.0));
   CHECK(custom.total.item<double>() == Approx(1.44));
   CHECK(custom.bone.item<double>() == 0.0);
   CHECK_THROWS_AS(ban::nn::joint_loss(composed, target, mask, bones, nullptr), ban::ArgumentError);
-  CHECK_THROWS_AS(ban::nn::joint_loss(composed, target, mask, bones, unnormalize, LossOptions().bone_weight(-1)),
+  CHECK_THROWS_AS(ban::nn::joint_loss(composed, target, mask, bones, unnormalise, LossOptions().bone_weight(-1)),
                   ban::ArgumentError);
   CHECK_THROWS_AS(ban::nn::reconstruction_loss(composed, target.view({6}), mask), ban::ArgumentError);
 }

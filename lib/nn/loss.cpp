@@ -22,7 +22,7 @@ void check_same(const Tensor& a, const Tensor& b, const char* what) {
 }  // namespace
 
 Tensor reconstruction_loss(const Tensor& composed, const Tensor& target, const Tensor& mask,
-                           Normalization normalization) {
+                           Normalisation normalisation) {
   check_same(composed, target, "reconstruction_loss");
   check_same(composed, mask, "reconstruction_loss (mask)");
   const Tensor observed = mask.to(at::kBool);
@@ -30,7 +30,7 @@ Tensor reconstruction_loss(const Tensor& composed, const Tensor& target, const T
   // a NaN that a caller stored in an unused target entry out of the sum.
   const Tensor diff = at::where(observed, at::zeros({}, composed.options()), composed - target);
   const Tensor squared = (diff * diff).sum();
-  if (normalization == Normalization::AllEntries) return squared / static_cast<double>(composed.numel());
+  if (normalisation == Normalisation::AllEntries) return squared / static_cast<double>(composed.numel());
   const Tensor missing = (~observed).sum().to(composed.scalar_type());
   return squared / missing.clamp_min(1.0);
 }
@@ -64,14 +64,14 @@ Tensor bone_length_loss(const Tensor& recovered, const Tensor& truth, const Bone
 }
 
 LossTerms joint_loss(const Tensor& composed, const Tensor& target, const Tensor& mask, const BoneList& bones,
-                     const Unnormalize& unnormalize, const LossOptions& options) {
+                     const Unnormalise& unnormalise, const LossOptions& options) {
   if (options.reconstruction_weight() < 0 || options.bone_weight() < 0)
     throw ArgumentError("joint_loss: loss weights must be non-negative");
   LossTerms terms;
-  terms.reconstruction = reconstruction_loss(composed, target, mask, options.normalization());
+  terms.reconstruction = reconstruction_loss(composed, target, mask, options.normalisation());
   if (options.bone_weight() > 0 && !bones.empty()) {
-    if (!unnormalize) throw ArgumentError("joint_loss: a bone term needs an un-normalising function");
-    terms.bone = bone_length_loss(unnormalize(composed), unnormalize(target), bones, options.length_epsilon());
+    if (!unnormalise) throw ArgumentError("joint_loss: a bone term needs an un-normalising function");
+    terms.bone = bone_length_loss(unnormalise(composed), unnormalise(target), bones, options.length_epsilon());
   } else {
     terms.bone = at::zeros({}, composed.options());
   }

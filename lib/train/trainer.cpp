@@ -432,7 +432,7 @@ Tensor batch_loss(Network& model, const train_detail::TrainBatch& batch, const L
   const Tensor y = model.forward(batch.x, batch.input_mask);
   const Tensor full = batch.observed.all(-1).view({-1});
   const bool any_full = c.bone_weight > 0 && full.any().item<bool>();
-  const nn::Unnormalize to_local = [&](const Tensor& z) {
+  const nn::Unnormalise to_local = [&](const Tensor& z) {
     return (z * c.scale + c.mean).view({-1, c.J, 3}).index({full}).unsqueeze(0);
   };
   const nn::LossTerms terms =
