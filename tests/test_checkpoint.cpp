@@ -15,8 +15,9 @@ ban::ModelInfo small_info() {
   ban::ModelInfo info;
   std::vector<std::string> names{"root", "a", "b"};
   info.skeleton = ban::Skeleton(names, {-1, 0, 1});
-  info.options = ban::ModelOptions(9, 8).hidden_size(6).attention_size(5).dropout(0.0).mask_as_input(true).input_fill(
-      ban::nn::InputFill::Linear);
+  info.options =
+      ban::BanModelOptions(9, 8).hidden_size(6).attention_size(5).dropout(0.0).mask_as_input(true).input_fill(
+          ban::nn::InputFill::Linear);
   info.fps = 30;
   info.normaliser = ban::Normaliser(torch::arange(9, torch::kFloat64).view({3, 3}), 2.5);
   info.training_json = R"({"steps": 3})";
@@ -29,7 +30,7 @@ TEST_CASE("save -> load gives the same options, statistics and outputs") {
   const std::string dir = ban::test::scratch_dir("checkpoint");
   torch::manual_seed(1);
   ban::ModelInfo info = small_info();
-  ban::Model model(info.options);
+  ban::BanModel model(info.options);
   model->eval();
   ban::save_checkpoint(dir + "/m.pt", info, model);
   auto loaded = ban::load_checkpoint(dir + "/m.pt");
@@ -49,7 +50,7 @@ TEST_CASE("save -> load gives the same options, statistics and outputs") {
 TEST_CASE("a model file for another skeleton is refused, naming the joints") {
   const std::string dir = ban::test::scratch_dir("checkpoint_skeleton");
   ban::ModelInfo info = small_info();
-  ban::Model model(info.options);
+  ban::BanModel model(info.options);
   ban::save_checkpoint(dir + "/m.pt", info, model);
   ban::Skeleton other({"root", "a", "tail"}, {-1, 0, 1});
   REQUIRE_THROWS_WITH(ban::load_checkpoint(dir + "/m.pt", &other),
@@ -60,7 +61,7 @@ TEST_CASE("a model file for another skeleton is refused, naming the joints") {
 TEST_CASE("truncated, flipped, foreign and inconsistent model files are refused") {
   const std::string dir = ban::test::scratch_dir("checkpoint_bad");
   ban::ModelInfo info = small_info();
-  ban::Model model(info.options);
+  ban::BanModel model(info.options);
   ban::save_checkpoint(dir + "/m.pt", info, model);
   const std::string bytes = ban::read_file(dir + "/m.pt");
   for (std::size_t n : {std::size_t{0}, std::size_t{7}, bytes.size() / 2, bytes.size() - 1}) {
@@ -79,7 +80,7 @@ TEST_CASE("truncated, flipped, foreign and inconsistent model files are refused"
   REQUIRE_THROWS_WITH(ban::load_checkpoint_bytes(os.str(), "torch.pt"), Catch::Contains("not a libban model file"));
   // A well-formed container whose weights do not match its options.
   auto sections = ban::parse_checkpoint(bytes, "m.pt");
-  ban::Model bigger(ban::ModelOptions(9, 8).hidden_size(7).attention_size(5).mask_as_input(true));
+  ban::BanModel bigger(ban::BanModelOptions(9, 8).hidden_size(7).attention_size(5).mask_as_input(true));
   torch::serialize::OutputArchive wrong;
   bigger->save(wrong);
   std::ostringstream ws;

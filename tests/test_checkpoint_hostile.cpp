@@ -25,7 +25,7 @@ namespace {
 ban::ModelInfo small_info() {
   ban::ModelInfo info;
   info.skeleton = ban::Skeleton({"root", "a", "b"}, {-1, 0, 1});
-  info.options = ban::ModelOptions(9, 8).hidden_size(6).attention_size(5).dropout(0.0);
+  info.options = ban::BanModelOptions(9, 8).hidden_size(6).attention_size(5).dropout(0.0);
   info.fps = 30;
   info.normaliser = ban::Normaliser(torch::arange(9, torch::kFloat64).view({3, 3}), 2.5);
   return info;
@@ -35,7 +35,7 @@ ban::CheckpointSections saved_sections() {
   const std::string dir = ban::test::scratch_dir("checkpoint_hostile");
   torch::manual_seed(3);
   ban::ModelInfo info = small_info();
-  ban::Model model(info.options);
+  ban::BanModel model(info.options);
   ban::TrainingState state;
   state.step = 5;
   state.optimizer = "opaque";

@@ -63,7 +63,7 @@ ban::ModelInfo small_info(ban::Architecture architecture) {
   ban::ModelInfo info;
   info.architecture = architecture;
   info.skeleton = ban::Skeleton({"root", "a", "b"}, {-1, 0, 1});
-  info.options = ban::ModelOptions(9, 16);
+  info.options = ban::BanModelOptions(9, 16);
   info.lstm = tiny_lstm(9);
   info.fcnn = tiny_fcnn(9);
   info.fps = 30;
@@ -184,7 +184,7 @@ TEST_CASE("Network runs every architecture like the typed module") {
   auto [x, mask] = batch(2, 16, 3, 9);
   ban::MaskedLSTM lstm(tiny_lstm(9));
   ban::WindowFCNN fcnn(tiny_fcnn(9));
-  ban::Model model(ban::ModelOptions(9, 16).hidden_size(6).attention_size(5).dropout(0.0));
+  ban::BanModel model(ban::BanModelOptions(9, 16).hidden_size(6).attention_size(5).dropout(0.0));
   for (ban::Network net : {ban::Network(lstm), ban::Network(fcnn), ban::Network(model)}) net.module().eval();
   REQUIRE(torch::equal(ban::Network(lstm).forward(x * mask, mask), lstm->forward(x * mask, mask)));
   REQUIRE(torch::equal(ban::Network(fcnn).forward(x * mask, mask), fcnn->forward(x * mask, mask)));
@@ -265,8 +265,8 @@ TEST_CASE("BAN files without an architecture field load as BAN; the shipped mode
   // A BAN file written now, with the field removed, loads the same weights.
   torch::manual_seed(13);
   ban::ModelInfo info = small_info(ban::Architecture::Ban);
-  info.options = ban::ModelOptions(9, 16).hidden_size(6).attention_size(5).dropout(0.0);
-  ban::Model ban_model(info.options);
+  info.options = ban::BanModelOptions(9, 16).hidden_size(6).attention_size(5).dropout(0.0);
+  ban::BanModel ban_model(info.options);
   ban_model->eval();
   ban::save_checkpoint(dir + "/ban.pt", info, ban_model);
   ban::CheckpointSections sections = ban::parse_checkpoint(ban::read_file(dir + "/ban.pt"), "ban.pt");

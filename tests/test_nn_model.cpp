@@ -1,4 +1,4 @@
-// ban::Model: composition (observed entries pass through bit for bit), options and presets,
+// ban::BanModel: composition (observed entries pass through bit for bit), options and presets,
 // gradients against finite differences, fitting one batch, and save/load.
 #include <torch/torch.h>
 // c10's logging defines a CHECK macro that would silently replace Catch's.
@@ -14,7 +14,7 @@
 #include "ban/nn/model.hpp"
 #include "support/test_data.hpp"
 
-using ban::ModelOptions;
+using ban::BanModelOptions;
 using ban::nn::AttentionMode;
 using ban::nn::InputFeeding;
 
@@ -37,7 +37,7 @@ Batch make_batch(int64_t B, int64_t T, int64_t D, double missing = 0.4, torch::D
 }  // namespace
 
 TEST_CASE("presets carry the paper's settings", "[nn][model]") {
-  const auto paper = ModelOptions::paper(93, 64);
+  const auto paper = BanModelOptions::paper(93, 64);
   CHECK(paper.input_size() == 93);
   CHECK(paper.window() == 64);
   CHECK(paper.hidden_size() == 512);
@@ -46,14 +46,14 @@ TEST_CASE("presets carry the paper's settings", "[nn][model]") {
   CHECK(paper.input_feeding() == InputFeeding::Attended);
   CHECK(paper.attention() == AttentionMode::Learned);
   CHECK_FALSE(paper.mask_as_input());
-  const auto cpu = ModelOptions::cpu(93, 32);
+  const auto cpu = BanModelOptions::cpu(93, 32);
   CHECK(cpu.hidden_size() == 128);
   CHECK(cpu.attention_size() == 32);
   CHECK(cpu.dropout() == Approx(0.4));
 }
 
 TEST_CASE("model output shapes, pretty_print and parameter layout", "[nn][model]") {
-  ban::Model model(ModelOptions(6, 10).hidden_size(8).mask_as_input(true));
+  ban::BanModel model(BanModelOptions(6, 10).hidden_size(8).mask_as_input(true));
   const auto batch = make_batch(3, 10, 6);
   const auto out = model->forward_all(batch.x_cor, batch.mask, true);
   CHECK(out.composed.sizes() == torch::IntArrayRef({3, 10, 6}));
@@ -67,7 +67,7 @@ TEST_CASE("model output shapes, pretty_print and parameter layout", "[nn][model]
   std::ostringstream printed;
   printed << *model;
   const std::string text = printed.str();
-  CHECK(text.find("ban::Model(input_size=6, window=10, hidden_size=8, attention_size=10, dropout=0.4, "
+  CHECK(text.find("ban::BanModel(input_size=6, window=10, hidden_size=8, attention_size=10, dropout=0.4, "
                   "mask_as_input=true, input_feeding=attended") != std::string::npos);
   CHECK(text.find("attention=learned)") != std::string::npos);
   CHECK(text.find("(encoder): ban::nn::BidirectionalAttentionLSTM") != std::string::npos);
@@ -80,7 +80,7 @@ TEST_CASE("model output shapes, pretty_print and parameter layout", "[nn][model]
 TEST_CASE("observed entries of the output are the input, bit for bit", "[nn][model]") {
   torch::manual_seed(7);
   for (auto feeding : {InputFeeding::Attended, InputFeeding::AttendedAndCurrent}) {
-    ban::Model model(ModelOptions(9, 12).hidden_size(16).input_feeding(feeding));
+    ban::BanModel model(BanModelOptions(9, 12).hidden_size(16).input_feeding(feeding));
     auto batch = make_batch(4, 12, 9);
     // Values whose low bits an arithmetic blend would disturb.
     batch.x_cor = (batch.x_cor * 1234.5678 + 1e-3).mul(batch.mask);
@@ -101,7 +101,7 @@ TEST_CASE("observed entries of the output are the input, bit for bit", "[nn][mod
 
 TEST_CASE("missing entries do not leak into the result", "[nn][model]") {
   torch::manual_seed(8);
-  ban::Model model(ModelOptions(5, 8).hidden_size(8));
+  ban::BanModel model(BanModelOptions(5, 8).hidden_size(8));
   model->eval();
   auto batch = make_batch(2, 8, 5);
   const auto clean = model->forward(batch.x_cor, batch.mask);
@@ -118,7 +118,8 @@ TEST_CASE("fused and reference model paths agree; gradients match finite differe
   torch::manual_seed(9);
   for (auto feeding : {InputFeeding::Attended, InputFeeding::AttendedAndCurrent}) {
     DYNAMIC_SECTION(ban::nn::to_string(feeding)) {
-      ban::Model model(ModelOptions(4, 5).hidden_size(3).attention_size(3).input_feeding(feeding).mask_as_input(true));
+      ban::BanModel model(
+          BanModelOptions(4, 5).hidden_size(3).attention_size(3).input_feeding(feeding).mask_as_input(true));
       model->to(torch::kDouble);
       model->eval();  // no dropout: a deterministic function
       const auto batch = make_batch(2, 5, 4, 0.5, torch::kDouble);
@@ -157,7 +158,8 @@ TEST_CASE("fused and reference model paths agree; gradients match finite differe
 
 TEST_CASE("a tiny model fits one batch", "[nn][model]") {
   torch::manual_seed(10);
-  ban::Model model(ModelOptions(6, 16).hidden_size(24).dropout(0.0).input_feeding(InputFeeding::AttendedAndCurrent));
+  ban::BanModel model(
+      BanModelOptions(6, 16).hidden_size(24).dropout(0.0).input_feeding(InputFeeding::AttendedAndCurrent));
   const auto batch = make_batch(8, 16, 6, 0.3);
   torch::optim::Adam adam(model->parameters(), torch::optim::AdamOptions(1e-2));
   double first = 0.0, last = 0.0;
@@ -175,15 +177,15 @@ TEST_CASE("a tiny model fits one batch", "[nn][model]") {
 
 TEST_CASE("save and load give identical outputs", "[nn][model]") {
   torch::manual_seed(11);
-  const auto options = ModelOptions(7, 9).hidden_size(12).input_feeding(InputFeeding::AttendedAndCurrent);
-  ban::Model model(options);
+  const auto options = BanModelOptions(7, 9).hidden_size(12).input_feeding(InputFeeding::AttendedAndCurrent);
+  ban::BanModel model(options);
   model->eval();
   const auto batch = make_batch(3, 9, 7);
   const auto before = model->forward_all(batch.x_cor, batch.mask, true);
   const std::string path = ban::test::scratch_dir("nn_model") + "/roundtrip.pt";
   torch::save(model, path);
   torch::manual_seed(12);
-  ban::Model loaded(options);  // different initial weights
+  ban::BanModel loaded(options);  // different initial weights
   loaded->eval();
   CHECK_FALSE(torch::equal(loaded->forward(batch.x_cor, batch.mask), before.composed));
   torch::load(loaded, path);
@@ -194,10 +196,10 @@ TEST_CASE("save and load give identical outputs", "[nn][model]") {
 }
 
 TEST_CASE("model rejects bad inputs and options", "[nn][model]") {
-  CHECK_THROWS_AS(ban::Model(ModelOptions(0, 8)), ban::ArgumentError);
-  CHECK_THROWS_AS(ban::Model(ModelOptions(4, 8).dropout(1.0)), ban::ArgumentError);
-  CHECK_THROWS_AS(ban::Model(ModelOptions(4, 8).hidden_size(-1)), ban::ArgumentError);
-  ban::Model model(ModelOptions(4, 8).hidden_size(4));
+  CHECK_THROWS_AS(ban::BanModel(BanModelOptions(0, 8)), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::BanModel(BanModelOptions(4, 8).dropout(1.0)), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::BanModel(BanModelOptions(4, 8).hidden_size(-1)), ban::ArgumentError);
+  ban::BanModel model(BanModelOptions(4, 8).hidden_size(4));
   const auto x = torch::zeros({2, 8, 4});
   CHECK_THROWS_AS(model->forward(torch::zeros({2, 8, 5}), torch::ones({2, 8, 5})), ban::ArgumentError);
   CHECK_THROWS_AS(model->forward(x, torch::ones({2, 7, 4})), ban::ArgumentError);

@@ -31,7 +31,7 @@ ban::TrainerOptions tiny(const std::string& dir, const std::string& name) {
       .seed(5);
 }
 
-void require_same_weights(ban::Model& a, ban::Model& b) {
+void require_same_weights(ban::BanModel& a, ban::BanModel& b) {
   auto pa = a->named_parameters(), pb = b->named_parameters();
   REQUIRE(pa.size() == pb.size());
   for (const auto& item : pa) {

@@ -10,24 +10,24 @@ namespace ban {
 
 using torch::Tensor;
 
-ModelOptions ModelOptions::paper(int64_t input_size, int64_t window) {
-  return ModelOptions(input_size, window).hidden_size(512).dropout(0.4);
+BanModelOptions BanModelOptions::paper(int64_t input_size, int64_t window) {
+  return BanModelOptions(input_size, window).hidden_size(512).dropout(0.4);
 }
 
-ModelOptions ModelOptions::cpu(int64_t input_size, int64_t window) {
-  return ModelOptions(input_size, window).hidden_size(128).dropout(0.4);
+BanModelOptions BanModelOptions::cpu(int64_t input_size, int64_t window) {
+  return BanModelOptions(input_size, window).hidden_size(128).dropout(0.4);
 }
 
-ModelImpl::ModelImpl(const ModelOptions& options_) : options(options_) { reset(); }
+BanModelImpl::BanModelImpl(const BanModelOptions& options_) : options(options_) { reset(); }
 
-void ModelImpl::reset() {
+void BanModelImpl::reset() {
   const auto& o = options;
   if (o.input_size() <= 0 || o.window() <= 0 || o.hidden_size() <= 0 || o.attention_size() <= 0)
-    throw ArgumentError("ban::Model: sizes must be positive (input " + std::to_string(o.input_size()) + ", window " +
+    throw ArgumentError("ban::BanModel: sizes must be positive (input " + std::to_string(o.input_size()) + ", window " +
                         std::to_string(o.window()) + ", hidden " + std::to_string(o.hidden_size()) + ", attention " +
                         std::to_string(o.attention_size()) + ")");
   if (!(o.dropout() >= 0.0 && o.dropout() < 1.0))
-    throw ArgumentError("ban::Model: dropout must be in [0, 1), got " + std::to_string(o.dropout()));
+    throw ArgumentError("ban::BanModel: dropout must be in [0, 1), got " + std::to_string(o.dropout()));
   const int64_t encoder_in = o.mask_as_input() ? 2 * o.input_size() : o.input_size();
   auto lstm = [&](int64_t in) {
     return nn::AttentionLSTMOptions(in, o.hidden_size(), o.attention_size())
@@ -47,41 +47,43 @@ void ModelImpl::reset() {
   }
 }
 
-void ModelImpl::pretty_print(std::ostream& stream) const {
+void BanModelImpl::pretty_print(std::ostream& stream) const {
   const auto& o = options;
-  stream << "ban::Model(input_size=" << o.input_size() << ", window=" << o.window()
+  stream << "ban::BanModel(input_size=" << o.input_size() << ", window=" << o.window()
          << ", hidden_size=" << o.hidden_size() << ", attention_size=" << o.attention_size()
          << ", dropout=" << o.dropout() << ", mask_as_input=" << (o.mask_as_input() ? "true" : "false")
          << ", input_feeding=" << nn::to_string(o.input_feeding()) << ", input_fill=" << nn::to_string(o.input_fill())
          << ", residual=" << (o.residual() ? "true" : "false") << ", attention=" << nn::to_string(o.attention()) << ")";
 }
 
-void ModelImpl::set_attention_mode(nn::AttentionMode mode) {
+void BanModelImpl::set_attention_mode(nn::AttentionMode mode) {
   options.attention(mode);
   encoder->set_attention_mode(mode);
   decoder->set_attention_mode(mode);
 }
 
-Tensor ModelImpl::forward(const Tensor& x_cor, const Tensor& mask) { return run(x_cor, mask, false, false).composed; }
+Tensor BanModelImpl::forward(const Tensor& x_cor, const Tensor& mask) {
+  return run(x_cor, mask, false, false).composed;
+}
 
-ModelOutput ModelImpl::forward_all(const Tensor& x_cor, const Tensor& mask, bool with_attention) {
+ModelOutput BanModelImpl::forward_all(const Tensor& x_cor, const Tensor& mask, bool with_attention) {
   return run(x_cor, mask, with_attention, false);
 }
 
-ModelOutput ModelImpl::forward_reference(const Tensor& x_cor, const Tensor& mask, bool with_attention) {
+ModelOutput BanModelImpl::forward_reference(const Tensor& x_cor, const Tensor& mask, bool with_attention) {
   return run(x_cor, mask, with_attention, true);
 }
 
-ModelOutput ModelImpl::run(const Tensor& x_cor, const Tensor& mask, bool with_attention, bool reference) {
-  if (!x_cor.defined() || !mask.defined()) throw ArgumentError("ban::Model: x_cor and mask must be defined");
+ModelOutput BanModelImpl::run(const Tensor& x_cor, const Tensor& mask, bool with_attention, bool reference) {
+  if (!x_cor.defined() || !mask.defined()) throw ArgumentError("ban::BanModel: x_cor and mask must be defined");
   if (x_cor.dim() != 3 || x_cor.size(2) != options.input_size())
-    throw ArgumentError("ban::Model: x_cor must be [batch, frames, " + std::to_string(options.input_size()) +
+    throw ArgumentError("ban::BanModel: x_cor must be [batch, frames, " + std::to_string(options.input_size()) +
                         "], got " + c10::str(x_cor.sizes()));
   if (mask.sizes() != x_cor.sizes())
-    throw ArgumentError("ban::Model: mask " + c10::str(mask.sizes()) + " does not match x_cor " +
+    throw ArgumentError("ban::BanModel: mask " + c10::str(mask.sizes()) + " does not match x_cor " +
                         c10::str(x_cor.sizes()));
-  if (!x_cor.is_floating_point()) throw ArgumentError("ban::Model: x_cor must be a floating-point tensor");
-  if (x_cor.size(0) == 0 || x_cor.size(1) == 0) throw ArgumentError("ban::Model: empty batch or sequence");
+  if (!x_cor.is_floating_point()) throw ArgumentError("ban::BanModel: x_cor must be a floating-point tensor");
+  if (x_cor.size(0) == 0 || x_cor.size(1) == 0) throw ArgumentError("ban::BanModel: empty batch or sequence");
 
   const Tensor observed = mask.to(torch::kBool);  // any non-zero = observed
   const Tensor mask_values = observed.to(x_cor.scalar_type());

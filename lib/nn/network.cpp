@@ -23,7 +23,7 @@ Architecture parse_architecture(const std::string& text) {
   throw ArgumentError("unknown architecture '" + text + "' (use ban, lstm or fcnn)");
 }
 
-Network::Network(Model model) : architecture_(Architecture::Ban), module_(model.ptr()) {
+Network::Network(BanModel model) : architecture_(Architecture::Ban), module_(model.ptr()) {
   forward_ = [m = model.ptr()](const torch::Tensor& x, const torch::Tensor& k) { return m->forward_all(x, k); };
 }
 
@@ -49,9 +49,9 @@ torch::nn::Module& Network::module() const {
   return *module_;
 }
 
-Model Network::ban() const {
-  if (!defined() || architecture_ != Architecture::Ban) return Model(nullptr);
-  return Model(std::dynamic_pointer_cast<ModelImpl>(module_));
+BanModel Network::ban() const {
+  if (!defined() || architecture_ != Architecture::Ban) return BanModel(nullptr);
+  return BanModel(std::dynamic_pointer_cast<BanModelImpl>(module_));
 }
 
 MaskedLSTM Network::lstm() const {

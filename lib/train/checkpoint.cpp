@@ -25,7 +25,7 @@ namespace {
 constexpr const char* kMetaFormat = "ban-model";
 constexpr int kMetaVersion = 1;
 
-json options_json(const ModelOptions& o) {
+json options_json(const BanModelOptions& o) {
   return json{{"input_size", o.input_size()},
               {"window", o.window()},
               {"hidden_size", o.hidden_size()},
@@ -84,8 +84,8 @@ T field(const json& j, const char* key, const std::string& source) {
   }
 }
 
-ModelOptions options_from(const json& j, const std::string& source) {
-  ModelOptions o(field<int64_t>(j, "input_size", source), field<int64_t>(j, "window", source));
+BanModelOptions options_from(const json& j, const std::string& source) {
+  BanModelOptions o(field<int64_t>(j, "input_size", source), field<int64_t>(j, "window", source));
   o.hidden_size(field<int64_t>(j, "hidden_size", source))
       .attention_size(field<int64_t>(j, "attention_size", source))
       .dropout(field<double>(j, "dropout", source))
@@ -249,9 +249,9 @@ std::string archive_bytes(torch::serialize::OutputArchive& archive) {
 
 }  // namespace
 
-std::string model_options_to_json(const ModelOptions& options) { return options_json(options).dump(); }
+std::string model_options_to_json(const BanModelOptions& options) { return options_json(options).dump(); }
 
-ModelOptions model_options_from_json(const std::string& text, const std::string& source) {
+BanModelOptions model_options_from_json(const std::string& text, const std::string& source) {
   json j;
   try {
     j = json::parse(text);
@@ -270,10 +270,10 @@ Network make_network(const ModelInfo& info) {
     case Architecture::Ban:
       break;
   }
-  return Model(info.options);
+  return BanModel(info.options);
 }
 
-void save_checkpoint(const std::string& path, const ModelInfo& info, Model& model, const TrainingState* state) {
+void save_checkpoint(const std::string& path, const ModelInfo& info, BanModel& model, const TrainingState* state) {
   save_checkpoint(path, info, Network(model), state);
 }
 
@@ -368,7 +368,7 @@ void read_network_options(const json& meta, const std::string& source, ModelInfo
     info.fcnn = fcnn_from(field<json>(meta, "model", source), source, window);
     inputs = info.fcnn.input_size();
   }
-  info.options = ModelOptions(inputs, window);
+  info.options = BanModelOptions(inputs, window);
 }
 
 // Skeleton, frame rate, preprocessing, normaliser and training metadata.

@@ -46,7 +46,7 @@ void preset_options(const TrainerOptions& o, int64_t inputs, ModelInfo& info) {
   const Preset preset = o.preset();
   info.architecture = o.architecture();
   const nn::InputFill fill = o.input_fill();
-  ModelOptions m(inputs, o.window());
+  BanModelOptions m(inputs, o.window());
   if (info.architecture == Architecture::Lstm) {
     MaskedLSTMOptions l = preset == Preset::Paper ? MaskedLSTMOptions::paper(inputs) : MaskedLSTMOptions::cpu(inputs);
     if (preset == Preset::Tiny) l.hidden_size(16).num_layers(1).dropout(0.0);
@@ -62,11 +62,11 @@ void preset_options(const TrainerOptions& o, int64_t inputs, ModelInfo& info) {
     info.fcnn = f.mask_as_input(o.mask_as_input()).input_fill(fill).residual(o.residual());
   } else {
     if (preset == Preset::Cpu)
-      m = ModelOptions::cpu(inputs, o.window());
+      m = BanModelOptions::cpu(inputs, o.window());
     else if (preset == Preset::Paper)
-      m = ModelOptions::paper(inputs, o.window());
+      m = BanModelOptions::paper(inputs, o.window());
     else
-      m = ModelOptions(inputs, o.window()).hidden_size(16).attention_size(16).dropout(0.0);
+      m = BanModelOptions(inputs, o.window()).hidden_size(16).attention_size(16).dropout(0.0);
     if (o.hidden_size() > 0) m.hidden_size(o.hidden_size());
     if (o.dropout() >= 0) m.dropout(o.dropout());
     m.input_feeding(o.input_feeding());

@@ -19,12 +19,12 @@ int main(int argc, char** argv) {
     ban::ModelInfo info;
     info.skeleton = ban::cmu_skeleton();
     info.options =
-        ban::ModelOptions(93, 32).hidden_size(16).attention_size(16).dropout(0.0).mask_as_input(true).input_fill(
+        ban::BanModelOptions(93, 32).hidden_size(16).attention_size(16).dropout(0.0).mask_as_input(true).input_fill(
             ban::nn::InputFill::Linear);
     info.fps = 30.0;
     info.normaliser = ban::Normaliser(torch::zeros({31, 3}, torch::kFloat64), 10.0);
     info.training_json = R"({"note": "untrained test model"})";
-    ban::Model model(info.options);
+    ban::BanModel model(info.options);
     ban::save_checkpoint(argv[1], info, model);
   } catch (const ban::Error& e) {
     std::fprintf(stderr, "make_test_model: %s\n", e.what());

@@ -1,10 +1,10 @@
 // The learned baselines of the paper's comparison, after Kucherenko & Kjellström 2018 ("A neural
 // network approach to missing marker reconstruction in human motion capture"), torch-level and
-// behind the same tensor interface as ban::Model, so that one trainer, one loss, one checkpoint
+// behind the same tensor interface as ban::BanModel, so that one trainer, one loss, one checkpoint
 // format and one recoverer serve all three (see ban/nn/network.hpp and docs/baselines.md).
 //
 //   MaskedLSTM   x_cor, mask [B, T, D]
-//     -> [filled x_cor ; mask]                        (input fill as ban::Model, D mask channels)
+//     -> [filled x_cor ; mask]                        (input fill as ban::BanModel, D mask channels)
 //     -> torch::nn::LSTM, bidirectional, L layers     (fused; dropout between layers)
 //     -> dropout -> time-distributed Linear(2H -> D)   = x_rec (+ filled input when residual)
 //     -> composed = where(mask, x_cor, x_rec)
@@ -58,7 +58,7 @@ struct BAN_API MaskedLSTMOptions {
   TORCH_ARG(bool, mask_as_input) = true;
   // What the network sees at missing entries (ban/nn/input_fill.hpp).
   TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::Linear;
-  // Missing entries = filled input + network output (as ban::Model's residual option).
+  // Missing entries = filled input + network output (as ban::BanModel's residual option).
   TORCH_ARG(bool, residual) = true;
 };
 

@@ -1,7 +1,7 @@
 // What the network sees at missing entries. The paper feeds 0 there (X_cor = X ⊙ M). Feeding a
 // per-channel linear interpolation between the nearest observed frames instead gives the
 // network the boundary information that makes splines hard to beat on short gaps; the network
-// then only has to learn the correction. Both are options of ban::Model (input_fill).
+// then only has to learn the correction. Both are options of ban::BanModel (input_fill).
 #pragma once
 
 #include "ban/export.hpp"

@@ -1,4 +1,4 @@
-// ban::Model: the bi-directional attention network (paper section 3), torch-level.
+// ban::BanModel: the bi-directional attention network (paper section 3), torch-level.
 //
 //   x_cor, mask [B, T, D]  (D = 3 x joints, normalised; mask 1 = observed)
 //     -> [optional: concat mask as D more channels]
@@ -30,15 +30,15 @@
 
 namespace ban {
 
-struct BAN_API ModelOptions {
-  ModelOptions(int64_t input_size, int64_t window)
+struct BAN_API BanModelOptions {
+  BanModelOptions(int64_t input_size, int64_t window)
       : input_size_(input_size), window_(window), attention_size_(window) {}
 
   // The paper's settings: 512 hidden units per direction, dropout 0.4, attention size = T, only
   // the attended input fed to the LSTM steps (literal reading of eq. 1-2), mask not an input.
-  static ModelOptions paper(int64_t input_size = 93, int64_t window = 64);
+  static BanModelOptions paper(int64_t input_size = 93, int64_t window = 64);
   // What trains in a few hours on 2 CPU cores (hidden 128 per direction; see docs/model.md).
-  static ModelOptions cpu(int64_t input_size = 93, int64_t window = 64);
+  static BanModelOptions cpu(int64_t input_size = 93, int64_t window = 64);
 
   // Features per frame (3 x joints).
   TORCH_ARG(int64_t, input_size);
@@ -74,9 +74,9 @@ struct BAN_API ModelOutput {
   torch::Tensor decoder_attention;  // over encoder states
 };
 
-class BAN_API ModelImpl : public torch::nn::Cloneable<ModelImpl> {
+class BAN_API BanModelImpl : public torch::nn::Cloneable<BanModelImpl> {
  public:
-  explicit ModelImpl(const ModelOptions& options);
+  explicit BanModelImpl(const BanModelOptions& options);
   void reset() override;
   void pretty_print(std::ostream& stream) const override;
 
@@ -91,7 +91,7 @@ class BAN_API ModelImpl : public torch::nn::Cloneable<ModelImpl> {
   // Switches the attention mode of encoder and decoder (tests, ablations).
   void set_attention_mode(nn::AttentionMode mode);
 
-  ModelOptions options;
+  BanModelOptions options;
   nn::BidirectionalAttentionLSTM encoder{nullptr};
   nn::BidirectionalAttentionLSTM decoder{nullptr};
   torch::nn::Dropout encoder_dropout{nullptr};
@@ -101,6 +101,12 @@ class BAN_API ModelImpl : public torch::nn::Cloneable<ModelImpl> {
  private:
   ModelOutput run(const torch::Tensor& x_cor, const torch::Tensor& mask, bool with_attention, bool reference);
 };
-TORCH_MODULE(Model);
+TORCH_MODULE(BanModel);
+
+// The names before the three architectures (ban::Model meant this network): deprecated, kept
+// for one release.
+using Model [[deprecated("use BanModel")]] = BanModel;
+using ModelImpl [[deprecated("use BanModelImpl")]] = BanModelImpl;
+using ModelOptions [[deprecated("use BanModelOptions")]] = BanModelOptions;
 
 }  // namespace ban

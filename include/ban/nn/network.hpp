@@ -27,7 +27,7 @@ namespace ban {
 class BAN_API Network {
  public:
   Network() = default;        // undefined (defined() is false)
-  Network(Model model);       // NOLINT(google-explicit-constructor): a Network is any of these
+  Network(BanModel model);    // NOLINT(google-explicit-constructor): a Network is any of these
   Network(MaskedLSTM model);  // NOLINT(google-explicit-constructor)
   Network(WindowFCNN model);  // NOLINT(google-explicit-constructor)
 
@@ -42,7 +42,7 @@ class BAN_API Network {
   torch::nn::Module& module() const;
   std::shared_ptr<torch::nn::Module> ptr() const noexcept { return module_; }
   // The typed model; null unless the architecture matches.
-  Model ban() const;
+  BanModel ban() const;
   MaskedLSTM lstm() const;
   WindowFCNN fcnn() const;
 

@@ -28,7 +28,7 @@ struct BAN_API ModelInfo {
   Architecture architecture = Architecture::Ban;
   // BAN's options. For every architecture, options.input_size() is the features per frame and
   // options.window() the training window T (the recoverer cuts clips into windows of T).
-  ModelOptions options{93, 64};
+  BanModelOptions options{93, 64};
   MaskedLSTMOptions lstm{93};  // architecture lstm
   WindowFCNNOptions fcnn{93};  // architecture fcnn
   Skeleton skeleton;
@@ -53,7 +53,7 @@ struct BAN_API TrainingState {
 // The network's architecture must be info.architecture (ArgumentError otherwise).
 BAN_API void save_checkpoint(const std::string& path, const ModelInfo& info, const Network& network,
                              const TrainingState* state = nullptr);
-BAN_API void save_checkpoint(const std::string& path, const ModelInfo& info, Model& model,
+BAN_API void save_checkpoint(const std::string& path, const ModelInfo& info, BanModel& model,
                              const TrainingState* state = nullptr);
 
 // A freshly initialised network of info.architecture with info's options.
@@ -61,8 +61,8 @@ BAN_API Network make_network(const ModelInfo& info);
 
 struct BAN_API LoadedModel {
   ModelInfo info;
-  Network network;       // any architecture, in eval() mode
-  Model model{nullptr};  // the same module when the architecture is BAN, else null
+  Network network;          // any architecture, in eval() mode
+  BanModel model{nullptr};  // the same module when the architecture is BAN, else null
   std::optional<TrainingState> state;
 };
 
@@ -73,8 +73,8 @@ BAN_API LoadedModel load_checkpoint(const std::string& path, const Skeleton* exp
 BAN_API LoadedModel load_checkpoint_bytes(const std::string& bytes, const std::string& source,
                                           const Skeleton* expected = nullptr);
 
-// Model options <-> JSON text (used by the checkpoint; exposed for tools).
-BAN_API std::string model_options_to_json(const ModelOptions& options);
-BAN_API ModelOptions model_options_from_json(const std::string& text, const std::string& source = {});
+// BanModelOptions <-> JSON text (used by the checkpoint; exposed for tools).
+BAN_API std::string model_options_to_json(const BanModelOptions& options);
+BAN_API BanModelOptions model_options_from_json(const std::string& text, const std::string& source = {});
 
 }  // namespace ban

@@ -93,11 +93,11 @@ std::pair<double, double> time_network(
 }
 
 void run_preset(const std::string& name, const BenchSettings& s) {
-  ban::ModelOptions options =
-      name == "paper" ? ban::ModelOptions::paper(s.input, s.window) : ban::ModelOptions::cpu(s.input, s.window);
+  ban::BanModelOptions options =
+      name == "paper" ? ban::BanModelOptions::paper(s.input, s.window) : ban::BanModelOptions::cpu(s.input, s.window);
   options.input_feeding(ban::nn::parse_input_feeding(s.feeding)).mask_as_input(s.mask_as_input);
   torch::manual_seed(0);
-  ban::Model model(options);
+  ban::BanModel model(options);
   FusedBaseline baseline(options.input_size(), options.hidden_size(), options.dropout());
   const auto target = torch::randn({s.batch, s.window, s.input}).clamp(-1, 1);
   const auto mask = torch::rand({s.batch, s.window, s.input}).gt(0.4).to(torch::kFloat);
@@ -106,8 +106,8 @@ void run_preset(const std::string& name, const BenchSettings& s) {
   fmt::print("preset {}: hidden {} per direction, attention {}, input {}, window {}, batch {}, feeding {}{}\n", name,
              options.hidden_size(), options.attention_size(), s.input, s.window, s.batch, s.feeding,
              s.mask_as_input ? ", mask as input" : "");
-  std::function<torch::Tensor(ban::Model&, const torch::Tensor&, const torch::Tensor&)> ban_fwd =
-      [](ban::Model& m, const torch::Tensor& a, const torch::Tensor& b) { return m->forward(a, b); };
+  std::function<torch::Tensor(ban::BanModel&, const torch::Tensor&, const torch::Tensor&)> ban_fwd =
+      [](ban::BanModel& m, const torch::Tensor& a, const torch::Tensor& b) { return m->forward(a, b); };
   const auto [ban_train, ban_infer] = time_network(model, x, mask, target, s, ban_fwd);
   std::function<torch::Tensor(FusedBaseline&, const torch::Tensor&, const torch::Tensor&)> base_fwd =
       [](FusedBaseline& m, const torch::Tensor& a, const torch::Tensor& b) { return m->forward(a, b); };
@@ -118,8 +118,8 @@ void run_preset(const std::string& name, const BenchSettings& s) {
   fmt::print("  {:<28} {:>8.3f} s {:>10.3f} s {:>7.2f}\n", "inference (median)", ban_infer, base_infer,
              ban_infer / base_infer);
   if (s.reference) {
-    std::function<torch::Tensor(ban::Model&, const torch::Tensor&, const torch::Tensor&)> ref_fwd =
-        [](ban::Model& m, const torch::Tensor& a, const torch::Tensor& b) {
+    std::function<torch::Tensor(ban::BanModel&, const torch::Tensor&, const torch::Tensor&)> ref_fwd =
+        [](ban::BanModel& m, const torch::Tensor& a, const torch::Tensor& b) {
           return m->forward_reference(a, b).composed;
         };
     const auto [ref_train, ref_infer] = time_network(model, x, mask, target, s, ref_fwd);
