@@ -38,6 +38,8 @@ struct BAN_API LossOptions {
   TORCH_ARG(double, reconstruction_weight) = 0.95;
   TORCH_ARG(double, bone_weight) = 0.05;
   TORCH_ARG(Normalisation, normalisation) = Normalisation::MissingEntries;
+
+ public:  // (TORCH_ARG leaves the section private)
   // The American spelling: deprecated, kept for one release.
   [[deprecated("use normalisation")]] LossOptions& normalization(Normalisation value) { return normalisation(value); }
   [[deprecated("use normalisation")]] const Normalisation& normalization() const noexcept { return normalisation(); }
