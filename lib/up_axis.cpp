@@ -36,15 +36,12 @@ std::array<double, 3> turn(const double* p, UpAxis up, bool forward) {
 
 Motion turned(const Motion& clip, UpAxis up, bool forward) {
   Motion out = clip;
-  if (up == UpAxis::Unknown || up == UpAxis::PosY) {
-    out.up = forward ? UpAxis::PosY : up;
-    return out;
-  }
+  out.up = forward ? UpAxis::PosY : up;
+  if (up == UpAxis::Unknown || up == UpAxis::PosY) return out;
   for (std::size_t i = 0; i < clip.observed.size(); ++i) {
     const std::array<double, 3> q = turn(&clip.positions[3 * i], up, forward);
     std::copy(q.begin(), q.end(), out.positions.begin() + static_cast<std::ptrdiff_t>(3 * i));
   }
-  out.up = forward ? UpAxis::PosY : up;
   return out;
 }
 

@@ -247,19 +247,19 @@ using FrameFlags = std::vector<std::vector<std::uint8_t>>;
 template <typename Weigh>
 std::vector<double> frame_weights(const EnsembleGap& g, std::size_t f, const std::vector<Motion>& fills,
                                   const FrameFlags& bad, Weigh weigh) {
+  auto usable = [&](std::size_t k) { return fills[k].is_observed(f, g.joint) && !bad[k][f - g.first]; };
+  bool all_weighted = true;  // the common case: every weighted member filled the frame plausibly
+  for (std::size_t k = 0; k < fills.size() && all_weighted; ++k) all_weighted = !(g.weights[k] > 0.0) || usable(k);
+  if (all_weighted) return g.weights;
   std::vector<double> expected = g.expected_rmse, filled = g.expected_rmse;
-  bool all = true, any = false;
+  bool any = false;
   for (std::size_t k = 0; k < fills.size(); ++k) {
-    const bool has = fills[k].is_observed(f, g.joint), ok = has && !bad[k][f - g.first];
-    if (!has) filled[k] = std::numeric_limits<double>::infinity();
-    if (ok) {
+    if (!fills[k].is_observed(f, g.joint)) filled[k] = std::numeric_limits<double>::infinity();
+    if (usable(k))
       any = true;
-      continue;
-    }
-    expected[k] = std::numeric_limits<double>::infinity();
-    all = all && !(g.weights[k] > 0.0);
+    else
+      expected[k] = std::numeric_limits<double>::infinity();
   }
-  if (all) return g.weights;
   return weigh(any ? expected : filled);
 }
 
@@ -312,7 +312,7 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
 Motion EnsembleFiller::fill(const Motion& damaged) const { return fill(damaged, nullptr); }
 
 ensemble_detail::FrameFlags EnsembleFiller::implausible(const Interval& gap, const std::vector<Motion>& fills,
-                                                        const Motion& damaged, const Limits& limits) const {
+                                                        const Limits& limits) const {
   const double speed = options_.plausible_speed * limits.max_step;
   const bool check_speed = options_.plausible_speed > 0 && limits.max_step > 0,
              check_box = options_.plausible_margin > 0;
@@ -333,7 +333,6 @@ ensemble_detail::FrameFlags EnsembleFiller::implausible(const Interval& gap, con
       if (std::sqrt(step) > speed) bad[k][i] = bad[k][i + 1] = 1;
     }
   }
-  (void)damaged;
   return bad;
 }
 
@@ -446,10 +445,14 @@ std::vector<double> EnsembleFiller::weigh(const std::vector<double>& expected, d
 
 // Every member's fill of the probed copy, of the borrowed-probe copy (when there is one) and of
 // the clip itself (unless single_pass), costliest members first, on options_.threads threads.
-EnsembleFiller::Fills EnsembleFiller::fill_members(const Motion& damaged, const Motion& probed,
-                                                   const Motion& borrowed) const {
+EnsembleFiller::Fills EnsembleFiller::fill_members(const Motion& damaged, const ProbePlan& plan) const {
   const std::size_t K = members_.size();
-  const bool any_probe = probed.observed != damaged.observed, any_borrowed = borrowed.observed != damaged.observed;
+  auto any = [](const std::vector<std::vector<Interval>>& lists) {
+    return std::any_of(lists.begin(), lists.end(), [](const auto& l) { return !l.empty(); });
+  };
+  const bool any_probe = any(plan.own), any_borrowed = any(plan.borrowed);
+  const Motion probed = any_probe ? hidden(damaged, plan.own) : Motion{};
+  const Motion borrowed = any_borrowed ? hidden(damaged, plan.borrowed) : Motion{};
   Fills out;
   out.probed.resize(any_probe ? K : 0);
   out.borrowed.resize(any_borrowed ? K : 0);
@@ -484,6 +487,40 @@ std::pair<ProbeScore, std::string> EnsembleFiller::evidence(const Interval& gap,
   return {ProbeScore{}, "prior"};
 }
 
+struct EnsembleFiller::Evidence {
+  std::vector<ProbeScore> own, borrowed;  // per gap
+  std::vector<ProbePool> joint;           // per joint
+  ProbePool clip;
+};
+
+// Each probe scored once against its copy's fills: per gap its own and its borrowed probes, and
+// pools by length per joint (own probes) and over the clip (all).
+EnsembleFiller::Evidence EnsembleFiller::score_probes(const Motion& damaged, const ProbePlan& plan,
+                                                      const Fills& fills) const {
+  Evidence ev;
+  ev.own.resize(plan.own.size());
+  ev.borrowed.resize(plan.borrowed.size());
+  ev.joint.resize(damaged.joints());
+  for (std::size_t i = 0; i < plan.own.size(); ++i) {
+    for (const Interval& p : plan.own[i]) {
+      ProbeScore s;
+      s.add(fills.probed, damaged, p);
+      ev.own[i].add(s);
+      ev.joint[p.joint].add(p.length, s);
+      ev.clip.add(p.length, s);
+    }
+    for (const Interval& p : plan.borrowed[i]) {
+      ProbeScore s;
+      s.add(fills.borrowed, damaged, p);
+      ev.borrowed[i].add(s);
+      ev.clip.add(p.length, s);
+    }
+  }
+  for (ProbePool& pool : ev.joint) pool.build();
+  ev.clip.build();
+  return ev;
+}
+
 Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,
                             std::vector<double>* member_seconds) const {
   damaged.validate();
@@ -491,40 +528,19 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
   if (damaged.observed_count() == 0) throw DataError("nothing to recover from: every value is missing", damaged.source);
   const std::vector<Interval> gaps = find_gaps(damaged);
   const ProbePlan plan = plan_probes(damaged, gaps);
-  const Fills fills = fill_members(damaged, hidden(damaged, plan.own), hidden(damaged, plan.borrowed));
+  const Fills fills = fill_members(damaged, plan);
   if (member_seconds) *member_seconds = fills.seconds;
   const std::vector<Motion>& used = fills.clip.empty() ? fills.probed : fills.clip;
 
-  // ---- each probe scored once; pools by length per joint and over the clip ---------------------
-  std::vector<ProbeScore> own(gaps.size()), borrowed(gaps.size());
-  std::vector<ProbePool> joint_pool(damaged.joints());
-  ProbePool clip_pool;
-  for (std::size_t i = 0; i < gaps.size(); ++i) {
-    for (const Interval& p : plan.own[i]) {
-      ProbeScore s;
-      s.add(fills.probed, damaged, p);
-      own[i].add(s);
-      joint_pool[p.joint].add(p.length, s);
-      clip_pool.add(p.length, s);
-    }
-    for (const Interval& p : plan.borrowed[i]) {
-      ProbeScore s;
-      s.add(fills.borrowed, damaged, p);
-      borrowed[i].add(s);
-      clip_pool.add(p.length, s);
-    }
-  }
-  for (ProbePool& pool : joint_pool) pool.build();
-  clip_pool.build();
-
+  const Evidence ev = score_probes(damaged, plan, fills);
   double metres = clip_metres(damaged);
   if (!(metres > 0.0)) metres = 1.0;  // unknown unit: read as metres
   const Limits limits = clip_limits(damaged, std::max(options_.plausible_margin, 0.0));
   Motion out = damaged;
   for (std::size_t i = 0; i < gaps.size(); ++i) {
-    const auto [score, source] = evidence(gaps[i], own[i], borrowed[i], joint_pool[gaps[i].joint], clip_pool);
+    const auto [score, source] = evidence(gaps[i], ev.own[i], ev.borrowed[i], ev.joint[gaps[i].joint], ev.clip);
     EnsembleGap g = gap_weights(gaps[i], score.frames > 0 ? &score : nullptr, source, damaged.fps, metres);
-    const FrameFlags bad = implausible(gaps[i], used, damaged, limits);
+    const FrameFlags bad = implausible(gaps[i], used, limits);
     for (const auto& flags : bad)
       g.implausible_frames.push_back(static_cast<std::size_t>(std::count(flags.begin(), flags.end(), 1)));
     blend_gap(

@@ -36,13 +36,6 @@ void describe_weights(const EnsembleGap& g, const std::vector<std::string>& name
   row.expected_rmse = expected;
 }
 
-// The member auto gave the gap to (its weight is 1).
-std::string picked_member(const EnsembleGap& g, const std::vector<std::string>& names) {
-  for (std::size_t k = 0; k < g.weights.size() && k < names.size(); ++k)
-    if (g.weights[k] > 0.5) return names[k];
-  return "?";
-}
-
 std::string csv_cell(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string q = "\"";
@@ -71,7 +64,8 @@ std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fi
       row.method = fill.used;
       if (auto it = by_gap.find({g.joint, g.first}); it != by_gap.end()) {
         describe_weights(*it->second, fill.member_names, row);
-        if (fill.picked) row.method += ": " + picked_member(*it->second, fill.member_names);
+        const std::size_t k = it->second->top_member();  // under auto, the member that filled it
+        if (fill.picked && k < fill.member_names.size()) row.method += ": " + fill.member_names[k];
       }
     }
     rows.push_back(std::move(row));

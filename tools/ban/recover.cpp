@@ -39,7 +39,7 @@ std::string weight_summary(const MethodFill& r) {
 std::string pick_summary(const MethodFill& r) {
   std::vector<std::size_t> count(r.member_names.size(), 0);
   for (const auto& g : r.gaps)
-    for (std::size_t k = 0; k < count.size(); ++k) count[k] += g.weights[k] > 0.5 ? 1 : 0;
+    if (g.top_member() < count.size()) ++count[g.top_member()];
   std::string s;
   for (std::size_t k = 0; k < count.size(); ++k)
     if (count[k] > 0) s += fmt::format("{}{} {}", s.empty() ? "" : ", ", r.member_names[k], count[k]);

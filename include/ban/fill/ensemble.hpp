@@ -115,6 +115,13 @@ struct BAN_API EnsembleGap {
   std::vector<std::size_t> implausible_frames;   // per member: gap frames the plausibility check left out
   std::vector<double> weights;                   // per member, summing to 1 (frames a partial
                                                  // member left are weighted over the others)
+  // The member with the largest weight (under pick_best, the one that filled the gap).
+  std::size_t top_member() const noexcept {
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < weights.size(); ++k)
+      if (weights[k] > weights[best]) best = k;
+    return best;
+  }
 };
 
 class BAN_API EnsembleFiller : public GapFiller {
@@ -144,14 +151,15 @@ class BAN_API EnsembleFiller : public GapFiller {
   // borrowed probes of gaps with none of a comparable length.
   // Per member, the frames of `gap` where its fill fails the plausibility check (EnsembleOptions).
   std::vector<std::vector<std::uint8_t>> implausible(const Interval& gap, const std::vector<Motion>& fills,
-                                                     const Motion& damaged,
                                                      const ensemble_detail::Limits& limits) const;
   ensemble_detail::ProbePlan plan_probes(const Motion& damaged, const std::vector<Interval>& gaps) const;
   void plan_borrowed(const Motion& damaged, const std::vector<Interval>& gaps, ensemble_detail::ProbePlanner& planner,
                      ensemble_detail::ProbePlan& plan) const;
   std::size_t guard_frames(const Interval& gap, double fps) const;
   bool comparable(std::size_t probe_length, std::size_t gap_length) const;
-  Fills fill_members(const Motion& damaged, const Motion& probed, const Motion& borrowed) const;
+  struct Evidence;
+  Fills fill_members(const Motion& damaged, const ensemble_detail::ProbePlan& plan) const;
+  Evidence score_probes(const Motion& damaged, const ensemble_detail::ProbePlan& plan, const Fills& fills) const;
   std::pair<ProbeScore, std::string> evidence(const Interval& gap, const ProbeScore& own, const ProbeScore& borrowed,
                                               const ProbePool& joint, const ProbePool& clip) const;
   // A gap's expected error per member (probes shrunk towards priors) and its weights.
