@@ -100,17 +100,28 @@ struct RecoverArgs {
   MethodSpec spec;
 };
 
-void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI::Option* max_gap_option) {
-  // A given --fps that is not a frame rate is an error, not "absent" (0, -30 and nan were ignored).
-  if (fps_option->count() > 0 && !(a.fps > 0 && std::isfinite(a.fps))) {
-    throw ArgumentError("--fps must be a positive number, got " + fps_option->results().front(), a.in);
-  }
+// a.spec with --method and --up parsed (an ArgumentError naming the flag for a bad value).
+MethodSpec parsed_spec(const RecoverArgs& a) {
   MethodSpec spec = a.spec;
   try {
     spec.method = parse_fill_method(a.method);
   } catch (const ArgumentError& e) {
     throw ArgumentError(std::string("--method: ") + e.what());
   }
+  try {
+    if (!a.up.empty()) spec.up = parse_up_axis(a.up);
+  } catch (const ArgumentError& e) {
+    throw ArgumentError(std::string("--up: ") + e.what());
+  }
+  return spec;
+}
+
+void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI::Option* max_gap_option) {
+  // A given --fps that is not a frame rate is an error, not "absent" (0, -30 and nan were ignored).
+  if (fps_option->count() > 0 && !(a.fps > 0 && std::isfinite(a.fps))) {
+    throw ArgumentError("--fps must be a positive number, got " + fps_option->results().front(), a.in);
+  }
+  MethodSpec spec = parsed_spec(a);
   ban::io::LoadOptions load;
   load.asf = a.asf;
   Motion damaged = io::read_motion(a.in, load);
@@ -120,13 +131,6 @@ void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI:
   const std::size_t total = damaged.frames() * damaged.joints();
   if (damaged.observed_count() == 0) throw DataError("every cell is missing: nothing to recover from", a.in);
   if (!a.joint_map.empty()) spec.recover.joint_map = read_joint_map(a.joint_map);
-  if (!a.up.empty()) {
-    try {
-      spec.up = parse_up_axis(a.up);
-    } catch (const ArgumentError& e) {
-      throw ArgumentError(std::string("--up: ") + e.what());
-    }
-  }
   if (!a.report.empty()) check_gap_report_path(a.report);
   MethodFill r = fill_with(damaged, spec);
   std::vector<GapOutcome> outcomes;
