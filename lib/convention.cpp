@@ -225,10 +225,25 @@ bool BoneCheck::passed() const {
 }
 
 std::string BoneCheck::summary() const {
+  if (checked == 0 && disagreeing.empty()) return "no bone check (the same joint names)";
   std::string s = std::to_string(checked - disagreeing.size()) + " of " + std::to_string(checked) +
                   " bones agree with the CMU skeleton's lengths";
   if (!disagreeing.empty()) s += " (off by more than 40 %: " + joined(disagreeing) + ")";
   return s;
+}
+
+std::optional<ModelMap> map_by_names(const Skeleton& clip, const Skeleton& model) {
+  if (clip.size() != model.size()) return std::nullopt;
+  ModelMap map;
+  map.recognised = "the model's joint names in another order";
+  map.source.assign(model.size(), -1);
+  map.same.assign(model.size(), true);
+  for (std::size_t m = 0; m < model.size(); ++m) {
+    const auto c = clip.find(model.name(m));
+    if (!c) return std::nullopt;
+    map.source[m] = static_cast<int>(*c);
+  }
+  return map;  // names are unique, so every clip joint is used once
 }
 
 std::optional<ModelMap> map_onto_model(const Motion& clip, const Skeleton& model, std::string* why) {
@@ -236,6 +251,7 @@ std::optional<ModelMap> map_onto_model(const Motion& clip, const Skeleton& model
     if (why) *why = reason;
     return std::nullopt;
   };
+  if (auto by_names = map_by_names(clip.skeleton, model)) return by_names;
   const std::vector<ConventionMatch> ranked = rank_conventions(clip.skeleton.names());
   if (ranked.empty() || !ranked.front().recognised())
     return fail(ranked.empty() ? "no naming convention is shipped" : describe(ranked.front()));

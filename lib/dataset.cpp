@@ -5,8 +5,11 @@
 #include <numeric>
 #include <random>
 
+#include "ban/convention.hpp"
 #include "ban/error.hpp"
 #include "ban/io/manifest.hpp"
+#include "ban/marker_tree.hpp"
+#include "ban/up_axis.hpp"
 #include "ban/motion_tensor.hpp"
 
 namespace ban {
@@ -51,12 +54,75 @@ bool wanted_shard(const std::vector<int64_t>& shards, int64_t shard) {
   return std::find(shards.begin(), shards.end(), shard) != shards.end();
 }
 
+std::vector<const Motion*> pointers(const std::vector<Motion>& motions) {
+  std::vector<const Motion*> out;
+  for (const Motion& m : motions) out.push_back(&m);
+  return out;
+}
+
+// Whether the clips are a marker set (no bones) that needs a tree built from the data.
+bool needs_structure(const std::vector<Motion>& motions, const DatasetOptions& options) {
+  return options.structure().empty() && !motions.empty() && motions.front().skeleton.bones().empty();
+}
+
+// `motion` with its joints in the order of `target` when it has target's names in another order
+// (OpenCap's subjects list the same markers in two orders); unchanged otherwise.
+Motion in_order_of(Motion motion, const Skeleton& target) {
+  if (target.empty() || motion.skeleton.names() == target.names()) return motion;
+  const auto map = map_by_names(motion.skeleton, target);
+  if (!map) return motion;  // check_same_joints names the clip
+  Skeleton reordered(target.names(), std::vector<int>(target.size(), -1));
+  if (!motion.skeleton.bones().empty()) reordered = target;
+  Motion out = to_model_order(motion, reordered, *map);
+  out.up = motion.up;
+  out.file_unit_metres = motion.file_unit_metres;
+  return out;
+}
+
+// The motion with the structure it is prepared with: its own bones, else `structure` (same names,
+// in any order).
+Motion with_structure(Motion motion, const Skeleton& structure) {
+  if (!motion.skeleton.bones().empty() || motion.skeleton.empty()) return motion;
+  motion = in_order_of(std::move(motion), structure);
+  if (structure.empty()) {
+    motion.skeleton = rigid_marker_tree({&motion});
+    return motion;
+  }
+  if (structure.names() != motion.skeleton.names()) {
+    throw SkeletonError("the clip's markers are not those of the dataset's structure (" +
+                            std::to_string(motion.skeleton.size()) + " names against " +
+                            std::to_string(structure.size()) + ")",
+                        motion.source);
+  }
+  motion.skeleton = structure;
+  return motion;
+}
+
+// Every motion in the joint order of options.structure() (when given) or of the first motion.
+void align_joint_order(std::vector<Motion>& motions, const DatasetOptions& options) {
+  if (motions.empty()) return;
+  const Skeleton target = options.structure().empty() ? motions.front().skeleton : options.structure();
+  for (Motion& m : motions) m = in_order_of(std::move(m), target);
+}
+
+// The rigid marker tree over every matching entry (read again when only some shards were read).
+// Distances do not depend on the up axis, so the files are used as read.
+Skeleton marker_tree(const io::Manifest& manifest, const std::vector<const io::ManifestEntry*>& matching,
+                     const std::vector<Motion>& motions, std::size_t read_count) {
+  if (read_count == matching.size()) return rigid_marker_tree(pointers(motions));
+  std::vector<Motion> all;
+  for (const io::ManifestEntry* e : matching)
+    all.push_back(in_order_of(io::read_entry(manifest, *e), motions[0].skeleton));
+  return rigid_marker_tree(pointers(all));
+}
+
 }  // namespace
 
 Clip prepare_clip(Motion motion, const DatasetOptions& options, std::string name, std::string activity,
                   std::string split) {
   if (motion.frames() == 0) throw DataError("clip has no frames", motion.source);
   motion.validate();
+  motion = with_structure(turn_to_y_up(motion, resolve_up_axis(motion)), options.structure());
   Clip clip;
   clip.path = motion.source;
   clip.name = name.empty() ? fs::path(motion.source).stem().string() : std::move(name);
@@ -91,25 +157,38 @@ std::vector<Clip> load_clips(const DatasetOptions& options) {
     matching.push_back(&e);
   }
   const std::vector<int64_t> shard = deal_shards(matching.size(), options);
-  std::vector<Clip> clips;
+  std::vector<std::size_t> read;  // the entries of the wanted shards
   for (std::size_t k = 0; k < matching.size(); ++k) {
-    if (!options.shards().empty() && !wanted_shard(options.shards(), shard[k])) continue;
-    const io::ManifestEntry& e = *matching[k];
-    clips.push_back(prepare_clip(io::read_entry(manifest, e), options, e.clip, e.activity, e.split));
-    clips.back().shard = shard[k];
+    if (options.shards().empty() || wanted_shard(options.shards(), shard[k])) read.push_back(k);
   }
-  if (clips.empty()) throw DataError("no clip in the manifest matches the dataset filters and shards", options.root());
+  if (read.empty()) throw DataError("no clip in the manifest matches the dataset filters and shards", options.root());
+  std::vector<Motion> motions;
+  for (std::size_t k : read) motions.push_back(io::read_entry(manifest, *matching[k]));
+  align_joint_order(motions, options);
+  DatasetOptions prepared = options;
+  if (needs_structure(motions, options)) prepared.structure(marker_tree(manifest, matching, motions, read.size()));
+  std::vector<Clip> clips;
+  for (std::size_t i = 0; i < read.size(); ++i) {
+    const io::ManifestEntry& e = *matching[read[i]];
+    clips.push_back(prepare_clip(std::move(motions[i]), prepared, e.clip, e.activity, e.split));
+    clips.back().shard = shard[read[i]];
+  }
   check_same_joints(clips);
   return clips;
 }
 
 std::vector<Clip> load_clip_files(const std::vector<std::string>& paths, const DatasetOptions& options) {
-  std::vector<Clip> clips;
+  std::vector<Motion> motions;
   for (const std::string& path : paths) {
-    if (options.max_clips() > 0 && clips.size() >= options.max_clips()) break;
-    clips.push_back(prepare_clip(io::read_motion(path), options));
+    if (options.max_clips() > 0 && motions.size() >= options.max_clips()) break;
+    motions.push_back(io::read_motion(path));
   }
-  if (clips.empty()) throw DataError("no clip files given");
+  if (motions.empty()) throw DataError("no clip files given");
+  align_joint_order(motions, options);
+  DatasetOptions prepared = options;
+  if (needs_structure(motions, options)) prepared.structure(rigid_marker_tree(pointers(motions)));
+  std::vector<Clip> clips;
+  for (Motion& m : motions) clips.push_back(prepare_clip(std::move(m), prepared));
   check_same_joints(clips);
   return clips;
 }

@@ -154,7 +154,7 @@ at::Tensor average_bone_length(const at::Tensor& positions, const at::Tensor& ob
 LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& observed, const Skeleton& skeleton,
                                 const LocalFrameOptions& options) {
   auto [p, o] = checked(positions, observed, static_cast<int64_t>(skeleton.size()));
-  const std::size_t root = skeleton.index(options.root());
+  const auto root = joint_or_none(skeleton, options.root());
   const std::size_t lsh = skeleton.index(options.left_shoulder());
   const std::size_t rsh = skeleton.index(options.right_shoulder());
   const auto lhip = joint_or_none(skeleton, options.left_hip());
@@ -178,14 +178,14 @@ LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& o
     double* org = origin_data + c * frames * 3;
     double* head = heading_data + c * frames;
 
-    const bool got_origin = origin_from(
-                                clip,
-                                [&](std::size_t t, double* out) {
-                                  if (!clip.seen(t, root)) return false;
-                                  std::copy(clip.at(t, root), clip.at(t, root) + 3, out);
-                                  return true;
-                                },
-                                org) ||
+    const bool got_origin = (root && origin_from(
+                                         clip,
+                                         [&](std::size_t t, double* out) {
+                                           if (!clip.seen(t, *root)) return false;
+                                           std::copy(clip.at(t, *root), clip.at(t, *root) + 3, out);
+                                           return true;
+                                         },
+                                         org)) ||
                             (hips && origin_from(
                                          clip,
                                          [&](std::size_t t, double* out) {
@@ -395,15 +395,61 @@ std::string joint_at(const Skeleton& skeleton, const ConventionMatch& match, con
   return {};
 }
 
+// Lower case, for the marker-name keywords below.
+std::string lowered(const std::string& name) {
+  std::string out = name;
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// Whether `name` is the left one of the mirrored pair (name, partner): "L_Shoulder" / "r_shoulder",
+// "LSHO" / "RSHO", "LeftArm" / "RightArm", "Hand_L" / "Hand_R".
+bool left_side(const std::string& name, const std::string& partner) {
+  const std::string a = lowered(base_name(name)), b = lowered(base_name(partner));
+  if (a.empty() || b.empty()) return false;
+  if (a[0] == 'l' && b[0] == 'r') return true;
+  return a.size() > 1 && b.size() > 1 && a.compare(a.size() - 2, 2, "_l") == 0 && b.compare(b.size() - 2, 2, "_r") == 0;
+}
+
+// The first mirrored (left, right) pair whose lower-case base name contains one of `keys`,
+// tried in order.
+std::optional<std::pair<std::string, std::string>> side_pair(const Skeleton& skeleton,
+                                                             const std::vector<std::size_t>& mirror,
+                                                             std::initializer_list<const char*> keys) {
+  for (const char* key : keys) {
+    for (std::size_t j = 0; j < skeleton.size(); ++j) {
+      if (mirror[j] == j || !left_side(skeleton.name(j), skeleton.name(mirror[j]))) continue;
+      if (lowered(base_name(skeleton.name(j))).find(key) == std::string::npos) continue;
+      return std::make_pair(skeleton.name(j), skeleton.name(mirror[j]));
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
+std::optional<LocalFrameOptions> marker_frame_joints(const Skeleton& skeleton) {
+  const std::vector<std::size_t> mirror = mirror_joints(skeleton);
+  const auto shoulders = side_pair(skeleton, mirror, {"shoulder", "sho", "acrom"});
+  const auto hips = side_pair(skeleton, mirror, {"asi", "hjc", "fwt", "hip", "psi", "bwt", "troch"});
+  if (!shoulders && !hips) return std::nullopt;
+  const auto& heading = shoulders ? *shoulders : *hips;
+  LocalFrameOptions out;
+  out.root("").left_shoulder(heading.first).right_shoulder(heading.second);
+  out.left_hip(hips ? hips->first : std::string()).right_hip(hips ? hips->second : std::string());
+  return out;
+}
+
 LocalFrameOptions frame_joints_for(const Skeleton& skeleton, const LocalFrameOptions& wanted) {
-  if (skeleton.find(wanted.root()) && skeleton.find(wanted.left_shoulder()) && skeleton.find(wanted.right_shoulder())) {
+  if ((wanted.root().empty() || skeleton.find(wanted.root())) && skeleton.find(wanted.left_shoulder()) &&
+      skeleton.find(wanted.right_shoulder())) {
     return wanted;
   }
   const std::vector<ConventionMatch> ranked = rank_conventions(skeleton.names());
   if (ranked.empty() || !ranked.front().recognised()) {
-    throw SkeletonError("no joint '" + wanted.root() + "' for the local frame, and the joint names follow " +
+    if (auto markers = marker_frame_joints(skeleton)) return *markers;
+    throw SkeletonError("no joint '" + wanted.root() + "' for the local frame, no left/right shoulder or hip " +
+                        "markers, and the joint names follow " +
                         (ranked.empty() ? std::string("no shipped convention") : describe(ranked.front())));
   }
   const ConventionMatch& m = ranked.front();
@@ -425,7 +471,8 @@ LocalFrameOptions frame_joints_for(const Skeleton& skeleton, const LocalFrameOpt
 Preprocessor::Preprocessor(Skeleton skeleton, PreprocessOptions options, Normaliser normaliser)
     : skeleton_(std::move(skeleton)), options_(std::move(options)) {
   const auto& f = options_.frame();
-  for (const std::string* name : {&f.root(), &f.left_shoulder(), &f.right_shoulder()}) skeleton_.index(*name);
+  for (const std::string* name : {&f.left_shoulder(), &f.right_shoulder()}) skeleton_.index(*name);
+  joint_or_none(skeleton_, f.root());
   joint_or_none(skeleton_, f.left_hip());
   joint_or_none(skeleton_, f.right_hip());
   if (!(options_.reference_bone_length() > 0.0) || !std::isfinite(options_.reference_bone_length())) {

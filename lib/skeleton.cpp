@@ -1,5 +1,7 @@
 #include "ban/skeleton.hpp"
 
+#include <cctype>
+#include <optional>
 #include <unordered_set>
 
 #include "ban/error.hpp"
@@ -47,7 +49,8 @@ bool ends_with(const std::string& s, const std::string& p) {
 // `base` with one side marker swapped, most specific first; "" when it has none.
 std::vector<std::string> side_swaps(const std::string& base) {
   static const std::pair<const char*, const char*> prefixes[] = {
-      {"Left", "Right"}, {"Right", "Left"}, {"left_", "right_"}, {"right_", "left_"}, {"l", "r"}, {"r", "l"}};
+      {"Left", "Right"}, {"Right", "Left"}, {"left_", "right_"}, {"right_", "left_"},
+      {"l", "r"},        {"r", "l"},        {"L", "R"},          {"R", "L"}};
   static const std::pair<const char*, const char*> suffixes[] = {
       {"_L", "_R"}, {"_R", "_L"}, {"_l", "_r"}, {"_r", "_l"}};
   std::vector<std::string> out;
@@ -63,6 +66,24 @@ std::vector<std::string> side_swaps(const std::string& base) {
   return out;
 }
 
+bool same_ignoring_case(const std::string& a, const std::string& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+  }
+  return true;
+}
+
+// The joint named `name`, else the one named so but for letter case (marker sets mix them:
+// OpenCap's "r_knee" and "L_knee").
+std::optional<std::size_t> find_side(const Skeleton& skeleton, const std::string& name) {
+  if (auto exact = skeleton.find(name)) return exact;
+  for (std::size_t j = 0; j < skeleton.size(); ++j) {
+    if (same_ignoring_case(skeleton.name(j), name)) return j;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::vector<std::size_t> mirror_joints(const Skeleton& skeleton) {
@@ -73,7 +94,7 @@ std::vector<std::size_t> mirror_joints(const Skeleton& skeleton) {
     const std::size_t colon = name.rfind(':');
     const std::string prefix = colon == std::string::npos ? "" : name.substr(0, colon + 1);
     for (const std::string& swapped : side_swaps(name.substr(prefix.size()))) {
-      if (const auto partner = skeleton.find(prefix + swapped); partner && *partner != j) {
+      if (const auto partner = find_side(skeleton, prefix + swapped); partner && *partner != j) {
         out[j] = *partner;
         break;
       }

@@ -188,7 +188,7 @@ TEST_CASE("manifest: malformed manifests are ParseErrors naming file and line") 
   require_error<ban::ParseError>([&] { ban::io::read_manifest(dir); }, path, 2);
   write("a.amc\ta\tx\t10\t120\t31\ttest\tamc\t01\tasf/01.asf\n");
   require_error<ban::ParseError>([&] { ban::io::read_manifest(dir); }, path, 2);
-  write("a.amc\ta\tx\t10\t120\t31\ttrain\tc3d\t01\tasf/01.asf\n");
+  write("a.amc\ta\tx\t10\t120\t31\ttrain\tfbx\t01\tasf/01.asf\n");
   require_error<ban::ParseError>([&] { ban::io::read_manifest(dir); }, path, 2);
   write("a.amc\ta\tx\t10\t0\t31\ttrain\tamc\t01\tasf/01.asf\n");
   require_error<ban::ParseError>([&] { ban::io::read_manifest(dir); }, path, 2);

@@ -44,6 +44,12 @@ TEST_CASE("mirror_joints pairs left and right joints under every shipped naming 
   CHECK(mirror_names(mix) == std::vector<std::string>{"mixamorig:Hips", "mixamorig:LeftArm", "mixamorig:RightArm"});
   const ban::Skeleton smpl({"pelvis", "left_hip", "right_hip", "left_knee"}, {-1, 0, 0, 1});
   CHECK(mirror_names(smpl) == std::vector<std::string>{"pelvis", "right_hip", "left_hip", "left_knee"});
+  // Marker names: upper-case L/R prefixes (Plug-in Gait, CMU), and names that differ in letter
+  // case as well as side (OpenCap's "r_knee" and "L_knee"); an unpaired right marker stays.
+  const ban::Skeleton pig({"LSHO", "RSHO", "C7"}, {-1, -1, -1});
+  CHECK(mirror_names(pig) == std::vector<std::string>{"RSHO", "LSHO", "C7"});
+  const ban::Skeleton oc({"r_knee", "L_knee", "r.ASIS", "L.ASIS", "r_thigh5"}, {-1, -1, -1, -1, -1});
+  CHECK(mirror_names(oc) == std::vector<std::string>{"L_knee", "r_knee", "L.ASIS", "r.ASIS", "r_thigh5"});
   // The map is an involution.
   const std::vector<std::size_t> m = ban::mirror_joints(bn);
   for (std::size_t j = 0; j < m.size(); ++j) CHECK(m[m[j]] == j);

@@ -76,7 +76,12 @@ struct BAN_API ModelMap {
   std::vector<std::string> unmapped;  // clip joints that give no model joint at the same point
 };
 
-// Maps `clip` onto `model` (joints named as CMU-31) through the best recognised convention. nullopt
+// The map of a clip whose joint names are the model's in another order (each model joint from the
+// clip joint of its name, all 'same', no bone check); nullopt unless the two name sets are equal.
+BAN_API std::optional<ModelMap> map_by_names(const Skeleton& clip, const Skeleton& model);
+
+// Maps `clip` onto `model`: by names (map_by_names) when the clip has the model's joints in another
+// order, else (joints named as CMU-31) through the best recognised convention. nullopt
 // with the reason in *why when no convention is recognised, a model joint has no source, or the
 // bone check fails (the map would put joints at the wrong points of the body).
 BAN_API std::optional<ModelMap> map_onto_model(const Motion& clip, const Skeleton& model, std::string* why = nullptr);

@@ -38,6 +38,11 @@ struct BAN_API DatasetOptions {
   TORCH_ARG(Unit, unit) = Unit::File;  // positions of Clip::motion
   TORCH_ARG(PreprocessOptions, preprocess) = {};
   TORCH_ARG(std::size_t, max_clips) = 0;  // 0 = all (after filtering)
+  // The bones of clips whose files give none (C3D, TRC and CSV marker sets): a skeleton with the
+  // clips' marker names, e.g. the training clips' (so that validation clips share it) or a
+  // model's. Empty (the default) = ban::rigid_marker_tree over the clips read (load_clips: over
+  // every matching entry, whatever the shards, so that all ranks get the same tree).
+  TORCH_ARG(Skeleton, structure) = {};
   // Data-parallel shards (ban/train/distributed.hpp): the matching entries (after max_clips)
   // are dealt to `shard_count` shards, entry k of a shuffle seeded by `shard_seed` to shard
   // k mod shard_count, and only the clips of the shards in `shards` are read (empty = all).
@@ -57,8 +62,11 @@ struct BAN_API Clip {
   int64_t shard = 0;        // DatasetOptions::shard_count's shard this clip was dealt to
 };
 
-// Resamples, converts units and runs (a) + (b), with the local frame's joints from
-// frame_joints_for(skeleton, options.preprocess().frame()). Throws DataError for an empty clip.
+// Turns the clip Y-up (ban::resolve_up_axis: a Z-up C3D is turned), gives a clip without bones
+// options.structure() (or the rigid marker tree of the clip itself when that is empty; a
+// structure with other names is a SkeletonError), resamples, converts units and runs (a) + (b),
+// with the local frame's joints from frame_joints_for(skeleton, options.preprocess().frame()).
+// Throws DataError for an empty clip.
 BAN_API Clip prepare_clip(Motion motion, const DatasetOptions& options, std::string name = {},
                           std::string activity = {}, std::string split = "train");
 

@@ -16,6 +16,7 @@
 #include <torch/arg.h>
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,8 @@ BAN_API at::Tensor average_bone_length(const at::Tensor& positions, const at::Te
 // bone's END, so the shoulders are the ends of the clavicles ("lclavicle"/"rclavicle"; the
 // "lhumerus" joint is the elbow) and the hip joints are the ends of "lhipjoint"/"rhipjoint".
 // The hips are the fallback when the shoulders are never observed in a clip; an empty name
-// disables that fallback.
+// disables that fallback. An empty root puts the origin at the hip midpoint (else the centroid of
+// the observed joints), as in frames where the root is missing.
 struct BAN_API LocalFrameOptions {
   TORCH_ARG(std::string, root) = "root";
   TORCH_ARG(std::string, left_shoulder) = "lclavicle";
@@ -70,8 +72,17 @@ BAN_API LocalFrame estimate_local_frame(const at::Tensor& positions, const at::T
 // `wanted` when the skeleton has its root and shoulders; otherwise the joints of the skeleton's
 // recognised naming convention (ban/convention.hpp) at the same points of the body as the CMU
 // defaults (e.g. Bandai Namco: Hips, UpperArm_L/R, UpperLeg_L/R). Throws SkeletonError naming the
-// closest convention when none is recognised or it lacks the root or a shoulder.
+// closest convention when none is recognised or it lacks the root or a shoulder. A skeleton of no
+// convention (a marker set) gets marker_frame_joints when it has them.
 BAN_API LocalFrameOptions frame_joints_for(const Skeleton& skeleton, const LocalFrameOptions& wanted = {});
+
+// The local frame of a marker set, from its mirrored left/right marker names (ban::mirror_joints):
+// no root (the origin is the hip midpoint), the heading from the first pair whose name has
+// "shoulder", "sho" or "acrom" (OpenCap R_Shoulder/L_Shoulder, Plug-in Gait and CMU LSHO/RSHO),
+// the hips (and the heading when no shoulder pair exists) from the first pair with "asi", "hjc",
+// "fwt", "hip", "psi", "bwt" or "troch" (ASIS, hip joint centres, CMU LFWT/RFWT). nullopt when
+// neither exists.
+BAN_API std::optional<LocalFrameOptions> marker_frame_joints(const Skeleton& skeleton);
 
 // World → local and back for every entry (exact inverses up to rounding).
 BAN_API at::Tensor to_local(const at::Tensor& positions, const LocalFrame& frame);

@@ -45,8 +45,10 @@ class BAN_API Skeleton {
 
 // The left/right mirror of every joint: out[j] is j's partner (j itself for a centre joint). A
 // partner has the same name (after any "prefix:") with one side marker swapped: a leading
-// l/r (CMU ASF "lfemur"), Left/Right (BVH, LaFAN1, Mixamo), left_/right_ (SMPL), or a trailing
-// _L/_R or _l/_r (Bandai Namco "Hand_L"). A joint whose swapped name is absent is its own mirror.
+// l/r or L/R (CMU ASF "lfemur", marker names "LSHO"), Left/Right (BVH, LaFAN1, Mixamo),
+// left_/right_ (SMPL), or a trailing _L/_R or _l/_r (Bandai Namco "Hand_L"); a name equal but for
+// letter case counts when no exact one exists (OpenCap "r_knee" and "L_knee"). A joint whose
+// swapped name is absent is its own mirror.
 BAN_API std::vector<std::size_t> mirror_joints(const Skeleton& skeleton);
 
 }  // namespace ban

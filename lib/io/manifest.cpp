@@ -113,8 +113,8 @@ Manifest read_manifest_file(const std::string& path) {
     }
     e.joints = static_cast<int>(joints);
     if (e.split != "train" && e.split != "val") fail("split must be 'train' or 'val', got " + quote(e.split));
-    if (e.format != "amc" && e.format != "bvh" && e.format != "csv") {
-      fail("format must be amc, bvh or csv, got " + quote(e.format));
+    if (e.format != "amc" && e.format != "bvh" && e.format != "csv" && e.format != "trc" && e.format != "c3d") {
+      fail("format must be amc, bvh, csv, trc or c3d, got " + quote(e.format));
     }
     if (e.format == "amc" && e.skeleton.empty()) fail("an amc entry needs a skeleton (ASF path)");
     manifest.entries.push_back(std::move(e));
@@ -231,7 +231,7 @@ Motion read_motion(const std::string& path, const LoadOptions& options) {
 std::string main_format(const Manifest& manifest) {
   std::string best;
   std::size_t best_count = 0;
-  for (const char* format : {"amc", "bvh", "csv"}) {
+  for (const char* format : {"amc", "bvh", "csv", "trc", "c3d"}) {
     const auto n = static_cast<std::size_t>(std::count_if(manifest.entries.begin(), manifest.entries.end(),
                                                           [&](const ManifestEntry& e) { return e.format == format; }));
     if (n > best_count) best = format, best_count = n;

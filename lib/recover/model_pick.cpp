@@ -110,10 +110,11 @@ ModelPick pick_model(const Motion& clip, const std::vector<InstalledModel>& mode
   std::string why_not;
   for (const InstalledModel& m : models) {
     std::string why;
-    if (map_onto_model(clip, m.skeleton, &why)) {
+    if (auto map = map_onto_model(clip, m.skeleton, &why)) {
       pick.model = m;
       pick.by_convention = true;
-      pick.message = m.tag + " (" + fs::path(m.ban).filename().string() + "): through the naming convention";
+      pick.message = m.tag + " (" + fs::path(m.ban).filename().string() +
+                     "): " + (map->convention ? "through the naming convention" : "its joints in another order");
       return pick;
     }
     why_not += (why_not.empty() ? "" : "; ") + m.tag + ": " + difference(clip, m);

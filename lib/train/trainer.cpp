@@ -203,7 +203,9 @@ RunData load_data(const TrainerOptions& o, const DataParallel& dp, int64_t shard
   // Train and val are loaded separately so that max_clips limits each split.
   d.clips = load_clips(
       DatasetOptions(d.dopt).split("train").shard_count(shards).shards(dp.held_shards(shards)).shard_seed(o.seed()));
-  for (Clip& c : load_clips(DatasetOptions(d.dopt).split("val"))) d.clips.push_back(std::move(c));
+  // A marker set's structure comes from the training clips, and validation uses the same.
+  const Skeleton structure = d.clips.front().motion.skeleton;
+  for (Clip& c : load_clips(DatasetOptions(d.dopt).split("val").structure(structure))) d.clips.push_back(std::move(c));
   return d;
 }
 

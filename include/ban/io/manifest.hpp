@@ -12,14 +12,14 @@
 namespace ban::io {
 
 struct BAN_API ManifestEntry {
-  std::string path;  // relative to the manifest's folder
+  std::string path;  // relative to the manifest's folder (or absolute)
   std::string clip;
   std::string activity;
   long frames = 0;
   double fps = 0.0;
   int joints = 0;
   std::string split;   // "train" or "val"
-  std::string format;  // "amc" or "bvh"
+  std::string format;  // "amc", "bvh", "csv", "trc" or "c3d"
   std::string subject;
   std::string skeleton;  // ASF path relative to the manifest's folder (amc only)
   // Optional column 'unit' (mm, cm, m, in; empty or 'file' = unknown): the length unit of a file
@@ -69,7 +69,7 @@ struct BAN_API LoadOptions {
 // name up to the first '_'); IoError when none exists.
 BAN_API Motion read_motion(const std::string& path, const LoadOptions& options = {});
 
-// The format most entries have (ties: amc, then bvh, then csv); "" for an empty manifest. Loaders
+// The format most entries have (ties: amc, bvh, csv, trc, then c3d); "" for an empty manifest. Loaders
 // that need one skeleton layout use it as their default filter.
 BAN_API std::string main_format(const Manifest& manifest);
 
