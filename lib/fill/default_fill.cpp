@@ -76,15 +76,19 @@ void add_donor_fills(std::vector<EnsembleMember>& members) {
   members.back().partial = true;
 }
 
+// The fills whose dictionary or low-rank model is the clip's own observed frames. Priors are rough
+// guesses (no marker validation data was used); the probes decide wherever they can be placed.
+void add_self_fills(std::vector<EnsembleMember>& members) {
+  members.emplace_back(std::make_shared<SrL1Filler>(), 0.03, 0.01, "sr-l1");
+  members.emplace_back(std::make_shared<PcaFiller>(), 0.04, 0.04, "pca");
+  members.emplace_back(std::make_shared<LrmcFiller>(), 0.04, 0.04, "lrmc");
+}
+
 }  // namespace
 
 std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options) {
-  // Priors are rough guesses (no marker validation data was used); the probes decide wherever
-  // they can be placed.
   std::vector<EnsembleMember> classical;
-  classical.emplace_back(std::make_shared<SrL1Filler>(), 0.03, 0.01, "sr-l1");
-  classical.emplace_back(std::make_shared<PcaFiller>(), 0.04, 0.04, "pca");
-  classical.emplace_back(std::make_shared<LrmcFiller>(), 0.04, 0.04, "lrmc");
+  add_self_fills(classical);
   add_donor_fills(classical);
   classical.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
   classical.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
@@ -118,6 +122,8 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
     members.emplace_back(std::make_shared<SrL1Filler>(SrL1Filler::load_dictionary(model.dictionary, sr)), 0.028, 0.004,
                          "sr-l1");
     members.back().cost = 4.0;
+  } else {
+    add_self_fills(members);  // no training poses shipped (a marker model): the clip's own
   }
   if (options.rigid_body) add_donor_fills(members);
   members.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");

@@ -51,7 +51,8 @@ class BAN_API DefaultFiller : public GapFiller {
   // not load throws from fill()).
   explicit DefaultFiller(const DefaultFillOptions& options = {});
   // The members of `model` (ban/recover/model_pick.hpp): its BAN model, and its LSTM and pose
-  // dictionary where the set has them (a member it lacks is left out).
+  // dictionary where the set has them (a missing LSTM is left out; without a dictionary, SR-L1,
+  // PCA and LRMC over the clip's own frames join, as in the classical ensemble).
   DefaultFiller(const InstalledModel& model, const DefaultFillOptions& options);
   std::string name() const override { return "ensemble"; }
   // A clip fits the model when its joint names are the model's (in any order is not enough: the

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Trains the OpenCap 51-marker BAN model (issue 13's learned marker model) on
+# scripts/marker_split.py's split: subjects A, B and D train, E validates, C and F are held out.
+# The recipe of the CMU and Bandai Namco models where it applies (rotations, one learning-rate
+# schedule: minutes on one core 40 + 20 + 10 at lr 1e-3, 3e-4, 1e-4), at 50 fps so that a
+# 128-frame window spans 2.56 s (the longest evaluated gap is 2 s), without mirroring (the set has
+# right-only markers such as r_thigh5, which a mirror would put on the wrong leg). Every stage
+# checkpoints and resumes: run the script again after an interruption and it continues.
+#
+#   scripts/train_markers.sh WORK_DIR [BAN]      (BAN: the ban executable; default build/bin/ban)
+#
+# Writes WORK_DIR/split and WORK_DIR/ban-opencap51.pt with its JSONL log.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+work=${1:?usage: train_markers.sh WORK_DIR [BAN]}
+ban=${2:-$root/build/bin/ban}
+mkdir -p "$work"
+[[ -f "$work/split/train/manifest.tsv" ]] || "$root/scripts/marker_split.py" "$work/split"
+
+stage() {  # stage OUT N LR MINUTES ARGS...: one resumable training stage
+  local out=$1 n=$2 lr=$3 minutes=$4; shift 4
+  [[ -e "$out.stage$n" ]] && return 0
+  local resume=()
+  [[ -e "$out.train" ]] && resume=(--resume)
+  "$ban" train --data "$work/split/train" --out "$out" --log "$out.log.jsonl" --lr "$lr" --max-minutes "$minutes" "${resume[@]}" "$@"
+  touch "$out.stage$n"
+}
+out=$work/ban-opencap51.pt
+args=(--architecture ban --preset cpu --fps 50 --window 128 --stride 8 --no-mirror --rotate 0.3)
+stage "$out" 1 1e-3 40 "${args[@]}"
+stage "$out" 2 3e-4 20 "${args[@]}"
+stage "$out" 3 1e-4 10 "${args[@]}"
+echo "model: $out"
