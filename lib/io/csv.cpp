@@ -73,166 +73,231 @@ void read_comment(std::string_view body, const LineCursor& cur, Motion& motion, 
   }
 }
 
-Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const Skeleton* skeleton) {
-  LineCursor cur(bytes, source);
-  Motion motion;
-  motion.source = source;
-  bool have_fps = false, have_units = false, have_scale = false;
+// Reads a CSV buffer: '#' comments, one header line of <joint>_x/_y/_z columns, then data rows.
+class CsvReader {
+ public:
+  CsvReader(std::string_view bytes, const std::string& source, const Skeleton* skeleton)
+      : bytes_(bytes), cur_(bytes, source), source_(source), skeleton_(skeleton) {
+    motion_.source = source;
+  }
+  Motion read();
+
+ private:
+  void read_header();
+  std::vector<std::string> header_joints(std::unordered_map<std::string, std::size_t>& joint_index);
+  void map_columns(const std::unordered_map<std::string, std::size_t>& joint_index);
+  void read_row();
+  void check_consecutive(long frame) const;
+  void read_cells();
+  void store_row();
+  void finish() const;
+
+  std::string_view bytes_;
+  LineCursor cur_;
+  const std::string& source_;
+  const Skeleton* skeleton_;
+  Motion motion_;
+  bool have_fps_ = false, have_units_ = false, have_scale_ = false;
 
   // Column layout, from the header.
-  std::size_t columns = 0;
-  std::vector<int> column_joint;  // output joint per column (-1 for the frame column)
-  std::vector<int> column_axis;
-  std::size_t header_line = 0;
-  std::size_t nj = 0;
-  std::vector<std::string_view> cells;
-  std::vector<std::string> csv_joints;
+  std::size_t columns_ = 0;
+  std::vector<int> column_joint_;  // output joint per column (-1 for the frame column)
+  std::vector<int> column_axis_;
+  std::size_t header_line_ = 0;
+  std::size_t nj_ = 0;
+  std::vector<std::string_view> cells_;
 
-  std::vector<double> row_values;
-  std::vector<std::uint8_t> row_present;
-  long last_frame = 0;  // the previous row's frame number
-  std::size_t frames = 0;
+  std::vector<double> row_values_;
+  std::vector<std::uint8_t> row_present_;
+  long last_frame_ = 0;  // the previous row's frame number
+  std::size_t frames_ = 0;
+};
 
+Motion CsvReader::read() {
   std::string_view line;
-  while (cur.next(line)) {
+  while (cur_.next(line)) {
     const std::string_view body = detail::trim(line);
     if (body.empty()) continue;
     if (body.front() == '#') {
-      read_comment(body, cur, motion, have_fps, have_units, have_scale);
+      read_comment(body, cur_, motion_, have_fps_, have_units_, have_scale_);
       continue;
     }
-    split_commas(body, cells);
-    if (header_line == 0) {
-      header_line = cur.line_number();
-      if (cells[0] != "frame") {
-        throw ParseError("the first column must be 'frame', got " + quote(cells[0]), source, header_line);
-      }
-      columns = cells.size();
-      if (columns == 1) throw ParseError("header has no joint columns", source, header_line);
-      if ((columns - 1) / 3 > detail::kMaxJoints) {
-        throw LimitError("more than " + std::to_string(detail::kMaxJoints) + " joints", source, header_line);
-      }
-      column_joint.assign(columns, -1);
-      column_axis.assign(columns, -1);
-      std::unordered_map<std::string, std::size_t> joint_index;
-      std::vector<std::array<int, 3>> have;
-      for (std::size_t c = 1; c < columns; ++c) {
-        const std::string_view name = cells[c];
-        const std::size_t us = name.rfind('_');
-        if (us == std::string_view::npos || us == 0 || us + 2 != name.size() || name[us + 1] < 'x' ||
-            name[us + 1] > 'z') {
-          throw ParseError("column " + std::to_string(c + 1) + " " + quote(name) + " is not <joint>_x, _y or _z",
-                           source, header_line);
-        }
-        const std::string joint = detail::utf8_name(name.substr(0, us));
-        auto [it, added] = joint_index.emplace(joint, csv_joints.size());
-        if (added) {
-          csv_joints.push_back(joint);
-          have.push_back({-1, -1, -1});
-        }
-        const int axis = name[us + 1] - 'x';
-        int& slot = have[it->second][static_cast<std::size_t>(axis)];
-        if (slot >= 0) throw ParseError("duplicate column " + quote(name), source, header_line);
-        slot = static_cast<int>(c);
-        column_axis[c] = axis;
-      }
-      for (std::size_t j = 0; j < csv_joints.size(); ++j) {
-        for (int a = 0; a < 3; ++a) {
-          if (have[j][static_cast<std::size_t>(a)] < 0) {
-            throw ParseError(
-                "joint " + quote(csv_joints[j]) + " has no _" + std::string(1, static_cast<char>('x' + a)) + " column",
-                source, header_line);
-          }
-        }
-      }
-      if (skeleton) {
-        motion.skeleton = *skeleton;
-      } else {
-        motion.skeleton = Skeleton(csv_joints, std::vector<int>(csv_joints.size(), -1));
-      }
-      nj = motion.skeleton.size();
-      for (std::size_t c = 1; c < columns; ++c) {
-        const std::string_view name = cells[c];
-        const std::string joint = detail::utf8_name(name.substr(0, name.rfind('_')));
-        if (skeleton) {
-          auto found = skeleton->find(joint);
-          if (!found) {
-            throw SkeletonError("joint " + quote(joint) + " is not in the skeleton", source, header_line);
-          }
-          column_joint[c] = static_cast<int>(*found);
-        } else {
-          column_joint[c] = static_cast<int>(joint_index.at(joint));
-        }
-      }
-      row_values.resize(nj * 3);
-      row_present.resize(nj * 3);
-      continue;
+    split_commas(body, cells_);
+    if (header_line_ == 0) {
+      read_header();
+    } else {
+      read_row();
     }
+  }
+  finish();
+  return std::move(motion_);
+}
 
-    // A data row.
-    if (cells.size() != columns) {
-      throw ParseError("row has " + std::to_string(cells.size()) + " cells, the header has " + std::to_string(columns),
-                       source, cur.line_number());
-    }
-    long frame = 0;
-    if (!detail::parse_long(cells[0], frame)) {
-      throw ParseError("frame must be an integer, got " + quote(cells[0]), source, cur.line_number());
-    }
-    if (frames == 0) {
-      motion.first_frame = frame;
-    } else if (last_frame == std::numeric_limits<long>::max() || frame != last_frame + 1) {
-      const std::string expected =
-          last_frame == std::numeric_limits<long>::max() ? "none" : std::to_string(last_frame + 1);
-      throw ParseError(
-          "frame " + std::to_string(frame) + " where " + expected + " was expected (frames must be consecutive)",
-          source, cur.line_number());
-    }
-    last_frame = frame;
-    if (frames >= detail::kMaxFrames || (frames + 1) * nj > detail::kMaxFrameJointValues) {
-      throw LimitError("more than " + std::to_string(detail::kMaxFrames) + " frames", source, cur.line_number());
-    }
-    std::fill(row_present.begin(), row_present.end(), 0);
-    for (std::size_t c = 1; c < columns; ++c) {
-      const std::string_view cell = cells[c];
-      const std::size_t k = static_cast<std::size_t>(column_joint[c]) * 3 + static_cast<std::size_t>(column_axis[c]);
-      if (cell.empty() || is_nan_text(cell)) continue;
-      double v = 0.0;
-      if (!detail::parse_double(cell, v)) {
-        throw ParseError("column " + std::to_string(c + 1) + " is not a number: " + quote(cell), source,
-                         cur.line_number());
-      }
-      if (!std::isfinite(v)) {
-        throw ParseError("column " + std::to_string(c + 1) + " is infinite: " + quote(cell), source, cur.line_number());
-      }
-      row_values[k] = v;
-      row_present[k] = 1;
-    }
-    const std::size_t base = motion.positions.size();
-    motion.positions.resize(base + nj * 3, std::numeric_limits<double>::quiet_NaN());
-    motion.observed.resize(frames * nj + nj, 0);
-    for (std::size_t j = 0; j < nj; ++j) {
-      const int count = row_present[j * 3] + row_present[j * 3 + 1] + row_present[j * 3 + 2];
-      if (count == 0) continue;
-      if (count != 3) {
-        throw ParseError("joint " + quote(motion.skeleton.name(j)) + " has only " + std::to_string(count) +
-                             " of its 3 values (a joint is missing only when all 3 cells are empty or nan)",
-                         source, cur.line_number());
-      }
-      for (int a = 0; a < 3; ++a)
-        motion.positions[base + j * 3 + static_cast<std::size_t>(a)] = row_values[j * 3 + static_cast<std::size_t>(a)];
-      motion.observed[frames * nj + j] = 1;
-    }
-    ++frames;
+void CsvReader::read_header() {
+  header_line_ = cur_.line_number();
+  if (cells_[0] != "frame") {
+    throw ParseError("the first column must be 'frame', got " + quote(cells_[0]), source_, header_line_);
   }
-  const std::size_t last = std::max<std::size_t>(cur.line_number(), 1);
-  if (header_line == 0) {
-    throw ParseError(bytes.empty() ? "empty CSV file" : "CSV file has no header line", source, last);
+  columns_ = cells_.size();
+  if (columns_ == 1) throw ParseError("header has no joint columns", source_, header_line_);
+  if ((columns_ - 1) / 3 > detail::kMaxJoints) {
+    throw LimitError("more than " + std::to_string(detail::kMaxJoints) + " joints", source_, header_line_);
   }
-  if (frames == 0) throw ParseError("CSV file has no data rows", source, last);
-  if (have_scale && motion.unit != Unit::File) {
-    throw ParseError("file_unit_metres is only meaningful with units=file", source, last);
+  column_joint_.assign(columns_, -1);
+  column_axis_.assign(columns_, -1);
+  std::unordered_map<std::string, std::size_t> joint_index;
+  const std::vector<std::string> csv_joints = header_joints(joint_index);
+  if (skeleton_) {
+    motion_.skeleton = *skeleton_;
+  } else {
+    motion_.skeleton = Skeleton(csv_joints, std::vector<int>(csv_joints.size(), -1));
   }
-  return motion;
+  nj_ = motion_.skeleton.size();
+  map_columns(joint_index);
+  row_values_.resize(nj_ * 3);
+  row_present_.resize(nj_ * 3);
+}
+
+// The joints the header names, in order of first column (`joint_index`: name -> position), each
+// with exactly one _x, _y and _z column; sets column_axis_.
+std::vector<std::string> CsvReader::header_joints(std::unordered_map<std::string, std::size_t>& joint_index) {
+  std::vector<std::string> csv_joints;
+  std::vector<std::array<int, 3>> have;
+  for (std::size_t c = 1; c < columns_; ++c) {
+    const std::string_view name = cells_[c];
+    const std::size_t us = name.rfind('_');
+    if (us == std::string_view::npos || us == 0 || us + 2 != name.size() || name[us + 1] < 'x' || name[us + 1] > 'z') {
+      throw ParseError("column " + std::to_string(c + 1) + " " + quote(name) + " is not <joint>_x, _y or _z", source_,
+                       header_line_);
+    }
+    const std::string joint = detail::utf8_name(name.substr(0, us));
+    auto [it, added] = joint_index.emplace(joint, csv_joints.size());
+    if (added) {
+      csv_joints.push_back(joint);
+      have.push_back({-1, -1, -1});
+    }
+    const int axis = name[us + 1] - 'x';
+    int& slot = have[it->second][static_cast<std::size_t>(axis)];
+    if (slot >= 0) throw ParseError("duplicate column " + quote(name), source_, header_line_);
+    slot = static_cast<int>(c);
+    column_axis_[c] = axis;
+  }
+  for (std::size_t j = 0; j < csv_joints.size(); ++j) {
+    for (int a = 0; a < 3; ++a) {
+      if (have[j][static_cast<std::size_t>(a)] < 0) {
+        throw ParseError(
+            "joint " + quote(csv_joints[j]) + " has no _" + std::string(1, static_cast<char>('x' + a)) + " column",
+            source_, header_line_);
+      }
+    }
+  }
+  return csv_joints;
+}
+
+// column_joint_: each column's joint in the output skeleton (the given one, or the header's).
+void CsvReader::map_columns(const std::unordered_map<std::string, std::size_t>& joint_index) {
+  for (std::size_t c = 1; c < columns_; ++c) {
+    const std::string_view name = cells_[c];
+    const std::string joint = detail::utf8_name(name.substr(0, name.rfind('_')));
+    if (skeleton_) {
+      auto found = skeleton_->find(joint);
+      if (!found) {
+        throw SkeletonError("joint " + quote(joint) + " is not in the skeleton", source_, header_line_);
+      }
+      column_joint_[c] = static_cast<int>(*found);
+    } else {
+      column_joint_[c] = static_cast<int>(joint_index.at(joint));
+    }
+  }
+}
+
+// A data row.
+void CsvReader::read_row() {
+  if (cells_.size() != columns_) {
+    throw ParseError("row has " + std::to_string(cells_.size()) + " cells, the header has " + std::to_string(columns_),
+                     source_, cur_.line_number());
+  }
+  long frame = 0;
+  if (!detail::parse_long(cells_[0], frame)) {
+    throw ParseError("frame must be an integer, got " + quote(cells_[0]), source_, cur_.line_number());
+  }
+  if (frames_ == 0) {
+    motion_.first_frame = frame;
+  } else {
+    check_consecutive(frame);
+  }
+  last_frame_ = frame;
+  if (frames_ >= detail::kMaxFrames || (frames_ + 1) * nj_ > detail::kMaxFrameJointValues) {
+    throw LimitError("more than " + std::to_string(detail::kMaxFrames) + " frames", source_, cur_.line_number());
+  }
+  read_cells();
+  store_row();
+  ++frames_;
+}
+
+// Every row after the first must follow the previous one.
+void CsvReader::check_consecutive(long frame) const {
+  if (last_frame_ == std::numeric_limits<long>::max() || frame != last_frame_ + 1) {
+    const std::string expected =
+        last_frame_ == std::numeric_limits<long>::max() ? "none" : std::to_string(last_frame_ + 1);
+    throw ParseError(
+        "frame " + std::to_string(frame) + " where " + expected + " was expected (frames must be consecutive)", source_,
+        cur_.line_number());
+  }
+}
+
+// The row's numbers into row_values_ / row_present_ (empty and nan cells are absent).
+void CsvReader::read_cells() {
+  std::fill(row_present_.begin(), row_present_.end(), 0);
+  for (std::size_t c = 1; c < columns_; ++c) {
+    const std::string_view cell = cells_[c];
+    const std::size_t k = static_cast<std::size_t>(column_joint_[c]) * 3 + static_cast<std::size_t>(column_axis_[c]);
+    if (cell.empty() || is_nan_text(cell)) continue;
+    double v = 0.0;
+    if (!detail::parse_double(cell, v)) {
+      throw ParseError("column " + std::to_string(c + 1) + " is not a number: " + quote(cell), source_,
+                       cur_.line_number());
+    }
+    if (!std::isfinite(v)) {
+      throw ParseError("column " + std::to_string(c + 1) + " is infinite: " + quote(cell), source_, cur_.line_number());
+    }
+    row_values_[k] = v;
+    row_present_[k] = 1;
+  }
+}
+
+// Appends the row as a frame: a joint with all 3 values is observed, one with none is missing.
+void CsvReader::store_row() {
+  const std::size_t base = motion_.positions.size();
+  motion_.positions.resize(base + nj_ * 3, std::numeric_limits<double>::quiet_NaN());
+  motion_.observed.resize(frames_ * nj_ + nj_, 0);
+  for (std::size_t j = 0; j < nj_; ++j) {
+    const int count = row_present_[j * 3] + row_present_[j * 3 + 1] + row_present_[j * 3 + 2];
+    if (count == 0) continue;
+    if (count != 3) {
+      throw ParseError("joint " + quote(motion_.skeleton.name(j)) + " has only " + std::to_string(count) +
+                           " of its 3 values (a joint is missing only when all 3 cells are empty or nan)",
+                       source_, cur_.line_number());
+    }
+    for (int a = 0; a < 3; ++a)
+      motion_.positions[base + j * 3 + static_cast<std::size_t>(a)] = row_values_[j * 3 + static_cast<std::size_t>(a)];
+    motion_.observed[frames_ * nj_ + j] = 1;
+  }
+}
+
+void CsvReader::finish() const {
+  const std::size_t last = std::max<std::size_t>(cur_.line_number(), 1);
+  if (header_line_ == 0) {
+    throw ParseError(bytes_.empty() ? "empty CSV file" : "CSV file has no header line", source_, last);
+  }
+  if (frames_ == 0) throw ParseError("CSV file has no data rows", source_, last);
+  if (have_scale_ && motion_.unit != Unit::File) {
+    throw ParseError("file_unit_metres is only meaningful with units=file", source_, last);
+  }
+}
+
+Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const Skeleton* skeleton) {
+  return CsvReader(bytes, source, skeleton).read();
 }
 
 }  // namespace
