@@ -26,6 +26,208 @@ bool same_name(std::string_view a, std::string_view b) { return detail::iequals(
 
 std::size_t type_bytes(DataType t) { return t == DataType::Char ? 1 : static_cast<std::size_t>(t); }
 
+// Reads the parameter section: its 4-byte start, the group and parameter records, then files
+// each parameter under its group. Errors are ParseErrors at the byte they are about.
+class ParameterReader {
+ public:
+  ParameterReader(std::string_view bytes, const std::string& source)
+      : b_(reinterpret_cast<const unsigned char*>(bytes.data())), size_(bytes.size()), source_(source) {}
+  Parameters read(std::size_t start);
+
+ private:
+  void read_start(std::size_t start);
+  bool read_record();
+  void need(std::size_t n, const char* what) const;
+  void read_group(std::string name, int id, bool locked);
+  void read_parameter(std::string name, int id, bool locked);
+  std::size_t next_record(std::int16_t next, std::size_t offset_at, std::size_t end_of_record, bool parameter);
+  void file_parameters();
+
+  const unsigned char* b_;
+  std::size_t size_;
+  const std::string& source_;
+  Parameters out_;
+  std::map<int, std::size_t> group_index_;  // id -> index in out_.groups
+  std::vector<Parameter> params_;
+  std::size_t pos_ = 0;
+  std::size_t record_ = 0;  // where the record being read starts
+};
+
+Parameters ParameterReader::read(std::size_t start) {
+  read_start(start);
+  pos_ = start + 4;
+  // The records end at a zero name length or group id, a zero offset, or the end of the file
+  // (some writers leave the rest of the last block unterminated).
+  bool more = true;
+  while (more && pos_ + 2 <= size_) more = read_record();
+  file_parameters();
+  return std::move(out_);
+}
+
+// Bytes 1 to 4: first block, key, number of blocks, processor type.
+void ParameterReader::read_start(std::size_t start) {
+  if (start > size_ || size_ - start < 4) {
+    fail(start, "the parameter section starts past the end of the file (" + std::to_string(size_) + " bytes)", source_);
+  }
+  out_.first_byte = b_[start];
+  out_.key = b_[start + 1];
+  out_.blocks = b_[start + 2];
+  const unsigned char proc = b_[start + 3];
+  if (proc < 84 || proc > 86) {
+    fail(start + 3, "unknown processor type " + std::to_string(proc) + " (84 Intel, 85 DEC, 86 MIPS)", source_);
+  }
+  out_.processor = static_cast<Processor>(proc);
+}
+
+// The record at pos_; false when the records end (here, or with this one).
+bool ParameterReader::read_record() {
+  record_ = pos_;
+  const auto name_len_signed = static_cast<std::int8_t>(b_[pos_]);
+  const auto id = static_cast<std::int8_t>(b_[pos_ + 1]);
+  if (name_len_signed == 0 || id == 0) return false;
+  const bool locked = name_len_signed < 0;
+  const std::size_t name_len = static_cast<std::size_t>(locked ? -static_cast<int>(name_len_signed) : name_len_signed);
+  pos_ += 2;
+  need(name_len + 2, "the name");
+  std::string name(reinterpret_cast<const char*>(b_ + pos_), name_len);
+  pos_ += name_len;
+  const std::size_t offset_at = pos_;
+  const std::int16_t next = get_i16(out_.processor, b_ + pos_);
+  pos_ += 2;
+  if (id < 0) {
+    read_group(std::move(name), -static_cast<int>(id), locked);
+  } else {
+    read_parameter(std::move(name), id, locked);
+  }
+  if (next == 0) return false;  // the last record
+  pos_ = next_record(next, offset_at, pos_, id > 0);
+  return true;
+}
+
+// A ParseError unless n more bytes follow pos_.
+void ParameterReader::need(std::size_t n, const char* what) const {
+  if (size_ - pos_ < n) {
+    fail(pos_,
+         std::string("the parameter section ends inside ") + what + " of the record at byte " +
+             std::to_string(record_) + " (the file has " + std::to_string(size_) + " bytes)",
+         source_);
+  }
+}
+
+// The rest of a group record: description length and description.
+void ParameterReader::read_group(std::string name, int id, bool locked) {
+  Group g;
+  g.name = std::move(name);
+  g.id = id;
+  g.locked = locked;
+  g.offset = record_;
+  need(1, "the description length");
+  const std::size_t dlen = b_[pos_++];
+  need(dlen, "the description");
+  g.description.assign(reinterpret_cast<const char*>(b_ + pos_), dlen);
+  pos_ += dlen;
+  if (group_index_.count(g.id)) {
+    fail(record_, "group id " + std::to_string(g.id) + " (" + detail::quote(g.name) + ") is defined twice", source_);
+  }
+  for (const Group& other : out_.groups) {
+    if (same_name(other.name, g.name)) fail(record_, "group " + detail::quote(g.name) + " is defined twice", source_);
+  }
+  group_index_[g.id] = out_.groups.size();
+  out_.groups.push_back(std::move(g));
+}
+
+// The rest of a parameter record: type, dimensions, data, description.
+void ParameterReader::read_parameter(std::string name, int id, bool locked) {
+  Parameter p;
+  p.name = std::move(name);
+  p.group_id = id;
+  p.locked = locked;
+  p.offset = record_;
+  need(2, "the type and dimensions");
+  const auto type = static_cast<std::int8_t>(b_[pos_]);
+  if (type != -1 && type != 1 && type != 2 && type != 4) {
+    fail(pos_,
+         "parameter " + detail::quote(p.name) + " has unknown data type " + std::to_string(type) + " (-1, 1, 2 or 4)",
+         source_);
+  }
+  p.type = static_cast<DataType>(type);
+  const std::size_t ndims = b_[pos_ + 1];
+  pos_ += 2;
+  if (ndims > 7) {
+    fail(pos_ - 1, "parameter " + detail::quote(p.name) + " has " + std::to_string(ndims) + " dimensions (7 at most)",
+         source_);
+  }
+  need(ndims, "the dimensions");
+  p.dimensions.assign(b_ + pos_, b_ + pos_ + ndims);
+  pos_ += ndims;
+  const std::size_t n = p.count() * type_bytes(p.type);
+  need(n, "the data");
+  p.data_offset = pos_;
+  p.data.assign(b_ + pos_, b_ + pos_ + n);
+  pos_ += n;
+  // Some writers end the last record without a description length byte.
+  if (pos_ < size_) {
+    const std::size_t dlen = b_[pos_++];
+    need(dlen, "the description");
+    p.description.assign(reinterpret_cast<const char*>(b_ + pos_), dlen);
+    pos_ += dlen;
+  }
+  params_.push_back(std::move(p));
+}
+
+// Where the next record starts: `next` bytes from offset_at, checked against this record (which
+// ends at end_of_record) and the end of the file.
+std::size_t ParameterReader::next_record(std::int16_t next, std::size_t offset_at, std::size_t end_of_record,
+                                         bool parameter) {
+  if (next < 0) {
+    fail(offset_at, "the offset to the next parameter record is negative (" + std::to_string(next) + ")", source_);
+  }
+  const std::size_t next_pos = offset_at + static_cast<std::size_t>(next);
+  if (next_pos < end_of_record) {
+    // Some writers' offsets skip the description; pointing into the name, type, dimensions
+    // or data is an overlap.
+    const Parameter* last = (parameter && !params_.empty()) ? &params_.back() : nullptr;
+    const std::size_t minimum = last ? last->data_offset + last->data.size() : offset_at + 2;
+    if (next_pos < minimum) {
+      fail(offset_at,
+           "the offset to the next parameter record (" + std::to_string(next) +
+               ") points into this record, which ends at byte " + std::to_string(end_of_record),
+           source_);
+    }
+    if (last)
+      params_.back().description.clear();
+    else
+      out_.groups.back().description.clear();
+  }
+  if (next_pos > size_) {
+    fail(offset_at,
+         "the offset to the next parameter record (" + std::to_string(next) + ") points past the end of the file (" +
+             std::to_string(size_) + " bytes)",
+         source_);
+  }
+  return next_pos;
+}
+
+// Each parameter into its group, in file order.
+void ParameterReader::file_parameters() {
+  for (Parameter& p : params_) {
+    auto it = group_index_.find(p.group_id);
+    if (it == group_index_.end()) {
+      fail(p.offset,
+           "parameter " + detail::quote(p.name) + " belongs to group id " + std::to_string(p.group_id) +
+               ", which is not defined",
+           source_);
+    }
+    Group& g = out_.groups[it->second];
+    for (const Parameter& other : g.parameters) {
+      if (same_name(other.name, p.name)) {
+        fail(p.offset, "parameter " + detail::quote(g.name + ":" + p.name) + " is defined twice", source_);
+      }
+    }
+    g.parameters.push_back(std::move(p));
+  }
+}
+
 }  // namespace
 
 std::size_t Parameter::count() const noexcept {
@@ -157,158 +359,7 @@ void Parameters::set(std::string_view group, Parameter p) {
 }
 
 Parameters Parameters::parse(std::string_view bytes, std::size_t start, const std::string& source) {
-  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
-  const std::size_t size = bytes.size();
-  if (start > size || size - start < 4) {
-    fail(start, "the parameter section starts past the end of the file (" + std::to_string(size) + " bytes)", source);
-  }
-  Parameters out;
-  out.first_byte = b[start];
-  out.key = b[start + 1];
-  out.blocks = b[start + 2];
-  const unsigned char proc = b[start + 3];
-  if (proc < 84 || proc > 86) {
-    fail(start + 3, "unknown processor type " + std::to_string(proc) + " (84 Intel, 85 DEC, 86 MIPS)", source);
-  }
-  out.processor = static_cast<Processor>(proc);
-  const Processor pr = out.processor;
-
-  std::map<int, std::size_t> group_index;  // id -> index in out.groups
-  std::vector<Parameter> params;
-  std::size_t pos = start + 4;
-  // The records end at a zero name length or group id, a zero offset, or the end of the file
-  // (some writers leave the rest of the last block unterminated).
-  while (pos + 2 <= size) {
-    const std::size_t record = pos;
-    const auto name_len_signed = static_cast<std::int8_t>(b[pos]);
-    const auto id = static_cast<std::int8_t>(b[pos + 1]);
-    if (name_len_signed == 0 || id == 0) break;
-    const bool locked = name_len_signed < 0;
-    const std::size_t name_len =
-        static_cast<std::size_t>(locked ? -static_cast<int>(name_len_signed) : name_len_signed);
-    pos += 2;
-    auto need = [&](std::size_t n, const char* what) {
-      if (size - pos < n) {
-        fail(pos,
-             std::string("the parameter section ends inside ") + what + " of the record at byte " +
-                 std::to_string(record) + " (the file has " + std::to_string(size) + " bytes)",
-             source);
-      }
-    };
-    need(name_len + 2, "the name");
-    std::string name(reinterpret_cast<const char*>(b + pos), name_len);
-    pos += name_len;
-    const std::size_t offset_at = pos;
-    const std::int16_t next = get_i16(pr, b + pos);
-    pos += 2;
-    std::size_t end_of_record = 0;
-    if (id < 0) {
-      Group g;
-      g.name = std::move(name);
-      g.id = -static_cast<int>(id);
-      g.locked = locked;
-      g.offset = record;
-      need(1, "the description length");
-      const std::size_t dlen = b[pos++];
-      need(dlen, "the description");
-      g.description.assign(reinterpret_cast<const char*>(b + pos), dlen);
-      pos += dlen;
-      end_of_record = pos;
-      if (group_index.count(g.id)) {
-        fail(record, "group id " + std::to_string(g.id) + " (" + detail::quote(g.name) + ") is defined twice", source);
-      }
-      for (const Group& other : out.groups) {
-        if (same_name(other.name, g.name)) fail(record, "group " + detail::quote(g.name) + " is defined twice", source);
-      }
-      group_index[g.id] = out.groups.size();
-      out.groups.push_back(std::move(g));
-    } else {
-      Parameter p;
-      p.name = std::move(name);
-      p.group_id = id;
-      p.locked = locked;
-      p.offset = record;
-      need(2, "the type and dimensions");
-      const auto type = static_cast<std::int8_t>(b[pos]);
-      if (type != -1 && type != 1 && type != 2 && type != 4) {
-        fail(pos,
-             "parameter " + detail::quote(p.name) + " has unknown data type " + std::to_string(type) +
-                 " (-1, 1, 2 or 4)",
-             source);
-      }
-      p.type = static_cast<DataType>(type);
-      const std::size_t ndims = b[pos + 1];
-      pos += 2;
-      if (ndims > 7) {
-        fail(pos - 1,
-             "parameter " + detail::quote(p.name) + " has " + std::to_string(ndims) + " dimensions (7 at most)",
-             source);
-      }
-      need(ndims, "the dimensions");
-      p.dimensions.assign(b + pos, b + pos + ndims);
-      pos += ndims;
-      const std::size_t n = p.count() * type_bytes(p.type);
-      need(n, "the data");
-      p.data_offset = pos;
-      p.data.assign(b + pos, b + pos + n);
-      pos += n;
-      // Some writers end the last record without a description length byte.
-      if (pos < size) {
-        const std::size_t dlen = b[pos++];
-        need(dlen, "the description");
-        p.description.assign(reinterpret_cast<const char*>(b + pos), dlen);
-        pos += dlen;
-      }
-      end_of_record = pos;
-      params.push_back(std::move(p));
-    }
-    if (next == 0) break;  // the last record
-    if (next < 0) {
-      fail(offset_at, "the offset to the next parameter record is negative (" + std::to_string(next) + ")", source);
-    }
-    const std::size_t next_pos = offset_at + static_cast<std::size_t>(next);
-    if (next_pos < end_of_record) {
-      // Some writers' offsets skip the description; pointing into the name, type, dimensions
-      // or data is an overlap.
-      const Parameter* last = (id > 0 && !params.empty()) ? &params.back() : nullptr;
-      const std::size_t minimum = last ? last->data_offset + last->data.size() : offset_at + 2;
-      if (next_pos < minimum) {
-        fail(offset_at,
-             "the offset to the next parameter record (" + std::to_string(next) +
-                 ") points into this record, which ends at byte " + std::to_string(end_of_record),
-             source);
-      }
-      if (last)
-        params.back().description.clear();
-      else
-        out.groups.back().description.clear();
-    }
-    if (next_pos > size) {
-      fail(offset_at,
-           "the offset to the next parameter record (" + std::to_string(next) + ") points past the end of the file (" +
-               std::to_string(size) + " bytes)",
-           source);
-    }
-    pos = next_pos;
-  }
-
-  for (Parameter& p : params) {
-    auto it = group_index.find(p.group_id);
-    if (it == group_index.end()) {
-      fail(p.offset,
-           "parameter " + detail::quote(p.name) + " belongs to group id " + std::to_string(p.group_id) +
-               ", which is not defined",
-           source);
-    }
-    Group& g = out.groups[it->second];
-    for (const Parameter& other : g.parameters) {
-      if (same_name(other.name, p.name)) {
-        fail(p.offset, "parameter " + detail::quote(g.name + ":" + p.name) + " is defined twice", source);
-      }
-    }
-    g.parameters.push_back(std::move(p));
-  }
-  return out;
+  return ParameterReader(bytes, source).read(start);
 }
 
 std::string Parameters::encode() {
