@@ -69,13 +69,8 @@ float to_float(double v, const std::string& name, std::size_t frame, const std::
   return static_cast<float>(v);
 }
 
-}  // namespace
-
-File File::read(const std::string& path) { return parse(detail::read_file_bytes(path), path); }
-
-File File::parse(std::string_view bytes, const std::string& source) {
-  File file;
-  file.source = source;
+// Where the parameter section starts, from header bytes 1 and 2 (key 0x50, block number).
+std::size_t parameter_start(std::string_view bytes, const std::string& source) {
   if (bytes.size() < Header::kBytes) {
     fail(bytes.size(), "the file ends inside the 512-byte C3D header (" + std::to_string(bytes.size()) + " bytes)",
          source);
@@ -89,14 +84,11 @@ File File::parse(std::string_view bytes, const std::string& source) {
   if (b[0] < 2)
     fail(0, "the parameter section is said to start in block " + std::to_string(b[0]) + " (the header is block 1)",
          source);
-  const std::size_t pstart = (static_cast<std::size_t>(b[0]) - 1) * 512;
-  file.parameters = Parameters::parse(bytes, pstart, source);
-  const Parameters& ps = file.parameters;
-  const Processor pr = ps.processor;
-  file.header = Header::parse(bytes, pr, source);
-  const Header& h = file.header;
+  return (static_cast<std::size_t>(b[0]) - 1) * 512;
+}
 
-  // Points per frame: header word 2 and POINT:USED must agree.
+// Points per frame: header word 2 and POINT:USED must agree.
+std::size_t point_count(const Parameters& ps, const Header& h, const std::string& source) {
   std::size_t points = h.points, at = 0;
   std::size_t used = 0;
   if (count_of(ps, "POINT", "USED", used, at) && used != points) {
@@ -105,14 +97,23 @@ File File::parse(std::string_view bytes, const std::string& source) {
              std::to_string(points),
          source);
   }
-  // Storage: the sign of POINT:SCALE (the header's when absent).
+  return points;
+}
+
+// Storage: the sign of POINT:SCALE (the header's when absent).
+float point_scale(const Parameters& ps, const Header& h, const std::string& source) {
   float scale = h.scale;
   if (const Parameter* p = ps.find("POINT", "SCALE"); p && p->type == DataType::Float && p->count() >= 1) {
-    scale = static_cast<float>(p->number(pr, 0));
+    scale = static_cast<float>(p->number(ps.processor, 0));
   }
   if (!std::isfinite(scale)) fail(12, "the point scale is not a finite number", source);
-  // Data start: header word 9 and POINT:DATA_START must agree.
-  std::size_t data_block = h.data_start;
+  return scale;
+}
+
+// Where the data section starts: header word 9 and POINT:DATA_START must agree, past the
+// parameter section (which starts in block parameter_block).
+std::size_t data_start(const Parameters& ps, const Header& h, unsigned parameter_block, const std::string& source) {
+  std::size_t data_block = h.data_start, at = 0;
   std::size_t ds = 0;
   if (count_of(ps, "POINT", "DATA_START", ds, at) && ds != data_block) {
     fail(at,
@@ -122,14 +123,21 @@ File File::parse(std::string_view bytes, const std::string& source) {
   }
   if (data_block < 2) fail(16, "the data section is said to start in block " + std::to_string(data_block), source);
   const std::size_t dstart = (data_block - 1) * 512;
-  if (data_block <= b[0]) {
+  if (data_block <= parameter_block) {
     fail(16,
          "the data section (block " + std::to_string(data_block) +
-             ") starts at or before the parameter section (block " + std::to_string(b[0]) + ")",
+             ") starts at or before the parameter section (block " + std::to_string(parameter_block) + ")",
          source);
   }
-  // Frames: header words 4 and 5, or TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD past 65,535.
-  long long first = h.first_frame, last = h.last_frame;
+  return dstart;
+}
+
+// Frames: header words 4 and 5, or TRIAL:ACTUAL_START_FIELD/ACTUAL_END_FIELD past 65,535.
+// Sets `first` (the first frame's number); returns the number of frames.
+std::size_t frame_range(const Parameters& ps, const Header& h, std::size_t points, long long& first,
+                        const std::string& source) {
+  long long last = h.last_frame;
+  first = h.first_frame;
   long long tf = 0, tl = 0;
   if (long_field(ps, "ACTUAL_START_FIELD", tf) && long_field(ps, "ACTUAL_END_FIELD", tl) && tl >= tf && tf >= 1) {
     first = tf;
@@ -146,20 +154,11 @@ File File::parse(std::string_view bytes, const std::string& source) {
   if (points > 0 && frames > detail::kMaxFrameJointValues / points) {
     throw LimitError("at byte 2: frames x points exceeds " + std::to_string(detail::kMaxFrameJointValues), source);
   }
-  file.first_frame = first;
+  return frames;
+}
 
-  DataLayout layout;
-  layout.start = dstart;
-  layout.frames = frames;
-  layout.points = points;
-  layout.analog = h.analog_per_frame;
-  layout.is_float = scale < 0.0f;
-  layout.scale = scale;
-  layout.processor = pr;
-  layout.analog_unsigned = detail::iequals(first_string(ps, "ANALOG", "FORMAT"), "UNSIGNED");
-  file.data = Data::parse(bytes, layout, source);
-
-  // Labels: POINT:LABELS, LABELS2, LABELS3, ... in order; made non-empty and unique.
+// Labels: POINT:LABELS, LABELS2, LABELS3, ... in order; made non-empty and unique.
+std::vector<std::string> point_labels(const Parameters& ps, std::size_t points) {
   std::vector<std::string> labels;
   for (int k = 1; labels.size() < points; ++k) {
     const std::string name = k == 1 ? "LABELS" : "LABELS" + std::to_string(k);
@@ -175,12 +174,18 @@ File File::parse(std::string_view bytes, const std::string& source) {
     for (int k = 2; !seen.insert(name).second; ++k) name = base + "_" + std::to_string(k);
     labels[j] = name;
   }
-  file.labels = std::move(labels);
+  return labels;
+}
+
+// Units, rate and manufacturer, from the POINT and MANUFACTURER groups (the header's rate as
+// fallback).
+void read_point_info(File& file) {
+  const Parameters& ps = file.parameters;
   // POINT:UNITS absent: millimetres (the C3D default); present but blank: unknown (Unit::File).
   file.units = ps.find("POINT", "UNITS") ? first_string(ps, "POINT", "UNITS") : std::string("mm");
-  file.rate = h.rate;
+  file.rate = file.header.rate;
   if (const Parameter* p = ps.find("POINT", "RATE"); p && p->type == DataType::Float && p->count() >= 1) {
-    const double r = p->number(pr, 0);
+    const double r = p->number(ps.processor, 0);
     if (std::isfinite(r) && r > 0.0) file.rate = r;
   }
   if (!std::isfinite(file.rate) || file.rate < 0.0) file.rate = 0.0;
@@ -188,6 +193,40 @@ File File::parse(std::string_view bytes, const std::string& source) {
   // Motion Analysis (EVa, Cortex) write (0, 0, 0) with a valid residual for a marker that was
   // not seen; no other system does so on purpose (docs/formats.md).
   file.zero_is_missing = detail::lower(file.manufacturer).find("motion analysis") != std::string::npos;
+}
+
+}  // namespace
+
+File File::read(const std::string& path) { return parse(detail::read_file_bytes(path), path); }
+
+File File::parse(std::string_view bytes, const std::string& source) {
+  File file;
+  file.source = source;
+  const std::size_t pstart = parameter_start(bytes, source);
+  file.parameters = Parameters::parse(bytes, pstart, source);
+  const Parameters& ps = file.parameters;
+  file.header = Header::parse(bytes, ps.processor, source);
+  const Header& h = file.header;
+  const std::size_t points = point_count(ps, h, source);
+  const float scale = point_scale(ps, h, source);
+  const auto parameter_block = static_cast<unsigned char>(bytes[0]);
+  const std::size_t dstart = data_start(ps, h, parameter_block, source);
+  long long first = 0;
+  const std::size_t frames = frame_range(ps, h, points, first, source);
+  file.first_frame = first;
+
+  DataLayout layout;
+  layout.start = dstart;
+  layout.frames = frames;
+  layout.points = points;
+  layout.analog = h.analog_per_frame;
+  layout.is_float = scale < 0.0f;
+  layout.scale = scale;
+  layout.processor = ps.processor;
+  layout.analog_unsigned = detail::iequals(first_string(ps, "ANALOG", "FORMAT"), "UNSIGNED");
+  file.data = Data::parse(bytes, layout, source);
+  file.labels = point_labels(ps, points);
+  read_point_info(file);
   file.bytes.assign(bytes.data(), bytes.size());
   return file;
 }
@@ -282,71 +321,90 @@ std::string rewrite(const File& file, const Motion& input) {
   return out;
 }
 
-std::string encode(const Motion& input) {
-  const Motion* motion = &input;
-  Motion converted;
-  if (input.unit == Unit::File && input.file_unit_metres > 0.0) {
-    converted = input;
-    for (double& v : converted.positions) v *= input.file_unit_metres * 1000.0;
-    converted.unit = Unit::Millimetre;
-    converted.file_unit_metres = 0.0;
-    motion = &converted;
-  }
-  const std::size_t np = motion->joints();
-  const std::size_t nf = motion->frames();
-  const std::string& src = input.source;
-  if (motion->positions.size() != motion->observed.size() * 3 || (np && motion->observed.size() % np != 0)) {
+namespace {
+
+// A clip in file units of known size (CMU ASF/AMC) as millimetres; any other clip as it is.
+const Motion& in_millimetres(const Motion& input, Motion& converted) {
+  if (input.unit != Unit::File || !(input.file_unit_metres > 0.0)) return input;
+  converted = input;
+  for (double& v : converted.positions) v *= input.file_unit_metres * 1000.0;
+  converted.unit = Unit::Millimetre;
+  converted.file_unit_metres = 0.0;
+  return converted;
+}
+
+// DataError unless C3D can hold the clip; returns the first frame's number.
+long long check_encodable(const Motion& motion, const std::string& src) {
+  const std::size_t np = motion.joints();
+  if (motion.positions.size() != motion.observed.size() * 3 || (np && motion.observed.size() % np != 0)) {
     throw DataError("motion arrays do not match " + std::to_string(np) + " joints", src);
   }
   if (np > 65535) throw DataError("a C3D file holds at most 65535 points", src);
-  for (const std::string& name : motion->skeleton.names()) {
+  for (const std::string& name : motion.skeleton.names()) {
     if (name.size() > 120) throw DataError("point label " + detail::quote(name) + " is longer than 120 bytes", src);
   }
-  if (!std::isfinite(motion->fps) || motion->fps < 0.0 || motion->fps > 1e9) {
-    throw DataError("frame rate " + std::to_string(motion->fps) + " cannot be written to C3D", src);
+  if (!std::isfinite(motion.fps) || motion.fps < 0.0 || motion.fps > 1e9) {
+    throw DataError("frame rate " + std::to_string(motion.fps) + " cannot be written to C3D", src);
   }
-  const long long first = motion->first_frame >= 1 ? motion->first_frame : 1;
-  const long long last = first + static_cast<long long>(nf) - 1;
+  const long long first = motion.first_frame >= 1 ? motion.first_frame : 1;
+  const long long last = first + static_cast<long long>(motion.frames()) - 1;
   if (last > 0xffffffffLL) throw DataError("frame numbers past 2^32 cannot be written to C3D", src);
+  return first;
+}
 
+// The observed coordinates as floats (0 where missing), frame-major; `maxabs` their largest size.
+std::vector<float> point_floats(const Motion& motion, const std::string& src, float& maxabs) {
+  const std::size_t np = motion.joints();
+  const std::size_t nf = motion.frames();
   std::vector<float> xyz(nf * np * 3, 0.0f);
-  float maxabs = 0.0f;
+  maxabs = 0.0f;
   for (std::size_t f = 0; f < nf; ++f) {
     for (std::size_t j = 0; j < np; ++j) {
-      if (!motion->is_observed(f, j)) continue;
+      if (!motion.is_observed(f, j)) continue;
       for (int a = 0; a < 3; ++a) {
-        const float v = to_float(motion->at(f, j, a), motion->skeleton.name(j), f, src);
+        const float v = to_float(motion.at(f, j, a), motion.skeleton.name(j), f, src);
         xyz[(f * np + j) * 3 + static_cast<std::size_t>(a)] = v;
         maxabs = std::max(maxabs, std::fabs(v));
       }
     }
   }
-  // Float storage: a negative scale whose size (largest coordinate / 32000, as the guide asks)
-  // only scales residuals; never so small that it rounds to -0 (which would mean integers).
+  return xyz;
+}
+
+// Float storage: a negative scale whose size (largest coordinate / 32000, as the guide asks)
+// only scales residuals; never so small that it rounds to -0 (which would mean integers).
+float float_scale(float maxabs) {
   const float step = maxabs / 32000.0f;
-  const float scale = -(step > 1e-10f ? step : 0.01f);
-  const Processor pr = Processor::Intel;
-  const char* units = motion->unit == Unit::File ? "" : to_string(motion->unit);  // POINT:UNITS: mm, cm, m, in
-  auto u16 = [](long long v) { return static_cast<std::int16_t>(static_cast<std::uint16_t>(v & 0xffff)); };
-  Parameters ps;
-  ps.processor = pr;
-  ps.first_byte = 1;
-  ps.key = 0x50;
+  return -(step > 1e-10f ? step : 0.01f);
+}
+
+std::int16_t u16(long long v) { return static_cast<std::int16_t>(static_cast<std::uint16_t>(v & 0xffff)); }
+
+// POINT:USED, SCALE, RATE, DATA_START (0 until known), FRAMES, UNITS and X_/Y_SCREEN.
+void set_point_group(Parameters& ps, const Motion& motion, float scale) {
+  const Processor pr = ps.processor;
+  const std::size_t np = motion.joints();
+  const std::size_t nf = motion.frames();
+  const char* units = motion.unit == Unit::File ? "" : to_string(motion.unit);  // POINT:UNITS: mm, cm, m, in
   ps.set("POINT", Parameter::make_ints("USED", {u16(static_cast<long long>(np))}, pr, true, "Number of points"));
   ps.set("POINT", Parameter::make_floats("SCALE", {scale}, pr, true, "Negative: float storage"));
-  ps.set("POINT", Parameter::make_floats("RATE", {static_cast<float>(motion->fps)}, pr, true, "Frame rate (Hz)"));
+  ps.set("POINT", Parameter::make_floats("RATE", {static_cast<float>(motion.fps)}, pr, true, "Frame rate (Hz)"));
   ps.set("POINT", Parameter::make_ints("DATA_START", {0}, pr, true, "First block of the data section"));
   ps.set("POINT", Parameter::make_ints("FRAMES", {u16(std::min<long long>(static_cast<long long>(nf), 65535))}, pr,
                                        true, "Number of frames"));
   ps.set("POINT", Parameter::make_strings("UNITS", {units}, 2, "Units of the coordinates"));
-  if (motion->up != UpAxis::Unknown) {  // the screen's y axis is the clip's up axis
-    std::string up = to_string(motion->up);
+  if (motion.up != UpAxis::Unknown) {  // the screen's y axis is the clip's up axis
+    std::string up = to_string(motion.up);
     for (char& c : up) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    const bool x_up = motion->up == UpAxis::PosX || motion->up == UpAxis::NegX;
+    const bool x_up = motion.up == UpAxis::PosX || motion.up == UpAxis::NegX;
     ps.set("POINT", Parameter::make_strings("X_SCREEN", {x_up ? "+Y" : "+X"}, 2, "Axis drawn to the right"));
     ps.set("POINT", Parameter::make_strings("Y_SCREEN", {up}, 2, "Axis drawn upwards"));
   }
-  const std::vector<std::string>& names = motion->skeleton.names();
+}
+
+// POINT:LABELS, DESCRIPTIONS, then LABELS2, DESCRIPTIONS2, ... (255 points each).
+void set_point_labels(Parameters& ps, const std::vector<std::string>& names) {
+  const std::size_t np = names.size();
   for (std::size_t k = 0; k * 255 < std::max<std::size_t>(np, 1); ++k) {
     const std::size_t lo = k * 255, hi = std::min(np, lo + 255);
     std::vector<std::string> chunk(names.begin() + static_cast<std::ptrdiff_t>(lo),
@@ -355,31 +413,51 @@ std::string encode(const Motion& input) {
     ps.set("POINT", Parameter::make_strings("LABELS" + suffix, chunk, 4));
     ps.set("POINT", Parameter::make_strings("DESCRIPTIONS" + suffix, std::vector<std::string>(chunk.size()), 1));
   }
+}
+
+// ANALOG (no channels), TRIAL (the frame range in 32 bits) and MANUFACTURER.
+void set_other_groups(Parameters& ps, const Motion& motion, long long first) {
+  const Processor pr = ps.processor;
+  const long long last = first + static_cast<long long>(motion.frames()) - 1;
   ps.set("ANALOG", Parameter::make_ints("USED", {0}, pr, true, "Number of analog channels"));
-  ps.set("ANALOG", Parameter::make_floats("RATE", {static_cast<float>(motion->fps)}, pr, true, "Analog rate (Hz)"));
+  ps.set("ANALOG", Parameter::make_floats("RATE", {static_cast<float>(motion.fps)}, pr, true, "Analog rate (Hz)"));
   ps.set("TRIAL", Parameter::make_ints("ACTUAL_START_FIELD", {u16(first), u16(first >> 16)}, pr, false,
                                        "First frame (low word, high word)"));
   ps.set("TRIAL", Parameter::make_ints("ACTUAL_END_FIELD", {u16(last), u16(last >> 16)}, pr, false,
                                        "Last frame (low word, high word)"));
   ps.set("MANUFACTURER", Parameter::make_strings("COMPANY", {"libban"}));
   ps.set("MANUFACTURER", Parameter::make_strings("SOFTWARE", {"ban"}));
-  std::string params = ps.encode();
-  const std::size_t data_block = 2 + params.size() / 512 + 0;  // header = block 1, parameters from block 2
-  if (data_block > 65535) throw DataError("the parameter section is too large", src);
-  ps.find("POINT", "DATA_START")->data = Parameter::make_ints("X", {u16(static_cast<long long>(data_block))}, pr).data;
-  params = ps.encode();
+}
 
+// The encoded parameter section, POINT:DATA_START set to the block after it; `data_block` that block.
+std::string encode_parameters(Parameters& ps, const std::string& src, std::size_t& data_block) {
+  std::string params = ps.encode();
+  data_block = 2 + params.size() / 512 + 0;  // header = block 1, parameters from block 2
+  if (data_block > 65535) throw DataError("the parameter section is too large", src);
+  ps.find("POINT", "DATA_START")->data =
+      Parameter::make_ints("X", {u16(static_cast<long long>(data_block))}, ps.processor).data;
+  return ps.encode();
+}
+
+Header make_header(const Motion& motion, float scale, long long first, std::size_t data_block) {
+  const long long last = first + static_cast<long long>(motion.frames()) - 1;
   Header h;
   h.parameter_block = 2;
-  h.points = static_cast<std::uint16_t>(np);
+  h.points = static_cast<std::uint16_t>(motion.joints());
   h.analog_per_frame = 0;
   h.first_frame = static_cast<std::uint16_t>(std::min<long long>(first, 65535));
   h.last_frame = static_cast<std::uint16_t>(std::min<long long>(std::max<long long>(last, 0), 65535));
   h.scale = scale;
   h.data_start = static_cast<std::uint16_t>(data_block);
-  h.rate = static_cast<float>(motion->fps);
-  const auto header = h.encode(pr);
+  h.rate = static_cast<float>(motion.fps);
+  return h;
+}
 
+// The data section: float points, residual 0 when observed and -1 when missing.
+std::string encode_points(const Motion& motion, const std::vector<float>& xyz, float scale, Processor pr,
+                          const std::string& src) {
+  const std::size_t np = motion.joints();
+  const std::size_t nf = motion.frames();
   DataLayout layout;
   layout.start = 0;
   layout.frames = nf;
@@ -391,12 +469,35 @@ std::string encode(const Motion& input) {
   for (std::size_t f = 0; f < nf; ++f) {
     for (std::size_t j = 0; j < np; ++j) {
       auto* dst = reinterpret_cast<unsigned char*>(&data[layout.point_offset(f, j)]);
-      Data::encode_point(layout, dst, &xyz[(f * np + j) * 3], motion->is_observed(f, j) ? 0 : -1, src);
+      Data::encode_point(layout, dst, &xyz[(f * np + j) * 3], motion.is_observed(f, j) ? 0 : -1, src);
     }
   }
+  return data;
+}
+
+}  // namespace
+
+std::string encode(const Motion& input) {
+  Motion converted;
+  const Motion& motion = in_millimetres(input, converted);
+  const std::string& src = input.source;
+  const long long first = check_encodable(motion, src);
+  float maxabs = 0.0f;
+  const std::vector<float> xyz = point_floats(motion, src, maxabs);
+  const float scale = float_scale(maxabs);
+  Parameters ps;
+  ps.processor = Processor::Intel;
+  ps.first_byte = 1;
+  ps.key = 0x50;
+  set_point_group(ps, motion, scale);
+  set_point_labels(ps, motion.skeleton.names());
+  set_other_groups(ps, motion, first);
+  std::size_t data_block = 0;
+  const std::string params = encode_parameters(ps, src, data_block);
+  const auto header = make_header(motion, scale, first, data_block).encode(ps.processor);
   std::string out(reinterpret_cast<const char*>(header.data()), header.size());
   out += params;
-  out += data;
+  out += encode_points(motion, xyz, scale, ps.processor, src);
   // Whole blocks, as most readers expect.
   out.resize((out.size() + 511) / 512 * 512, '\0');
   return out;
