@@ -63,36 +63,64 @@ InstalledModel model_set(const DefaultFillOptions& o) {
   return m;
 }
 
+// Expected RMSE (metres) against gap seconds, a + b s + c s², of a member.
+struct Prior {
+  double a, b, c;
+};
+
+// Two sets of priors for the classical members. Joints: fitted to the pooled RMSE of one-joint
+// and extremity gaps of 0.5-2 s on the CMU val split (docs/model.md, "The default fill"), used
+// beside a network with a pose dictionary. Markers: fitted by scripts/fit_priors.py to the pooled
+// RMSE of one-marker gaps of 0.1-2 s on three trials of each OpenCap subject not held out (A, B,
+// D, E; docs/markers.md), used with no model and beside a marker model.
+struct Priors {
+  Prior sr_l1, pca, lrmc, rigid_body, pattern, spline, linear;
+};
+constexpr Priors kJointPriors{{0.03, 0.01, 0},  {0.04, 0.04, 0},     {0.04, 0.04, 0},    {0.01, 0.01, 0},
+                              {0.015, 0.03, 0}, {0.018, 0.136, 0.0}, {0.021, 0.128, 0.0}};
+constexpr Priors kMarkerPriors{{0.0039, 0.022, 0},      {0.0048, 0.054, 0.005}, {0.0001, 0, 0.0525},
+                               {0.0001, 0.014, 0.0075}, {0.0001, 0.034, 0},     {0.0001, 0, 0.0925},
+                               {0.0001, 0.026, 0.05}};
+
+void add(std::vector<EnsembleMember>& members, std::shared_ptr<const GapFiller> filler, const Prior& p,
+         const char* name) {
+  members.emplace_back(std::move(filler), p.a, p.b, name);
+  members.back().prior_metres_per_second_squared = p.c;
+}
+
 // The rigid-body and pattern fills as partial members: a gap (or the frames of one) without
 // donors is left to the other members, not given the linear fill under these fills' priors.
-void add_donor_fills(std::vector<EnsembleMember>& members) {
+void add_donor_fills(std::vector<EnsembleMember>& members, const Priors& priors) {
   RigidBodyOptions rigid;
   rigid.linear_fallback = false;
-  members.emplace_back(std::make_shared<RigidBodyFiller>(rigid), 0.01, 0.01, "rigid-body");
+  add(members, std::make_shared<RigidBodyFiller>(rigid), priors.rigid_body, "rigid-body");
   members.back().partial = true;
   PatternOptions pattern;
   pattern.linear_fallback = false;
-  members.emplace_back(std::make_shared<PatternFiller>(pattern), 0.015, 0.03, "pattern");
+  add(members, std::make_shared<PatternFiller>(pattern), priors.pattern, "pattern");
   members.back().partial = true;
 }
 
-// The fills whose dictionary or low-rank model is the clip's own observed frames. Priors are rough
-// guesses (no marker validation data was used); the probes decide wherever they can be placed.
-void add_self_fills(std::vector<EnsembleMember>& members) {
-  members.emplace_back(std::make_shared<SrL1Filler>(), 0.03, 0.01, "sr-l1");
-  members.emplace_back(std::make_shared<PcaFiller>(), 0.04, 0.04, "pca");
-  members.emplace_back(std::make_shared<LrmcFiller>(), 0.04, 0.04, "lrmc");
+// The fills whose dictionary or low-rank model is the clip's own observed frames.
+void add_self_fills(std::vector<EnsembleMember>& members, const Priors& priors) {
+  add(members, std::make_shared<SrL1Filler>(), priors.sr_l1, "sr-l1");
+  add(members, std::make_shared<PcaFiller>(), priors.pca, "pca");
+  add(members, std::make_shared<LrmcFiller>(), priors.lrmc, "lrmc");
+}
+
+void add_interpolation(std::vector<EnsembleMember>& members, const Priors& priors) {
+  add(members, std::make_shared<SplineFiller>(), priors.spline, "spline");
+  add(members, std::make_shared<SplineFiller>(SplineOptions{0}), priors.spline, "spline-global");
+  add(members, std::make_shared<LinearFiller>(), priors.linear, "linear");
 }
 
 }  // namespace
 
 std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options) {
   std::vector<EnsembleMember> classical;
-  add_self_fills(classical);
-  add_donor_fills(classical);
-  classical.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
-  classical.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
-  classical.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
+  add_self_fills(classical, kMarkerPriors);
+  add_donor_fills(classical, kMarkerPriors);
+  add_interpolation(classical, kMarkerPriors);
   return std::make_shared<EnsembleFiller>(std::move(classical), options, "classical");
 }
 
@@ -104,6 +132,8 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
   // one-joint and extremity gaps of 0.5-2 s on the val split (docs/model.md, "The default fill").
   // cost: relative fill times (docs/recovery.md, "Speed"), so the slowest start first.
   std::vector<EnsembleMember> members;
+  // A set without a pose dictionary is a marker model's (docs/markers.md).
+  const Priors& priors = model.dictionary.empty() ? kMarkerPriors : kJointPriors;
   RecoverOptions ban = options.ban;
   ban.model_path = model.ban;
   members.emplace_back(std::make_shared<LazyRecoverer>(ban), 0.034, 0.023, "ban");
@@ -123,12 +153,10 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
                          "sr-l1");
     members.back().cost = 4.0;
   } else {
-    add_self_fills(members);  // no training poses shipped (a marker model): the clip's own
+    add_self_fills(members, priors);  // no training poses shipped (a marker model): the clip's own
   }
-  if (options.rigid_body) add_donor_fills(members);
-  members.emplace_back(std::make_shared<SplineFiller>(), 0.018, 0.136, "spline");
-  members.emplace_back(std::make_shared<SplineFiller>(SplineOptions{0}), 0.018, 0.136, "spline-global");
-  members.emplace_back(std::make_shared<LinearFiller>(), 0.021, 0.128, "linear");
+  if (options.rigid_body) add_donor_fills(members, priors);
+  add_interpolation(members, priors);
   ensemble_ = std::make_shared<EnsembleFiller>(std::move(members), options.ensemble, "ensemble");
   classical_ = classical_ensemble(options.ensemble);
 }

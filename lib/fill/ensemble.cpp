@@ -241,6 +241,58 @@ Motion checked_fill(const EnsembleMember& member, const Motion& clip, const Moti
 // Per member, the gap's frames (offsets from gap.first) where its fill is implausible.
 using FrameFlags = std::vector<std::vector<std::uint8_t>>;
 
+// The weighted median of values[k] over the members with weight w[k] > 0 (the lower one at a tie).
+double weighted_median(std::vector<std::pair<double, double>>& value_weight) {
+  std::sort(value_weight.begin(), value_weight.end());
+  double total = 0.0;
+  for (const auto& [v, w] : value_weight) total += w;
+  double run = 0.0;
+  for (const auto& [v, w] : value_weight) {
+    run += w;
+    if (run >= 0.5 * total) return v;
+  }
+  return value_weight.back().first;
+}
+
+// Per member, whether its fill of the gap dissents from the members' median (per frame and
+// coordinate, each member weighted by the inverse square of its prior error for the gap, so that
+// the median is what the members expected to be good at this length agree on) by more than
+// `factor` times the larger of its own expected error and the lowest prior error (the median
+// itself may be off by that much). Frames a member left missing or filled implausibly do not
+// count; a member with more than half the median's weight is never dissenting.
+std::vector<bool> dissenting(const EnsembleGap& g, const std::vector<Motion>& fills, const FrameFlags& bad,
+                             const std::vector<double>& prior, double factor) {
+  const std::size_t K = fills.size();
+  std::vector<double> w(K), sq(K, 0.0), n(K, 0.0);
+  double total = 0.0;
+  for (std::size_t k = 0; k < K; ++k) total += (w[k] = 1.0 / (prior[k] * prior[k]));
+  const double lowest_prior = *std::min_element(prior.begin(), prior.end());
+  std::vector<std::pair<double, double>> vw;
+  for (std::size_t i = 0; i < g.frames; ++i) {
+    const std::size_t f = g.first + i;
+    auto counts = [&](std::size_t k) { return fills[k].is_observed(f, g.joint) && !bad[k][i]; };
+    for (int a = 0; a < 3; ++a) {
+      vw.clear();
+      for (std::size_t k = 0; k < K; ++k)
+        if (counts(k)) vw.emplace_back(fills[k].at(f, g.joint, a), w[k]);
+      if (vw.size() < 3) break;  // two members: no majority to dissent from
+      const double median = weighted_median(vw);
+      for (std::size_t k = 0; k < K; ++k) {
+        if (!counts(k)) continue;
+        sq[k] += std::pow(fills[k].at(f, g.joint, a) - median, 2);
+        n[k] += a == 0 ? 1.0 : 0.0;
+      }
+    }
+  }
+  std::vector<bool> out(K, false);
+  for (std::size_t k = 0; k < K; ++k) {
+    if (!(n[k] > 0.0) || w[k] > 0.5 * total) continue;
+    const double rms = std::sqrt(sq[k] / (3.0 * n[k]));  // per coordinate, as the expected errors
+    out[k] = rms > factor * std::max(g.expected_rmse[k], lowest_prior);
+  }
+  return out;
+}
+
 // The gap's weights for frame f: `weights` when every weighted member filled it plausibly; else
 // weights over the members that did (`weigh` of the expected errors with the others at +inf);
 // when none did plausibly, over those that filled it at all.
@@ -291,11 +343,12 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
   for (const auto& m : members_) {
     BAN_CHECK(m.filler, ArgumentError, "ensemble: member '{}' has no filler", m.name);
     BAN_CHECK(m.prior_metres > 0.0 && std::isfinite(m.prior_metres) && m.prior_metres_per_second >= 0.0 &&
-                  std::isfinite(m.prior_metres_per_second),
+                  std::isfinite(m.prior_metres_per_second) && m.prior_metres_per_second_squared >= 0.0 &&
+                  std::isfinite(m.prior_metres_per_second_squared),
               ArgumentError,
               "ensemble: member priors must be finite, positive at 0 s and not falling with the gap's length, got "
-              "{} + {}/s",
-              m.prior_metres, m.prior_metres_per_second);
+              "{} + {}/s + {}/s²",
+              m.prior_metres, m.prior_metres_per_second, m.prior_metres_per_second_squared);
   }
   BAN_CHECK(!std::all_of(members_.begin(), members_.end(), [](const EnsembleMember& m) { return m.partial; }),
             ArgumentError, "ensemble: at least one member must fill every sample (not partial)");
@@ -304,7 +357,7 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
   const auto& o = options_;
   BAN_CHECK(o.guard_fraction >= 0 && o.min_guard_seconds >= 0 && o.floor_metres >= 0 && o.keep_within >= 1 &&
                 o.min_probe_share >= 0 && o.min_probe_share <= 1 && o.prior_seconds >= 0 && o.plausible_speed >= 0 &&
-                o.plausible_margin >= 0,
+                o.plausible_margin >= 0 && o.consensus_factor >= 0,
             ArgumentError,
             "ensemble: guard, floor, probe share and plausibility limits must be >= 0, keep_within >= 1");
 }
@@ -540,9 +593,18 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     const auto [score, source] = evidence(gaps[i], ev.own[i], ev.borrowed[i], ev.joint[gaps[i].joint], ev.clip);
     EnsembleGap g = gap_weights(gaps[i], score.frames > 0 ? &score : nullptr, source, damaged.fps, metres);
-    const FrameFlags bad = implausible(gaps[i], used, limits);
+    FrameFlags bad = implausible(gaps[i], used, limits);
     for (const auto& flags : bad)
       g.implausible_frames.push_back(static_cast<std::size_t>(std::count(flags.begin(), flags.end(), 1)));
+    g.dissenting.assign(used.size(), false);
+    if (options_.consensus_factor > 0 && !options_.pick_best) {
+      std::vector<double> prior;
+      for (const EnsembleMember& m : members_)
+        prior.push_back(m.prior(static_cast<double>(gaps[i].length) / damaged.fps) / metres);
+      g.dissenting = dissenting(g, used, bad, prior, options_.consensus_factor);
+      for (std::size_t k = 0; k < used.size(); ++k)
+        if (g.dissenting[k]) std::fill(bad[k].begin(), bad[k].end(), std::uint8_t{1});
+    }
     blend_gap(
         g, used, bad, [&](const std::vector<double>& e) { return weigh(e, metres); }, out);
     if (report) report->push_back(std::move(g));

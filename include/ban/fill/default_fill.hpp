@@ -36,8 +36,9 @@ struct BAN_API DefaultFillOptions {
   }();
 };
 
-// The classical ensemble (no model): SR-L1 and PCA over the clip's own complete frames, LRMC,
-// the local and global splines and linear interpolation, with the probes of `options`.
+// The classical ensemble (no model): SR-L1 and PCA over the clip's own complete frames, LRMC, the
+// rigid-body and pattern fills, the local and global splines and linear interpolation, with the
+// probes of `options` and priors fitted on OpenCap marker trials (docs/markers.md).
 BAN_API std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options);
 
 class BAN_API DefaultFiller : public GapFiller {

@@ -67,6 +67,15 @@ struct BAN_API EnsembleOptions {
   // passes at a frame, none is left out there. 0 disables either check.
   double plausible_speed = 3.0;
   double plausible_margin = 0.25;
+  // Consensus: a member whose fill of a gap lies farther (RMS over the gap frames) from the
+  // members' median than consensus_factor times the larger of its expected error and the lowest
+  // prior error of any member at that length is left out of the gap. The median is per frame and
+  // coordinate, each member weighted by the inverse square of its prior error at the gap's
+  // length; a member with more than half of that weight, and any member when fewer than three
+  // filled the frame, is never left out. It catches a member its probes trusted that breaks on
+  // the gap itself (a rigid-body fill whose donors moved apart). 0 disables it; not used by
+  // pick_best.
+  double consensus_factor = 3.0;
   // How many seconds of probe samples the prior counts as (see EnsembleMember). 0 = probes alone.
   double prior_seconds = 0.25;
   // true: each member fills only the probed copy, and the real gaps take their values from that
@@ -95,14 +104,19 @@ struct BAN_API EnsembleMember {
   std::shared_ptr<const GapFiller> filler;
   double prior_metres;             // > 0
   double prior_metres_per_second;  // >= 0
-  std::string name;                // in reports; empty = filler->name()
-  double cost = 1.0;               // relative fill time: with several threads the costliest start first
+  // >= 0, default 0: for fills whose error grows faster than the gap (interpolation, LRMC).
+  double prior_metres_per_second_squared = 0.0;
+  std::string name;   // in reports; empty = filler->name()
+  double cost = 1.0;  // relative fill time: with several threads the costliest start first
   // A partial member may leave samples missing where it has no estimate (the rigid-body fill
   // of a marker without donors): it is then scored on the probe samples it filled only, and each
   // gap frame it left is weighted over the members that filled it. A member not marked partial
   // that leaves a sample missing is an InternalError.
   bool partial = false;
-  double prior(double seconds) const { return prior_metres + prior_metres_per_second * seconds; }
+  // Expected RMSE (metres) of a gap of `seconds`: a + b s + c s².
+  double prior(double seconds) const {
+    return prior_metres + (prior_metres_per_second + prior_metres_per_second_squared * seconds) * seconds;
+  }
 };
 
 // One filled gap and how it was filled (the fill report).
@@ -113,6 +127,7 @@ struct BAN_API EnsembleGap {
   std::vector<double> probe_rmse;                // per member (clip units; NaN = not probed)
   std::vector<double> expected_rmse;             // per member, probes and prior together (clip units)
   std::vector<std::size_t> implausible_frames;   // per member: gap frames the plausibility check left out
+  std::vector<bool> dissenting;                  // per member: left out by the consensus check
   std::vector<double> weights;                   // per member, summing to 1 (frames a partial
                                                  // member left are weighted over the others)
   // The member with the largest weight (under pick_best, the one that filled the gap).
