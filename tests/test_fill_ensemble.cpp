@@ -337,35 +337,45 @@ TEST_CASE("the ensemble refuses bad members and options") {
   CHECK_THROWS_AS(ok.fill(empty), ban::DataError);
 }
 
-TEST_CASE("a member its probes trusted that breaks on the gap is left out when the others agree without it") {
+TEST_CASE("a member that breaks on a gap without probes is left out when the others agree without it") {
   const ban::Motion truth = sines(3, 300);
   ban::Motion damaged = truth;
   for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 1);
-  // Exact on the probes (elsewhere in the clip), 4 cm off on the real gap: smooth, inside the
-  // clip's box, so the plausibility check cannot see it.
+  // 4 cm off on the real gap: smooth, inside the clip's box, so the plausibility check cannot see it.
   auto breaking = std::make_shared<OffsetFiller>(
       truth, "breaking", [](std::size_t f) { return std::optional<double>(f >= 140 && f < 170 ? 4.0 : 0.0); });
   auto above = std::make_shared<TruthFiller>(truth, 0.3, "above");
   auto below = std::make_shared<TruthFiller>(truth, -0.3, "below");
-  ban::EnsembleOptions o;
-  o.prior_seconds = 0.0;
   const std::vector<ban::EnsembleMember> members{{breaking, 0.01}, {above, 0.01}, {below, 0.01}};  // 1 cm priors
+  ban::EnsembleOptions o;
+  o.probes_per_gap = 0;  // the priors decide: a third each
+  o.borrow_probes = false;
   std::vector<ban::EnsembleGap> report;
   const ban::Motion out = ban::EnsembleFiller(members, o).fill(damaged, &report);
   require_contract(damaged, out);
   REQUIRE(report.size() == 1);
-  CHECK(report[0].weights[0] == Approx(1.0));  // the probes alone would give it the gap
-  CHECK(report[0].dissenting == std::vector<bool>{true, false, false});
+  CHECK(report[0].source == "prior");
+  CHECK(report[0].dissenting == std::vector<bool>{true, false, false});  // 4 cm from the median: > 3 x 1 cm
   CHECK(max_missing_error(truth, damaged, out) <= 0.3 + 1e-9);
-  // Off, the 4 cm go through; with one other member there is no majority to dissent from.
+  // Off, a third of the 4 cm goes through.
   o.consensus_factor = 0.0;
   report.clear();
-  CHECK(max_missing_error(truth, damaged, ban::EnsembleFiller(members, o).fill(damaged, &report)) == Approx(4.0));
+  CHECK(max_missing_error(truth, damaged, ban::EnsembleFiller(members, o).fill(damaged, &report)) == Approx(4.0 / 3.0));
   CHECK(report[0].dissenting == std::vector<bool>{false, false, false});
+  // With one other member there is no majority to dissent from.
   o.consensus_factor = 3.0;
   report.clear();
   (void)ban::EnsembleFiller({members[0], members[1]}, o).fill(damaged, &report);
   CHECK(report[0].dissenting == std::vector<bool>{false, false});
+  // A gap whose own probes trusted the member is not second-guessed: they are the better evidence.
+  o = ban::EnsembleOptions();
+  o.prior_seconds = 0.0;
+  report.clear();
+  const ban::Motion probed = ban::EnsembleFiller(members, o).fill(damaged, &report);
+  CHECK(report[0].source == "probes");
+  CHECK(report[0].weights[0] == Approx(1.0));
+  CHECK(report[0].dissenting == std::vector<bool>{false, false, false});
+  CHECK(max_missing_error(truth, damaged, probed) == Approx(4.0));
 }
 
 TEST_CASE("pick_best gives each gap the fill of its best member alone, not a mean") {

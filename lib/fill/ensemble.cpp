@@ -258,8 +258,10 @@ double weighted_median(std::vector<std::pair<double, double>>& value_weight) {
 // coordinate, each member weighted by the inverse square of its prior error for the gap, so that
 // the median is what the members expected to be good at this length agree on) by more than
 // `factor` times the larger of its own expected error and the lowest prior error (the median
-// itself may be off by that much). Frames a member left missing or filled implausibly do not
-// count; a member with more than half the median's weight is never dissenting.
+// itself may be off by that much). Only a member with at least half of the gap's weight can
+// dissent (the others change the mean little, and several similar ones, the splines, would
+// outvote a right one); one with more than half the median's weight never does. Frames a
+// member left missing or filled implausibly do not count.
 std::vector<bool> dissenting(const EnsembleGap& g, const std::vector<Motion>& fills, const FrameFlags& bad,
                              const std::vector<double>& prior, double factor) {
   const std::size_t K = fills.size();
@@ -597,7 +599,7 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
     for (const auto& flags : bad)
       g.implausible_frames.push_back(static_cast<std::size_t>(std::count(flags.begin(), flags.end(), 1)));
     g.dissenting.assign(used.size(), false);
-    if (options_.consensus_factor > 0 && !options_.pick_best) {
+    if (options_.consensus_factor > 0 && !options_.pick_best && g.source != "probes") {
       std::vector<double> prior;
       for (const EnsembleMember& m : members_)
         prior.push_back(m.prior(static_cast<double>(gaps[i].length) / damaged.fps) / metres);
