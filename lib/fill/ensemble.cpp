@@ -599,7 +599,7 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
     for (const auto& flags : bad)
       g.implausible_frames.push_back(static_cast<std::size_t>(std::count(flags.begin(), flags.end(), 1)));
     g.dissenting.assign(used.size(), false);
-    if (options_.consensus_factor > 0 && !options_.pick_best && g.source != "probes") {
+    if (options_.consensus_factor > 0 && !options_.pick_best && (g.source == "other joints" || g.source == "prior")) {
       std::vector<double> prior;
       for (const EnsembleMember& m : members_)
         prior.push_back(m.prior(static_cast<double>(gaps[i].length) / damaged.fps) / metres);

@@ -72,10 +72,10 @@ struct BAN_API EnsembleOptions {
   // prior error of any member at that length is left out of the gap. The median is per frame and
   // coordinate, each member weighted by the inverse square of its prior error at the gap's
   // length; a member with more than half of that weight, and any member when fewer than three
-  // filled the frame, is never left out. Only gaps whose weights do not come from their own
-  // probes are checked (borrowed probes, other gaps or the priors): it catches a member that
-  // evidence from elsewhere trusted and that breaks on the gap itself (a rigid-body fill whose
-  // donors moved apart). 0 disables it; not used by pick_best.
+  // filled the frame, is never left out. Only gaps weighted by probes on other joints or by the
+  // priors alone are checked (with probes on the gap's own joint it raised the CMU val split's
+  // random 40 % by 21 %): it catches a member that such evidence trusted and that breaks on the
+  // gap itself (a rigid-body fill whose donors moved apart). 0 disables it; not used by pick_best.
   double consensus_factor = 3.0;
   // How many seconds of probe samples the prior counts as (see EnsembleMember). 0 = probes alone.
   double prior_seconds = 0.25;
