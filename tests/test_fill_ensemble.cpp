@@ -348,7 +348,8 @@ TEST_CASE("a member that breaks on a gap without probes is left out when the oth
   auto below = std::make_shared<TruthFiller>(truth, -0.3, "below");
   const std::vector<ban::EnsembleMember> members{{breaking, 0.01}, {above, 0.01}, {below, 0.01}};  // 1 cm priors
   ban::EnsembleOptions o;
-  o.probes_per_gap = 0;  // the priors decide: a third each
+  o.consensus_factor = 3.0;  // as the marker ensembles use it (off by default)
+  o.probes_per_gap = 0;      // the priors decide: a third each
   o.borrow_probes = false;
   std::vector<ban::EnsembleGap> report;
   const ban::Motion out = ban::EnsembleFiller(members, o).fill(damaged, &report);
@@ -369,6 +370,7 @@ TEST_CASE("a member that breaks on a gap without probes is left out when the oth
   CHECK(report[0].dissenting == std::vector<bool>{false, false});
   // A gap whose own probes trusted the member is not second-guessed: they are the better evidence.
   o = ban::EnsembleOptions();
+  o.consensus_factor = 3.0;
   o.prior_seconds = 0.0;
   report.clear();
   const ban::Motion probed = ban::EnsembleFiller(members, o).fill(damaged, &report);

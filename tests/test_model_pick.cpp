@@ -86,6 +86,27 @@ TEST_CASE("pick_model: same joints first, then the naming convention, else none 
   CHECK(pick.model->tag == "cmu31");
 }
 
+TEST_CASE("pick_model: OpenCap trials get the shipped marker model, in either marker order") {
+  const std::vector<ban::InstalledModel> shipped = ban::installed_models();
+  const std::string root = ban::test::data_dir() + "/markers/opencap51/";
+  const ban::Motion a = ban::io::read_motion(root + "subjA_AddBio_Expert1/walking1.trc");
+  const ban::Motion b = ban::io::read_motion(root + "subjB_nimble_Subject4/walking1.trc");
+  REQUIRE(a.skeleton.names() != b.skeleton.names());
+  ban::ModelPick pick = ban::pick_model(a, shipped);
+  REQUIRE(pick.model);
+  CHECK(pick.model->tag == "opencap51");
+  CHECK(pick.model->fps == 50.0);
+  CHECK(pick.model->dictionary.empty());  // the default then adds SR-L1, PCA and LRMC over the clip
+  CHECK_FALSE(pick.by_convention);
+  pick = ban::pick_model(b, shipped);
+  REQUIRE(pick.model);
+  CHECK(pick.model->tag == "opencap51");
+  CHECK_THAT(pick.message, Catch::Contains("another order"));
+  // The CMU 41-marker set is another marker set: no model.
+  const ban::Motion cmu41 = ban::io::read_motion(ban::test::data_dir() + "/markers/cmu41/01_01.c3d");
+  CHECK_FALSE(ban::pick_model(cmu41, shipped).model);
+}
+
 TEST_CASE("describe_model_file: a damaged model file is a CheckpointError naming it") {
   const std::string dir = ban::test::scratch_dir("model_pick_bad");
   ban::CheckpointSections sections;

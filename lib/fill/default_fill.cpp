@@ -116,6 +116,12 @@ void add_interpolation(std::vector<EnsembleMember>& members, const Priors& prior
 
 }  // namespace
 
+EnsembleOptions marker_ensemble_options(const DefaultFillOptions& options) {
+  EnsembleOptions o = options.ensemble;
+  o.consensus_factor = options.marker_consensus_factor;
+  return o;
+}
+
 std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options) {
   std::vector<EnsembleMember> classical;
   add_self_fills(classical, kMarkerPriors);
@@ -157,8 +163,10 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
   }
   if (options.rigid_body) add_donor_fills(members, priors);
   add_interpolation(members, priors);
-  ensemble_ = std::make_shared<EnsembleFiller>(std::move(members), options.ensemble, "ensemble");
-  classical_ = classical_ensemble(options.ensemble);
+  const bool markers = &priors == &kMarkerPriors;
+  ensemble_ = std::make_shared<EnsembleFiller>(
+      std::move(members), markers ? marker_ensemble_options(options) : options.ensemble, "ensemble");
+  classical_ = classical_ensemble(marker_ensemble_options(options));
 }
 
 Motion DefaultFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,

@@ -126,7 +126,7 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   if (spec.recover.model_path.empty()) {  // --model overrides the pick
     ModelPick pick = pick_model(named, installed_models());
     out.model = pick.message;
-    if (!pick.model) return fill_classical_ensemble(named, damaged, o.ensemble, std::move(out));
+    if (!pick.model) return fill_classical_ensemble(named, damaged, marker_ensemble_options(o), std::move(out));
     model = std::move(pick.model);
   }
   const DefaultFiller filler = model ? DefaultFiller(*model, o) : DefaultFiller(o);

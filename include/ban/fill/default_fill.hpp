@@ -34,7 +34,15 @@ struct BAN_API DefaultFillOptions {
     o.constrain_bones = true;
     return o;
   }();
+  // EnsembleOptions::consensus_factor of the ensembles that use the marker priors (the classical
+  // ensemble, a marker model's set; docs/markers.md). Default 3. The joint model sets keep
+  // ensemble.consensus_factor (default off: on the CMU held-out subjects it moved three rows by
+  // -0.11 to +0.08 cm, none better on the val split).
+  double marker_consensus_factor = 3.0;
 };
+
+// `options.ensemble` with the marker ensembles' consensus check (marker_consensus_factor).
+BAN_API EnsembleOptions marker_ensemble_options(const DefaultFillOptions& options);
 
 // The classical ensemble (no model): SR-L1 and PCA over the clip's own complete frames, LRMC, the
 // rigid-body and pattern fills, the local and global splines and linear interpolation, with the

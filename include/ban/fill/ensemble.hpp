@@ -75,8 +75,10 @@ struct BAN_API EnsembleOptions {
   // filled the frame, is never left out. Only gaps weighted by probes on other joints or by the
   // priors alone are checked (with probes on the gap's own joint it raised the CMU val split's
   // random 40 % by 21 %): it catches a member that such evidence trusted and that breaks on the
-  // gap itself (a rigid-body fill whose donors moved apart). 0 disables it; not used by pick_best.
-  double consensus_factor = 3.0;
+  // gap itself (a rigid-body fill whose donors moved apart). 0 (the default) disables it; the
+  // marker ensembles turn it on (DefaultFillOptions::marker_consensus_factor); not used by
+  // pick_best.
+  double consensus_factor = 0.0;
   // How many seconds of probe samples the prior counts as (see EnsembleMember). 0 = probes alone.
   double prior_seconds = 0.25;
   // true: each member fills only the probed copy, and the real gaps take their values from that
