@@ -28,6 +28,19 @@ TEST_CASE("window_starts: hop from the overlap, a last window flush with the end
   CHECK_THROWS_AS(window_starts(300, 0, 0.5), ban::ArgumentError);
 }
 
+TEST_CASE("windows_holding: only the windows over a needed frame") {
+  const std::vector<std::size_t> starts = ban::window_starts(300, 128, 0.5);  // 0 64 128 172
+  REQUIRE(starts == std::vector<std::size_t>{0, 64, 128, 172});
+  std::vector<bool> needed(300, false);
+  CHECK(ban::windows_holding(starts, 128, needed).empty());
+  needed[10] = true;  // in the first window only
+  CHECK(ban::windows_holding(starts, 128, needed) == std::vector<std::size_t>{0});
+  needed[130] = true;  // in the second, third (from 128) and not the last (from 172)
+  CHECK(ban::windows_holding(starts, 128, needed) == std::vector<std::size_t>{0, 64, 128});
+  needed[299] = true;  // the last frame: the third and the last window
+  CHECK(ban::windows_holding(starts, 128, needed) == std::vector<std::size_t>{0, 64, 128, 172});
+}
+
 TEST_CASE("match_joints: by name after renaming, unknown and absent listed") {
   const ban::Skeleton model({"root", "knee", "foot"}, {-1, 0, 1});
   const ban::Skeleton clip({"Hips", "foot", "tail"}, {-1, 0, 1});

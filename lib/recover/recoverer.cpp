@@ -53,6 +53,28 @@ std::vector<double> sample_frames(const std::vector<double>& x, std::size_t fram
   return out;
 }
 
+// The model frames the output reads: for each clip frame with a missing sample of a joint the
+// model knows, the model frames sample_frames interpolates it from (the frame itself when `at`
+// is empty: no resampling).
+std::vector<bool> model_frames_read(const Motion& damaged, const JointMatch& match, const std::vector<double>& at,
+                                    std::size_t Fm) {
+  std::vector<bool> read(Fm, false);
+  for (std::size_t f = 0; f < damaged.frames(); ++f) {
+    bool missing = false;
+    for (std::size_t j = 0; j < damaged.joints() && !missing; ++j)
+      missing = match.model_of[j] >= 0 && !damaged.is_observed(f, j);
+    if (!missing) continue;
+    if (at.empty()) {
+      read[f] = true;
+      continue;
+    }
+    const double t = std::clamp(at[f], 0.0, static_cast<double>(Fm - 1));
+    const auto i0 = static_cast<std::size_t>(std::floor(t));
+    read[i0] = read[std::min(i0 + 1, Fm - 1)] = true;
+  }
+  return read;
+}
+
 // models/<relative> in share/ban next to libban_core (installed layout), then in the build
 // tree's share/ban next to its lib/ folder.
 bool find_shipped(const std::string& relative, std::string& found, std::vector<std::string>& tried) {
@@ -166,13 +188,13 @@ Recovery Recoverer::recover(const Motion& damaged) const {
     throw DataError("nothing left to recover from after resampling to the model's frame rate", damaged.source);
   }
   const std::size_t F = damaged.frames(), Jc = damaged.joints(), Jm = info.skeleton.size(), Fm = at_model.frames();
-  const std::vector<std::size_t> starts = window_starts(Fm, info.window, impl_->options.overlap);
+  const bool resampled = info.fps != damaged.fps || Fm != F;
+  std::vector<double> at;  // model time of each clip frame
+  for (std::size_t f = 0; f < F && resampled; ++f) at.push_back(static_cast<double>(f) * info.fps / damaged.fps);
+  const std::vector<std::size_t> starts = windows_holding(window_starts(Fm, info.window, impl_->options.overlap),
+                                                          info.window, model_frames_read(damaged, match, at, Fm));
   std::vector<double> rec = impl_->model->predict(at_model, starts, impl_->options.batch_size);
-  if (info.fps != damaged.fps || Fm != F) {
-    std::vector<double> at(F);
-    for (std::size_t f = 0; f < F; ++f) at[f] = static_cast<double>(f) * info.fps / damaged.fps;
-    rec = sample_frames(rec, Fm, Jm, at);
-  }
+  if (resampled) rec = sample_frames(rec, Fm, Jm, at);
 
   // Observed values pass through; missing ones get the network, blended with the local spline
   // next to gap edges (and the spline alone for joints the model does not know).

@@ -19,4 +19,14 @@ std::vector<std::size_t> window_starts(std::size_t frames, std::size_t window, d
   return starts;
 }
 
+std::vector<std::size_t> windows_holding(const std::vector<std::size_t>& starts, std::size_t window,
+                                         const std::vector<bool>& needed) {
+  std::vector<std::size_t> next(needed.size() + 1, needed.size());  // next needed frame at or after f
+  for (std::size_t f = needed.size(); f-- > 0;) next[f] = needed[f] ? f : next[f + 1];
+  std::vector<std::size_t> out;
+  for (std::size_t s : starts)
+    if (s < needed.size() && next[s] < s + window) out.push_back(s);
+  return out;
+}
+
 }  // namespace ban

@@ -15,4 +15,11 @@ namespace ban {
 // [0, 1) or a zero window.
 BAN_API std::vector<std::size_t> window_starts(std::size_t frames, std::size_t window, double overlap);
 
+// The starts (of `starts`, in order) whose window [s, s + window) holds a frame with needed[f]
+// set. The recoverer runs only those: a frame's cross-faded estimate is over every window that
+// holds it, so the frames it reads come out the same and the windows over fully observed stretches
+// are skipped.
+BAN_API std::vector<std::size_t> windows_holding(const std::vector<std::size_t>& starts, std::size_t window,
+                                                 const std::vector<bool>& needed);
+
 }  // namespace ban
