@@ -17,14 +17,8 @@ ban=${2:-$root/build/bin/ban}
 mkdir -p "$work"
 [[ -f "$work/split/train/manifest.tsv" ]] || "$root/scripts/marker_split.py" "$work/split"
 
-stage() {  # stage OUT N LR MINUTES ARGS...: one resumable training stage
-  local out=$1 n=$2 lr=$3 minutes=$4; shift 4
-  [[ -e "$out.stage$n" ]] && return 0
-  local resume=()
-  [[ -e "$out.train" ]] && resume=(--resume)
-  "$ban" train --data "$work/split/train" --out "$out" --log "$out.log.jsonl" --lr "$lr" --max-minutes "$minutes" "${resume[@]}" "$@"
-  touch "$out.stage$n"
-}
+source "$root/scripts/train_stage.sh"
+stage() { train_stage "$ban" "$work/split/train" "$@"; }  # stage OUT N LR MINUTES ARGS...
 out=$work/ban-opencap51.pt
 args=(--architecture ban --preset cpu --fps 50 --window 128 --stride 8 --no-mirror --rotate 0.3)
 stage "$out" 1 1e-3 40 "${args[@]}"
