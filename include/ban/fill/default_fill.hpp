@@ -41,7 +41,8 @@ struct BAN_API DefaultFillOptions {
   double marker_consensus_factor = 3.0;
 };
 
-// `options.ensemble` with the marker ensembles' consensus check (marker_consensus_factor).
+// `options.ensemble` with the marker ensembles' consensus check (marker_consensus_factor) and
+// without the bone-length step (a marker set's steadiest pairs are not bones; docs/markers.md).
 BAN_API EnsembleOptions marker_ensemble_options(const DefaultFillOptions& options);
 
 // The classical ensemble (no model): SR-L1 and PCA over the clip's own complete frames, LRMC, the
