@@ -70,6 +70,17 @@ TEST_CASE("a clip the model does not fit gets the classical ensemble, not an err
   require_contract(damaged, out);
   REQUIRE(!gaps.empty());
   CHECK(gaps[0].weights.size() == filler.classical().members().size());
+  // A skeleton clip gets the joint priors; the same joints without bones (a marker set) the marker
+  // priors and the consensus check.
+  CHECK(&filler.classical_for(damaged) == &filler.classical());
+  ban::Motion markers = damaged;
+  markers.skeleton = ban::Skeleton(names, std::vector<int>(names.size(), -1));
+  const ban::EnsembleFiller& m = filler.classical_for(markers);
+  CHECK(&m != &filler.classical());
+  CHECK(m.options().consensus_factor > 0.0);
+  CHECK(filler.classical().options().consensus_factor == 0.0);
+  CHECK(m.members()[2].prior_metres_per_second_squared > 0.0);  // LRMC's fitted curve
+  CHECK(filler.classical().members()[2].prior_metres_per_second_squared == 0.0);
 }
 
 TEST_CASE("the default fill names a missing model file") {

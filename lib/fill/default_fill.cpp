@@ -68,11 +68,13 @@ struct Prior {
   double a, b, c;
 };
 
-// Two sets of priors for the classical members. Joints: fitted to the pooled RMSE of one-joint
-// and extremity gaps of 0.5-2 s on the CMU val split (docs/model.md, "The default fill"), used
-// beside a network with a pose dictionary. Markers: fitted by scripts/fit_priors.py to the pooled
+// Two sets of priors for the classical members. Joints: the rigid-body, pattern and
+// interpolation priors fitted to the pooled RMSE of one-joint and extremity gaps of 0.5-2 s on the
+// CMU val split (docs/model.md, "The default fill"), used beside a network with a pose dictionary,
+// and with rough guesses for SR-L1, PCA and LRMC over the clip's own frames, for skeleton clips
+// no model fits. Markers: fitted by scripts/fit_priors.py to the pooled
 // RMSE of one-marker gaps of 0.1-2 s on three trials of each OpenCap subject not held out (A, B,
-// D, E; docs/markers.md), used with no model and beside a marker model.
+// D, E; docs/markers.md), used for clips without bones and beside a marker model.
 struct Priors {
   Prior sr_l1, pca, lrmc, rigid_body, pattern, spline, linear;
 };
@@ -126,12 +128,19 @@ EnsembleOptions marker_ensemble_options(const DefaultFillOptions& options) {
   return o;
 }
 
-std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options) {
+std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options, ClassicalPriors which) {
+  const Priors& priors = which == ClassicalPriors::Markers ? kMarkerPriors : kJointPriors;
   std::vector<EnsembleMember> classical;
-  add_self_fills(classical, kMarkerPriors);
-  add_donor_fills(classical, kMarkerPriors);
-  add_interpolation(classical, kMarkerPriors);
+  add_self_fills(classical, priors);
+  add_donor_fills(classical, priors);
+  add_interpolation(classical, priors);
   return std::make_shared<EnsembleFiller>(std::move(classical), options, "classical");
+}
+
+std::shared_ptr<EnsembleFiller> classical_ensemble_for(const Motion& clip, const DefaultFillOptions& options) {
+  if (clip.skeleton.bones().empty())
+    return classical_ensemble(marker_ensemble_options(options), ClassicalPriors::Markers);
+  return classical_ensemble(options.ensemble, ClassicalPriors::Joints);
 }
 
 DefaultFiller::DefaultFiller(const DefaultFillOptions& options) : DefaultFiller(model_set(options), options) {}
@@ -170,12 +179,13 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
   const bool markers = &priors == &kMarkerPriors;
   ensemble_ = std::make_shared<EnsembleFiller>(
       std::move(members), markers ? marker_ensemble_options(options) : options.ensemble, "ensemble");
-  classical_ = classical_ensemble(marker_ensemble_options(options));
+  classical_ = classical_ensemble(options.ensemble, ClassicalPriors::Joints);
+  classical_markers_ = classical_ensemble(marker_ensemble_options(options), ClassicalPriors::Markers);
 }
 
 Motion DefaultFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,
                            std::vector<double>* member_seconds) const {
-  if (!fits_model(damaged)) return classical_->fill(damaged, report, member_seconds);
+  if (!fits_model(damaged)) return classical_for(damaged).fill(damaged, report, member_seconds);
   if (!damaged.skeleton.bones().empty()) return ensemble_->fill(damaged, report, member_seconds);
   Motion adopted = damaged;
   adopted.skeleton = model_skeleton_;

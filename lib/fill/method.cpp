@@ -103,9 +103,10 @@ std::string ensemble_name(bool with_model, const EnsembleOptions& options) {
 }
 
 // No installed model fits: the classical ensemble, and LibTorch never loads.
-MethodFill fill_classical_ensemble(const Motion& named, const Motion& damaged, const EnsembleOptions& options,
+MethodFill fill_classical_ensemble(const Motion& named, const Motion& damaged, const DefaultFillOptions& o,
                                    MethodFill out) {
-  const std::shared_ptr<EnsembleFiller> classical = classical_ensemble(options);
+  const std::shared_ptr<EnsembleFiller> classical = classical_ensemble_for(named, o);
+  const EnsembleOptions& options = o.ensemble;
   out.motion = classical->fill(named, &out.gaps);
   out.motion.skeleton = damaged.skeleton;
   out.used = ensemble_name(false, options);
@@ -126,7 +127,7 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   if (spec.recover.model_path.empty()) {  // --model overrides the pick
     ModelPick pick = pick_model(named, installed_models());
     out.model = pick.message;
-    if (!pick.model) return fill_classical_ensemble(named, damaged, marker_ensemble_options(o), std::move(out));
+    if (!pick.model) return fill_classical_ensemble(named, damaged, o, std::move(out));
     model = std::move(pick.model);
   }
   const DefaultFiller filler = model ? DefaultFiller(*model, o) : DefaultFiller(o);
@@ -145,7 +146,7 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   out.motion.skeleton = damaged.skeleton;
   const bool fits = filler.fits_model(named);
   out.used = ensemble_name(fits, o.ensemble);
-  out.member_names = member_names(fits ? filler.ensemble() : filler.classical());
+  out.member_names = member_names(fits ? filler.ensemble() : filler.classical_for(named));
   out.picked = o.ensemble.pick_best;
   return out;
 }

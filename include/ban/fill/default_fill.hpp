@@ -45,10 +45,20 @@ struct BAN_API DefaultFillOptions {
 // without the bone-length step (a marker set's steadiest pairs are not bones; docs/markers.md).
 BAN_API EnsembleOptions marker_ensemble_options(const DefaultFillOptions& options);
 
+// Which priors the classical ensemble's members get: Markers, fitted on OpenCap marker trials
+// (docs/markers.md), or Joints, the earlier priors that skeleton clips without a model (Bandai
+// Namco) were measured with (the marker priors raised their one-joint 0.5-2 s and random errors
+// by 20-80 %).
+enum class ClassicalPriors { Joints, Markers };
+
 // The classical ensemble (no model): SR-L1 and PCA over the clip's own complete frames, LRMC, the
 // rigid-body and pattern fills, the local and global splines and linear interpolation, with the
-// probes of `options` and priors fitted on OpenCap marker trials (docs/markers.md).
-BAN_API std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options);
+// probes of `options` and the given priors.
+BAN_API std::shared_ptr<EnsembleFiller> classical_ensemble(const EnsembleOptions& options,
+                                                           ClassicalPriors priors = ClassicalPriors::Markers);
+// The classical ensemble for `clip`: a clip without bones (a marker set) gets the marker priors
+// with marker_ensemble_options(options); a skeleton clip the joint priors with options.ensemble.
+BAN_API std::shared_ptr<EnsembleFiller> classical_ensemble_for(const Motion& clip, const DefaultFillOptions& options);
 
 class BAN_API DefaultFiller : public GapFiller {
  public:
@@ -77,12 +87,16 @@ class BAN_API DefaultFiller : public GapFiller {
   Motion fill(const Motion& damaged, std::vector<EnsembleGap>* report,
               std::vector<double>* member_seconds = nullptr) const;
   const EnsembleFiller& ensemble() const noexcept { return *ensemble_; }
+  // The classical ensemble of a skeleton clip (joint priors), and the one of `clip`.
   const EnsembleFiller& classical() const noexcept { return *classical_; }
+  const EnsembleFiller& classical_for(const Motion& clip) const noexcept {
+    return clip.skeleton.bones().empty() ? *classical_markers_ : *classical_;
+  }
   // The networks' joints (the shipped BAN model's CMU-31 skeleton by default).
   const Skeleton& model_skeleton() const noexcept { return model_skeleton_; }
 
  private:
-  std::shared_ptr<EnsembleFiller> ensemble_, classical_;
+  std::shared_ptr<EnsembleFiller> ensemble_, classical_, classical_markers_;
   Skeleton model_skeleton_;
 };
 

@@ -156,6 +156,7 @@ class BAN_API EnsembleFiller : public GapFiller {
               std::vector<double>* member_seconds = nullptr) const;
 
   const std::vector<EnsembleMember>& members() const noexcept { return members_; }
+  const EnsembleOptions& options() const noexcept { return options_; }
 
  private:
   using Interval = ensemble_detail::Interval;
