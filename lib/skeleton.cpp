@@ -1,10 +1,10 @@
 #include "ban/skeleton.hpp"
 
-#include <cctype>
 #include <optional>
 #include <unordered_set>
 
 #include "ban/error.hpp"
+#include "io/text.hpp"
 
 namespace ban {
 
@@ -66,20 +66,12 @@ std::vector<std::string> side_swaps(const std::string& base) {
   return out;
 }
 
-bool same_ignoring_case(const std::string& a, const std::string& b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
-  }
-  return true;
-}
-
 // The joint named `name`, else the one named so but for letter case (marker sets mix them:
 // OpenCap's "r_knee" and "L_knee").
 std::optional<std::size_t> find_side(const Skeleton& skeleton, const std::string& name) {
   if (auto exact = skeleton.find(name)) return exact;
   for (std::size_t j = 0; j < skeleton.size(); ++j) {
-    if (same_ignoring_case(skeleton.name(j), name)) return j;
+    if (io::detail::iequals(skeleton.name(j), name)) return j;
   }
   return std::nullopt;
 }

@@ -66,7 +66,7 @@ def files(data, which):
     return [("all", f) for _, f in out if f.exists()]
 
 
-def recover_command(ban, method, model_dir):
+def recover_command(method, model_dir):
     """The `ban recover` arguments and environment of a table column."""
     env = dict(os.environ)
     env.pop("BAN_MODEL_PATH", None)
@@ -146,7 +146,7 @@ def run_file(ban, f, name, todo, work, model_dir):
                 continue
             for method in [m for p, m in todo if p == protocol]:
                 filled = work / "filled.csv"
-                method_args, env = recover_command(ban, method, model_dir)
+                method_args, env = recover_command(method, model_dir)
                 t0 = time.time()
                 try:
                     run(ban, "recover", damaged, *method_args, "-o", filled, env=env)
