@@ -224,3 +224,46 @@ TEST_CASE("CSV: in-memory edge cases") {
     CHECK(e.line() == 1);
   }
 }
+
+TEST_CASE("CSV: lines that cross the reader's 1 MiB chunks") {
+  // The reader reads its input through a 1 MiB buffer (StreamLines::kChunkBytes). A row whose
+  // "\r\n" straddles the end of the first chunk, at each offset around it, must read as one line.
+  constexpr std::size_t kChunk = std::size_t{1} << 20;
+  const std::string head = "# fps=30\r\nframe,a_x,a_y,a_z\r\n";
+  for (std::size_t cr_at = kChunk - 3; cr_at <= kChunk + 1; ++cr_at) {
+    for (const char* ending : {"\r\n", "\r", "\n"}) {
+      std::string text = "\xEF\xBB\xBF" + head;
+      const std::string row0 = "0,1.5,-2,3e-3";
+      // A comment line pads the text so that row 0's line end falls at `cr_at`.
+      const std::size_t pad = cr_at - text.size() - row0.size() - std::strlen(ending);
+      text += "#" + std::string(pad - 1, 'x') + ending + row0;
+      REQUIRE(text.size() == cr_at);
+      text += ending;
+      for (int f = 1; f < 40000; ++f) text += std::to_string(f) + ",1.5,-2," + std::to_string(f) + ending;
+      text += "40000,,,";  // the last line has no ending
+      const ban::Motion m = parse(text);
+      INFO("line end at " << cr_at << ", ending of " << std::strlen(ending) << " bytes");
+      REQUIRE(m.frames() == 40001);
+      CHECK(m.fps == 30.0);
+      CHECK(m.at(0, 0, 2) == 3e-3);
+      CHECK(m.at(39999, 0, 2) == 39999.0);
+      CHECK(!m.is_observed(40000, 0));
+      // Line numbers count the straddling ending once.
+      require_error<ban::ParseError>(parser(text + ending + "oops,1,2,3"), "mem.csv", 40005);
+    }
+  }
+  // A line past the 1 MiB limit names its line, also when it starts in one chunk and ends in the next.
+  std::string text = "frame,a_x,a_y,a_z\n0,1,2,3\n#" + std::string(std::size_t{1} << 20, 'x') + "\n1,1,2,3\n";
+  require_error<ban::LimitError>(parser(text), "mem.csv", 3);
+  // The same through a file.
+  const fs::path path = fs::temp_directory_path() / "ban-test-chunks.csv";
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << "frame,a_x,a_y,a_z\n";
+    for (int f = 0; f < 100000; ++f) out << f << ",0.25," << f << ",-1\r\n";
+  }
+  const ban::Motion m = ban::io::read_csv(path.string());
+  fs::remove(path);
+  REQUIRE(m.frames() == 100000);
+  CHECK(m.at(99999, 0, 1) == 99999.0);
+}

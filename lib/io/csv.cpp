@@ -1,5 +1,6 @@
 #include "ban/io/csv.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -17,8 +18,8 @@ namespace ban::io {
 
 namespace {
 
-using detail::LineCursor;
 using detail::quote;
+using detail::StreamLines;
 
 // Splits a line at commas (no quoting: see docs/formats.md); cells are trimmed.
 void split_commas(std::string_view line, std::vector<std::string_view>& out) { detail::split_at(line, ',', out); }
@@ -29,7 +30,7 @@ bool is_nan_text(std::string_view cell) {
 }
 
 // "# key=value" comments that the reader understands.
-void read_comment(std::string_view body, const LineCursor& cur, Motion& motion, bool& have_fps, bool& have_units,
+void read_comment(std::string_view body, const StreamLines& cur, Motion& motion, bool& have_fps, bool& have_units,
                   bool& have_scale) {
   body.remove_prefix(1);  // '#'
   body = detail::trim(body);
@@ -73,11 +74,12 @@ void read_comment(std::string_view body, const LineCursor& cur, Motion& motion, 
   }
 }
 
-// Reads a CSV buffer: '#' comments, one header line of <joint>_x/_y/_z columns, then data rows.
+// Reads a CSV stream line by line: '#' comments, one header line of <joint>_x/_y/_z columns, then
+// data rows. `size_hint`: the stream's size in bytes if known (0 if not), for reserving memory.
 class CsvReader {
  public:
-  CsvReader(std::string_view bytes, const std::string& source, const Skeleton* skeleton)
-      : bytes_(bytes), cur_(bytes, source), source_(source), skeleton_(skeleton) {
+  CsvReader(std::istream& in, std::size_t size_hint, const std::string& source, const Skeleton* skeleton)
+      : size_hint_(size_hint), cur_(in, source), source_(source), skeleton_(skeleton) {
     motion_.source = source;
   }
   Motion read();
@@ -86,14 +88,15 @@ class CsvReader {
   void read_header();
   std::vector<std::string> header_joints(std::unordered_map<std::string, std::size_t>& joint_index);
   void map_columns(const std::unordered_map<std::string, std::size_t>& joint_index);
+  void reserve_rows(std::size_t row_bytes);
   void read_row();
   void check_consecutive(long frame) const;
   void read_cells();
   void store_row();
   void finish() const;
 
-  std::string_view bytes_;
-  LineCursor cur_;
+  std::size_t size_hint_;
+  StreamLines cur_;
   const std::string& source_;
   const Skeleton* skeleton_;
   Motion motion_;
@@ -126,6 +129,7 @@ Motion CsvReader::read() {
     if (header_line_ == 0) {
       read_header();
     } else {
+      if (frames_ == 0) reserve_rows(line.size() + 1);
       read_row();
     }
   }
@@ -156,6 +160,19 @@ void CsvReader::read_header() {
   map_columns(joint_index);
   row_values_.resize(nj_ * 3);
   row_present_.resize(nj_ * 3);
+}
+
+// Room for the rows the stream holds if they are as long as the first (`row_bytes`, its ending
+// included), with a margin, so that appending them seldom copies; never more than a stream of
+// rows of the least possible length (a comma per value, a digit and the line end) could hold.
+// Only memory is reserved; the limits stay in read_row.
+void CsvReader::reserve_rows(std::size_t row_bytes) {
+  if (size_hint_ == 0) return;
+  const std::size_t like_first = size_hint_ / row_bytes;
+  const std::size_t rows = std::min({like_first + like_first / 8 + 16, size_hint_ / (3 * nj_ + 2) + 1,
+                                     detail::kMaxFrames, detail::kMaxFrameJointValues / nj_});
+  motion_.positions.reserve(rows * nj_ * 3);
+  motion_.observed.reserve(rows * nj_);
 }
 
 // The joints the header names, in order of first column (`joint_index`: name -> position), each
@@ -288,7 +305,7 @@ void CsvReader::store_row() {
 void CsvReader::finish() const {
   const std::size_t last = std::max<std::size_t>(cur_.line_number(), 1);
   if (header_line_ == 0) {
-    throw ParseError(bytes_.empty() ? "empty CSV file" : "CSV file has no header line", source_, last);
+    throw ParseError(cur_.bytes_read() == 0 ? "empty CSV file" : "CSV file has no header line", source_, last);
   }
   if (frames_ == 0) throw ParseError("CSV file has no data rows", source_, last);
   if (have_scale_ && motion_.unit != Unit::File) {
@@ -296,18 +313,16 @@ void CsvReader::finish() const {
   }
 }
 
-Motion parse_csv_buffer(std::string_view bytes, const std::string& source, const Skeleton* skeleton) {
-  return CsvReader(bytes, source, skeleton).read();
-}
-
 }  // namespace
 
 Motion read_csv(const std::string& path, const Skeleton* skeleton) {
-  return parse_csv_buffer(detail::read_file_bytes(path), path, skeleton);
+  std::size_t size = 0;
+  std::ifstream in = detail::open_for_reading(path, size);
+  return CsvReader(in, size, path, skeleton).read();
 }
 
 Motion parse_csv(std::istream& in, const std::string& source_name, const Skeleton* skeleton) {
-  return parse_csv_buffer(detail::read_stream_bytes(in, source_name), source_name, skeleton);
+  return CsvReader(in, 0, source_name, skeleton).read();
 }
 
 void write_csv(const Motion& motion, std::ostream& out) {

@@ -1,9 +1,11 @@
 #include "text.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <system_error>
@@ -12,23 +14,30 @@
 
 namespace ban::io::detail {
 
-std::string read_file_bytes(const std::string& path) {
+std::ifstream open_for_reading(const std::string& path, std::size_t& size) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (std::filesystem::is_directory(status)) throw IoError("is a directory, not a file", path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("cannot open file for reading", path);
-  // Pipes and devices have no size: read them as a stream (still bounded).
-  if (!std::filesystem::is_regular_file(status)) return read_stream_bytes(in, path);
+  size = 0;
+  // Pipes and devices have no size: they are read as streams (still bounded).
+  if (!std::filesystem::is_regular_file(status)) return in;
   in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) return read_stream_bytes(in, path);
-  if (static_cast<std::size_t>(size) > kMaxFileBytes) {
-    throw LimitError("file is larger than the 2 GiB limit", path);
-  }
+  const std::streamoff end = in.tellg();
   in.seekg(0, std::ios::beg);
-  std::string bytes(static_cast<std::size_t>(size), '\0');
-  if (size > 0 && !in.read(bytes.data(), size)) throw IoError("read failed", path);
+  if (end < 0) return in;
+  if (static_cast<std::size_t>(end) > kMaxFileBytes) throw LimitError("file is larger than the 2 GiB limit", path);
+  size = static_cast<std::size_t>(end);
+  return in;
+}
+
+std::string read_file_bytes(const std::string& path) {
+  std::size_t size = 0;
+  std::ifstream in = open_for_reading(path, size);
+  if (size == 0) return read_stream_bytes(in, path);
+  std::string bytes(size, '\0');
+  if (!in.read(bytes.data(), static_cast<std::streamsize>(size))) throw IoError("read failed", path);
   return bytes;
 }
 
@@ -48,12 +57,18 @@ std::string read_stream_bytes(std::istream& in, const std::string& source) {
   return bytes;
 }
 
+std::size_t line_end(const char* p, std::size_t n) noexcept {
+  const void* lf = std::memchr(p, '\n', n);
+  const std::size_t nl = lf ? static_cast<std::size_t>(static_cast<const char*>(lf) - p) : n;
+  const void* cr = std::memchr(p, '\r', nl);
+  return cr ? static_cast<std::size_t>(static_cast<const char*>(cr) - p) : nl;
+}
+
 bool LineCursor::next(std::string_view& line) {
   if (pos_ == 0 && text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
   if (pos_ >= text_.size()) return false;
   // A line ends at "\r\n", "\n" or a lone "\r", whichever comes first.
-  std::size_t end = pos_;
-  while (end < text_.size() && text_[end] != '\n' && text_[end] != '\r') ++end;
+  const std::size_t end = pos_ + line_end(text_.data() + pos_, text_.size() - pos_);
   ++line_no_;
   if (end - pos_ > kMaxLineBytes) {
     throw LimitError("line is longer than the 1 MiB limit", source_, line_no_);
@@ -62,6 +77,59 @@ bool LineCursor::next(std::string_view& line) {
   pos_ = end + 1;
   if (end < text_.size() && text_[end] == '\r' && pos_ < text_.size() && text_[pos_] == '\n') ++pos_;
   return true;
+}
+
+StreamLines::StreamLines(std::istream& in, const std::string& source)
+    : in_(in), source_(source), buf_(kChunkBytes, '\0') {}
+
+void StreamLines::fill() {
+  if (pos_ > 0) {
+    std::memmove(buf_.data(), buf_.data() + pos_, end_ - pos_);
+    end_ -= pos_;
+    pos_ = 0;
+  }
+  if (end_ == buf_.size()) buf_.resize(buf_.size() * 2);
+  in_.read(buf_.data() + end_, static_cast<std::streamsize>(buf_.size() - end_));
+  const auto got = static_cast<std::size_t>(in_.gcount());
+  if (in_.bad()) throw IoError("read failed", source_);
+  end_ += got;
+  total_ += got;
+  if (total_ > kMaxFileBytes) throw LimitError("input is larger than the 2 GiB limit", source_);
+  if (got == 0) eof_ = true;
+}
+
+void StreamLines::skip_byte_order_mark() {
+  started_ = true;
+  while (!eof_ && end_ < 3) fill();
+  if (std::string_view(buf_.data(), end_).substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
+}
+
+// Hands out buf_[pos_, end) as the next line and steps over its ending.
+void StreamLines::emit(std::size_t end, std::string_view& line) {
+  ++line_no_;
+  if (end - pos_ > kMaxLineBytes) throw LimitError("line is longer than the 1 MiB limit", source_, line_no_);
+  line = std::string_view(buf_.data() + pos_, end - pos_);
+  pos_ = end + 1;
+  if (end < end_ && buf_[end] == '\r' && pos_ < end_ && buf_[pos_] == '\n') ++pos_;
+  pos_ = std::min(pos_, end_);
+}
+
+bool StreamLines::next(std::string_view& line) {
+  if (!started_) skip_byte_order_mark();
+  while (true) {
+    const std::size_t end = pos_ + line_end(buf_.data() + pos_, end_ - pos_);
+    // A '\r' that ends the buffer may be the first half of "\r\n": read on before deciding.
+    const bool open = end == end_ || (buf_[end] == '\r' && end + 1 == end_);
+    if (!open || (eof_ && pos_ < end_)) {
+      emit(end, line);
+      return true;
+    }
+    if (eof_) return false;
+    if (end - pos_ > kMaxLineBytes) {
+      throw LimitError("line is longer than the 1 MiB limit", source_, line_no_ + 1);
+    }
+    fill();
+  }
 }
 
 bool is_utf8(std::string_view s) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <fstream>
 #include <istream>
 #include <string>
 
@@ -24,6 +25,13 @@ inline constexpr std::size_t kMaxFrameJointValues = std::size_t{200'000'000};  /
 // Whole file / stream as bytes. IoError when unreadable, LimitError beyond kMaxFileBytes.
 std::string read_file_bytes(const std::string& path);
 std::string read_stream_bytes(std::istream& in, const std::string& source);
+// A file opened for reading, with the checks read_file_bytes makes first: IoError for a
+// directory or an unreadable path, LimitError for a regular file beyond kMaxFileBytes. `size` is
+// the regular file's size in bytes (0 for pipes and devices).
+std::ifstream open_for_reading(const std::string& path, std::size_t& size);
+
+// Where the line starting at `p` ends: the offset of its first '\n' or '\r', or `n` if none.
+std::size_t line_end(const char* p, std::size_t n) noexcept;
 
 // Iterates the lines of a buffer. A leading UTF-8 byte-order mark is skipped. A line ends at
 // "\r\n", "\n" or a lone "\r" (CRLF, LF and CR-only "classic Mac" files, also mixed in one
@@ -42,6 +50,34 @@ class LineCursor {
   const std::string& source_;
   std::size_t pos_ = 0;
   std::size_t line_no_ = 0;
+};
+
+// The lines of a stream, read through one reused buffer of kChunkBytes (grown for a longer line),
+// so that a large file is never held whole: the same line rules, byte-order mark and limits as
+// LineCursor, and LimitError once the stream passes kMaxFileBytes. For readers that use each
+// line before asking for the next (CSV); the whole-file buffer's page faults were a fifth of
+// `ban info`'s time on an 11 MB CSV.
+class StreamLines {
+ public:
+  static constexpr std::size_t kChunkBytes = std::size_t{1} << 20;
+  StreamLines(std::istream& in, const std::string& source);
+  // False at end of input. `line` is valid until the next call.
+  bool next(std::string_view& line);
+  std::size_t line_number() const noexcept { return line_no_; }
+  const std::string& source() const noexcept { return source_; }
+  std::size_t bytes_read() const noexcept { return total_; }
+
+ private:
+  void fill();  // keeps the unread bytes, reads more behind them; sets eof_ when none came
+  void skip_byte_order_mark();
+  void emit(std::size_t end, std::string_view& line);
+
+  std::istream& in_;
+  const std::string& source_;
+  std::string buf_;
+  std::size_t pos_ = 0, end_ = 0;  // unread bytes: buf_[pos_, end_)
+  std::size_t line_no_ = 0, total_ = 0;
+  bool eof_ = false, started_ = false;
 };
 
 inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
