@@ -11,6 +11,7 @@
 
 #include "ban/error.hpp"
 #include "ban/recover.hpp"
+#include "io/text.hpp"
 
 namespace ban {
 
@@ -136,6 +137,35 @@ std::string joined(const std::vector<std::string>& v, std::size_t at_most = 8) {
 std::string base_name(const std::string& joint) {
   const auto colon = joint.rfind(':');
   return colon == std::string::npos ? joint : joint.substr(colon + 1);
+}
+
+namespace {
+
+// Whether `name` is the left one of the mirrored pair (name, partner).
+bool left_side(const std::string& name, const std::string& partner) {
+  const std::string a = io::detail::lower(base_name(name)), b = io::detail::lower(base_name(partner));
+  if (a.empty() || b.empty()) return false;
+  if (a[0] == 'l' && b[0] == 'r') return true;
+  return a.size() > 1 && b.size() > 1 && a.compare(a.size() - 2, 2, "_l") == 0 && b.compare(b.size() - 2, 2, "_r") == 0;
+}
+
+}  // namespace
+
+std::optional<std::pair<std::string, std::string>> mirrored_pair_named(const Skeleton& skeleton,
+                                                                       const std::vector<std::size_t>& mirror,
+                                                                       const std::vector<std::string>& keys) {
+  if (mirror.size() != skeleton.size()) {
+    throw ArgumentError("mirror has " + std::to_string(mirror.size()) + " joints, the skeleton " +
+                        std::to_string(skeleton.size()));
+  }
+  for (const std::string& key : keys) {
+    for (std::size_t j = 0; j < skeleton.size(); ++j) {
+      if (mirror[j] == j || !left_side(skeleton.name(j), skeleton.name(mirror[j]))) continue;
+      if (io::detail::lower(base_name(skeleton.name(j))).find(key) == std::string::npos) continue;
+      return std::make_pair(skeleton.name(j), skeleton.name(mirror[j]));
+    }
+  }
+  return std::nullopt;
 }
 
 NamingConvention read_convention(const std::string& path) {

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "ban/error.hpp"
+#include "io/text.hpp"
 
 namespace ban {
 
@@ -27,8 +28,7 @@ const char* to_string(Unit unit) noexcept {
 }
 
 Unit parse_unit(std::string_view text) {
-  std::string t(text);
-  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::string t = io::detail::lower(text);
   if (t == "mm" || t == "millimetre" || t == "millimeter") return Unit::Millimetre;
   if (t == "cm" || t == "centimetre" || t == "centimeter") return Unit::Centimetre;
   if (t == "m" || t == "metre" || t == "meter") return Unit::Metre;
@@ -50,8 +50,7 @@ const char* to_string(UpAxis up) noexcept {
 }
 
 UpAxis parse_up_axis(std::string_view text) {
-  std::string t(text);
-  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::string t = io::detail::lower(text);
   if (t.size() == 1) t = "+" + t;
   for (const auto& [axis, name] : kUpNames)
     if (t == name) return axis;

@@ -395,43 +395,12 @@ std::string joint_at(const Skeleton& skeleton, const ConventionMatch& match, con
   return {};
 }
 
-// Lower case, for the marker-name keywords below.
-std::string lowered(const std::string& name) {
-  std::string out = name;
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-// Whether `name` is the left one of the mirrored pair (name, partner): "L_Shoulder" / "r_shoulder",
-// "LSHO" / "RSHO", "LeftArm" / "RightArm", "Hand_L" / "Hand_R".
-bool left_side(const std::string& name, const std::string& partner) {
-  const std::string a = lowered(base_name(name)), b = lowered(base_name(partner));
-  if (a.empty() || b.empty()) return false;
-  if (a[0] == 'l' && b[0] == 'r') return true;
-  return a.size() > 1 && b.size() > 1 && a.compare(a.size() - 2, 2, "_l") == 0 && b.compare(b.size() - 2, 2, "_r") == 0;
-}
-
-// The first mirrored (left, right) pair whose lower-case base name contains one of `keys`,
-// tried in order.
-std::optional<std::pair<std::string, std::string>> side_pair(const Skeleton& skeleton,
-                                                             const std::vector<std::size_t>& mirror,
-                                                             std::initializer_list<const char*> keys) {
-  for (const char* key : keys) {
-    for (std::size_t j = 0; j < skeleton.size(); ++j) {
-      if (mirror[j] == j || !left_side(skeleton.name(j), skeleton.name(mirror[j]))) continue;
-      if (lowered(base_name(skeleton.name(j))).find(key) == std::string::npos) continue;
-      return std::make_pair(skeleton.name(j), skeleton.name(mirror[j]));
-    }
-  }
-  return std::nullopt;
-}
-
 }  // namespace
 
 std::optional<LocalFrameOptions> marker_frame_joints(const Skeleton& skeleton) {
   const std::vector<std::size_t> mirror = mirror_joints(skeleton);
-  const auto shoulders = side_pair(skeleton, mirror, {"shoulder", "sho", "acrom"});
-  const auto hips = side_pair(skeleton, mirror, {"asi", "hjc", "fwt", "hip", "psi", "bwt", "troch"});
+  const auto shoulders = mirrored_pair_named(skeleton, mirror, {"shoulder", "sho", "acrom"});
+  const auto hips = mirrored_pair_named(skeleton, mirror, {"asi", "hjc", "fwt", "hip", "psi", "bwt", "troch"});
   if (!shoulders && !hips) return std::nullopt;
   const auto& heading = shoulders ? *shoulders : *hips;
   LocalFrameOptions out;

@@ -132,3 +132,20 @@ TEST_CASE("recovering the CMU BVH of a take with no map is like recovering its A
   CHECK(bvh_rmse < 1.3 * amc_rmse);
   CHECK(bvh_rmse > 0.7 * amc_rmse);
 }
+
+TEST_CASE("mirrored_pair_named: the first mirrored pair whose name holds a key, keys in order") {
+  auto flat = [](std::vector<std::string> names) { return ban::Skeleton(names, std::vector<int>(names.size(), -1)); };
+  const ban::Skeleton s = flat({"C7", "Hand_R", "r_shoulder", "L_Shoulder", "Hand_L", "RSHO", "LSHO"});
+  const std::vector<std::size_t> mirror = ban::mirror_joints(s);
+  const auto sho = ban::mirrored_pair_named(s, mirror, {"shoulder", "sho"});
+  REQUIRE(sho);
+  CHECK(sho->first == "L_Shoulder");
+  CHECK(sho->second == "r_shoulder");
+  const auto hand = ban::mirrored_pair_named(s, mirror, {"nothing", "hand"});
+  REQUIRE(hand);
+  CHECK(hand->first == "Hand_L");
+  CHECK(hand->second == "Hand_R");
+  CHECK(ban::mirrored_pair_named(s, mirror, {"sho"})->first == "L_Shoulder");
+  CHECK_FALSE(ban::mirrored_pair_named(s, mirror, {"c7", "knee"}));
+  CHECK_THROWS_AS(ban::mirrored_pair_named(s, {0, 1}, {"sho"}), ban::ArgumentError);
+}

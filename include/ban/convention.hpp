@@ -13,6 +13,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ban/motion.hpp"
@@ -41,6 +42,14 @@ BAN_API NamingConvention read_convention(const std::string& path);
 BAN_API const std::vector<NamingConvention>& shipped_conventions();
 // A joint name without a namespace prefix: "mixamorig:Hips" -> "Hips".
 BAN_API std::string base_name(const std::string& joint);
+
+// The first mirrored (left, right) joint pair, by `mirror` (ban::mirror_joints of `skeleton`),
+// whose base name in lower case contains one of `keys`, the keys tried in order. The left one is
+// the name that starts with 'l' or ends in "_l": "L_Shoulder" / "r_shoulder", "LSHO" / "RSHO",
+// "LeftArm" / "RightArm", "Hand_L" / "Hand_R". Nothing when no pair matches.
+BAN_API std::optional<std::pair<std::string, std::string>> mirrored_pair_named(const Skeleton& skeleton,
+                                                                               const std::vector<std::size_t>& mirror,
+                                                                               const std::vector<std::string>& keys);
 
 struct BAN_API ConventionMatch {
   const NamingConvention* convention = nullptr;
