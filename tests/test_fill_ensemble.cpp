@@ -432,3 +432,39 @@ TEST_CASE("a member's fill is left out of the gap frames where it jumps or leave
   CHECK(report[0].implausible_frames == std::vector<std::size_t>{0, 0});
   CHECK(max_missing_error(truth, damaged, raw) > 100.0);
 }
+
+TEST_CASE("a static joint's gaps are interpolated, whatever the members say") {
+  // Joint 1 is pinned (a root at the origin, a marker on the floor): 0.4 mm of noise about a
+  // fixed point. Every member fills it 3 cm off; interpolation between the gap's edges is within
+  // the noise.
+  ban::Motion truth = sines(4, 200);
+  for (std::size_t f = 0; f < truth.frames(); ++f)
+    for (int a = 0; a < 3; ++a) truth.at(f, 1, a) = 5.0 + 0.04 * std::sin(1.3 * static_cast<double>(f) + a);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 60; f < 90; ++f) hide(damaged, f, 1);
+  for (std::size_t f = 185; f < 200; ++f) hide(damaged, f, 1);  // touches the clip's end: held
+  auto off = std::make_shared<TruthFiller>(truth, 3.0, "off");
+  ban::EnsembleOptions o;
+  std::vector<ban::EnsembleGap> report;
+  const ban::Motion out = ban::EnsembleFiller({{off}}, o).fill(damaged, &report);
+  require_contract(damaged, out);
+  REQUIRE(report.size() == 2);
+  CHECK(report[0].source == "static");
+  CHECK(report[0].weights == std::vector<double>{0.0});
+  CHECK(report[0].static_rms == Approx(0.04 * std::sqrt(1.5)).epsilon(0.1));  // 3 axes of RMS 0.04 / sqrt 2
+  CHECK(max_missing_error(truth, damaged, out) < 0.09);
+  for (int a = 0; a < 3; ++a) {
+    const double t = 16.0 / 31.0;  // frame 75 between the edges 59 and 90
+    CHECK(out.at(75, 1, a) == Approx((1 - t) * truth.at(59, 1, a) + t * truth.at(90, 1, a)));
+    CHECK(out.at(199, 1, a) == truth.at(184, 1, a));
+  }
+  // Moving by more than static_metres (here 0.1 mm): the members' fill, 3 cm off.
+  o.static_metres = 0.0001;
+  const ban::Motion moving = ban::EnsembleFiller({{off}}, o).fill(damaged, &report);
+  CHECK(max_missing_error(truth, damaged, moving) == Approx(3.0));
+  // Observed in under a quarter of the frames: not known to be static.
+  o.static_metres = 0.001;
+  ban::Motion sparse = damaged;
+  for (std::size_t f = 0; f < 160; ++f) hide(sparse, f, 1);
+  CHECK(ban::EnsembleFiller({{off}}, o).fill(sparse, &report).at(100, 1, 0) == Approx(truth.at(100, 1, 0) + 3.0));
+}

@@ -335,6 +335,49 @@ void blend_gap(const EnsembleGap& gap, const std::vector<Motion>& fills, const F
   }
 }
 
+// Per joint, the RMS distance of its observed positions from their mean when every one lies
+// within `tolerance` of that mean on each axis and it is observed in a quarter of the frames and
+// one second's worth at least (a static joint, EnsembleOptions::static_metres); NaN otherwise.
+std::vector<double> static_joints(const Motion& m, double tolerance) {
+  const std::size_t F = m.frames(), J = m.joints();
+  std::vector<double> out(J, std::numeric_limits<double>::quiet_NaN());
+  if (!(tolerance > 0.0)) return out;
+  for (std::size_t j = 0; j < J; ++j) {
+    std::size_t n = 0;
+    double mean[3] = {0, 0, 0};
+    for (std::size_t f = 0; f < F; ++f)
+      if (m.is_observed(f, j)) {
+        ++n;
+        for (int a = 0; a < 3; ++a) mean[a] += m.at(f, j, a);
+      }
+    if (n == 0 || 4 * n < F || static_cast<double>(n) < m.fps) continue;
+    for (double& v : mean) v /= static_cast<double>(n);
+    double worst = 0.0, sum = 0.0;
+    for (std::size_t f = 0; f < F; ++f)
+      if (m.is_observed(f, j))
+        for (int a = 0; a < 3; ++a) {
+          const double d = m.at(f, j, a) - mean[a];
+          worst = std::max(worst, std::abs(d));
+          sum += d * d;
+        }
+    if (worst <= tolerance) out[j] = std::sqrt(sum / static_cast<double>(n));
+  }
+  return out;
+}
+
+// The gap's samples in `out`: linear interpolation between the observed frames at its edges,
+// the one edge's value held where it touches the clip's start or end; marked observed.
+void interpolate_gap(const Interval& gap, const Motion& damaged, Motion& out) {
+  const bool before = gap.first > 0, after = gap.first + gap.length < damaged.frames();
+  const std::size_t l = before ? gap.first - 1 : gap.first + gap.length, r = after ? gap.first + gap.length : l;
+  for (std::size_t f = gap.first; f < gap.first + gap.length; ++f) {
+    const double t = r == l ? 0.0 : static_cast<double>(f - l) / static_cast<double>(r - l);
+    for (int a = 0; a < 3; ++a)
+      out.at(f, gap.joint, a) = (1.0 - t) * damaged.at(l, gap.joint, a) + t * damaged.at(r, gap.joint, a);
+    out.observed[f * out.joints() + gap.joint] = 1;
+  }
+}
+
 }  // namespace ensemble_detail
 
 using namespace ensemble_detail;
@@ -359,9 +402,9 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
   const auto& o = options_;
   BAN_CHECK(o.guard_fraction >= 0 && o.min_guard_seconds >= 0 && o.floor_metres >= 0 && o.keep_within >= 1 &&
                 o.min_probe_share >= 0 && o.min_probe_share <= 1 && o.prior_seconds >= 0 && o.plausible_speed >= 0 &&
-                o.plausible_margin >= 0 && o.consensus_factor >= 0,
+                o.plausible_margin >= 0 && o.consensus_factor >= 0 && o.static_metres >= 0,
             ArgumentError,
-            "ensemble: guard, floor, probe share and plausibility limits must be >= 0, keep_within >= 1");
+            "ensemble: guard, floor, probe share, plausibility and static limits must be >= 0, keep_within >= 1");
 }
 
 Motion EnsembleFiller::fill(const Motion& damaged) const { return fill(damaged, nullptr); }
@@ -493,6 +536,22 @@ EnsembleGap EnsembleFiller::gap_weights(const Interval& gap, const ProbeScore* s
   return g;
 }
 
+EnsembleGap EnsembleFiller::static_gap(const Interval& gap, double rms) const {
+  const std::size_t K = members_.size();
+  EnsembleGap g;
+  g.joint = gap.joint;
+  g.first = gap.first;
+  g.frames = gap.length;
+  g.source = "static";
+  g.probe_rmse.assign(K, std::numeric_limits<double>::quiet_NaN());
+  g.expected_rmse.assign(K, rms);
+  g.implausible_frames.assign(K, 0);
+  g.dissenting.assign(K, false);
+  g.weights.assign(K, 0.0);
+  g.static_rms = rms;
+  return g;
+}
+
 std::vector<double> EnsembleFiller::weigh(const std::vector<double>& expected, double metres) const {
   return options_.pick_best ? pick_best_weights(expected)
                             : inverse_square_weights(expected, options_.floor_metres / metres, options_.keep_within);
@@ -591,8 +650,14 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
   double metres = clip_metres(damaged);
   if (!(metres > 0.0)) metres = 1.0;  // unknown unit: read as metres
   const Limits limits = clip_limits(damaged, std::max(options_.plausible_margin, 0.0));
+  const std::vector<double> still = static_joints(damaged, options_.static_metres / metres);
   Motion out = damaged;
   for (std::size_t i = 0; i < gaps.size(); ++i) {
+    if (std::isfinite(still[gaps[i].joint])) {
+      interpolate_gap(gaps[i], damaged, out);
+      if (report) report->push_back(static_gap(gaps[i], still[gaps[i].joint]));
+      continue;
+    }
     const auto [score, source] = evidence(gaps[i], ev.own[i], ev.borrowed[i], ev.joint[gaps[i].joint], ev.clip);
     EnsembleGap g = gap_weights(gaps[i], score.frames > 0 ? &score : nullptr, source, damaged.fps, metres);
     FrameFlags bad = implausible(gaps[i], used, limits);

@@ -62,7 +62,10 @@ std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fi
     row.filled = outcomes.empty() || outcomes[i].filled;
     if (row.filled) {
       row.method = fill.used;
-      if (auto it = by_gap.find({g.joint, g.first}); it != by_gap.end()) {
+      if (auto it = by_gap.find({g.joint, g.first}); it != by_gap.end() && it->second->source == "static") {
+        row.method += ": static joint (linear)";
+        row.expected_rmse = it->second->static_rms;
+      } else if (it != by_gap.end()) {
         describe_weights(*it->second, fill.member_names, row);
         const std::size_t k = it->second->top_member();  // under auto, the member that filled it
         if (fill.picked && k < fill.member_names.size()) row.method += ": " + fill.member_names[k];

@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -79,6 +80,12 @@ struct BAN_API EnsembleOptions {
   // marker ensembles turn it on (DefaultFillOptions::marker_consensus_factor); not used by
   // pick_best.
   double consensus_factor = 0.0;
+  // A joint whose observed positions all lie within static_metres of their mean on every axis,
+  // observed in a quarter of the clip's frames and one second's worth at least, is static (a marker on the floor, a
+  // root pinned at the origin): its gaps are filled by linear interpolation between the gap's edges (held at the clip's
+  // ends) whatever the members' evidence, which for such a joint can only come from other, moving joints. The bone step
+  // (constrain_bones) still applies after. 0 disables.
+  double static_metres = 0.001;
   // How many seconds of probe samples the prior counts as (see EnsembleMember). 0 = probes alone.
   double prior_seconds = 0.25;
   // true: each member fills only the probed copy, and the real gaps take their values from that
@@ -126,13 +133,16 @@ struct BAN_API EnsembleMember {
 struct BAN_API EnsembleGap {
   std::size_t joint = 0, first = 0, frames = 0;  // frames [first, first + frames) of joint
   std::size_t probe_frames = 0;                  // probe samples this gap's weights come from
-  std::string source;                            // "probes", "joint", "other joints", "clip" or "prior"
-  std::vector<double> probe_rmse;                // per member (clip units; NaN = not probed)
-  std::vector<double> expected_rmse;             // per member, probes and prior together (clip units)
-  std::vector<std::size_t> implausible_frames;   // per member: gap frames the plausibility check left out
-  std::vector<bool> dissenting;                  // per member: left out by the consensus check
-  std::vector<double> weights;                   // per member, summing to 1 (frames a partial
-                                                 // member left are weighted over the others)
+  std::string source;                 // "probes", "joint", "other joints", "clip", "prior" or "static" (weights all 0)
+  std::vector<double> probe_rmse;     // per member (clip units; NaN = not probed)
+  std::vector<double> expected_rmse;  // per member, probes and prior together (clip units)
+  std::vector<std::size_t> implausible_frames;  // per member: gap frames the plausibility check left out
+  std::vector<bool> dissenting;                 // per member: left out by the consensus check
+  std::vector<double> weights;                  // per member, summing to 1 (frames a partial
+                                                // member left are weighted over the others)
+  // Source "static": the RMS distance of the joint's observed positions from their mean (clip
+  // units), the gap's expected error; NaN otherwise.
+  double static_rms = std::numeric_limits<double>::quiet_NaN();
   // The member with the largest weight (under pick_best, the one that filled the gap).
   std::size_t top_member() const noexcept {
     std::size_t best = 0;
@@ -184,6 +194,8 @@ class BAN_API EnsembleFiller : public GapFiller {
   // A gap's expected error per member (probes shrunk towards priors) and its weights.
   EnsembleGap gap_weights(const Interval& gap, const ensemble_detail::ProbeScore* score, const std::string& source,
                           double fps, double metres) const;
+  // The report of a gap of a static joint (EnsembleOptions::static_metres) of that RMS spread.
+  EnsembleGap static_gap(const Interval& gap, double rms) const;
   // The weights of expected errors (clip units; +inf = no fill): pick_best or inverse squares.
   std::vector<double> weigh(const std::vector<double>& expected, double metres) const;
 
