@@ -267,7 +267,9 @@ TEST_CASE("a partial member is weighted only where it filled, and scored only on
   const ban::Motion out = ban::EnsembleFiller({partial, {full}}, o).fill(damaged, &report);
   require_contract(damaged, out);
   REQUIRE(report.size() == 1);
-  CHECK(report[0].weights[0] == 1.0);  // on the frames it filled it was far better
+  // On the 10 frames it filled it was far better: all their weight; the other 20 the full member's.
+  CHECK(report[0].weights[0] == Approx(10.0 / 30.0));
+  CHECK(report[0].weights[1] == Approx(20.0 / 30.0));
   CHECK(out.at(145, 1, 0) == Approx(truth.at(145, 1, 0) + 0.01));
   CHECK(out.at(160, 1, 0) == Approx(truth.at(160, 1, 0) + 3.0));  // left to the full member
   // Not marked partial, the same member is an error; and an ensemble of partial members only too.
@@ -420,7 +422,7 @@ TEST_CASE("a member's fill is left out of the gap frames where it jumps or leave
   REQUIRE(report.size() == 1);
   CHECK(report[0].probe_rmse[0] == Approx(0.0).margin(1e-12));            // the probes could not tell
   CHECK(report[0].implausible_frames == std::vector<std::size_t>{3, 0});  // frames 154-156
-  CHECK(report[0].weights[0] > 0.9);                                      // elsewhere in the gap it was trusted
+  CHECK(report[0].weights[0] > 0.85);  // elsewhere in the gap (27 of its 30 frames) it was trusted
   CHECK(out.at(155, 1, 0) == Approx(truth.at(155, 1, 0) + 0.5));
   CHECK(out.at(150, 1, 0) == Approx(truth.at(150, 1, 0)).margin(0.01));
   CHECK(max_missing_error(truth, damaged, out) < 1.0);
@@ -467,4 +469,33 @@ TEST_CASE("a static joint's gaps are interpolated, whatever the members say") {
   ban::Motion sparse = damaged;
   for (std::size_t f = 0; f < 160; ++f) hide(sparse, f, 1);
   CHECK(ban::EnsembleFiller({{off}}, o).fill(sparse, &report).at(100, 1, 0) == Approx(truth.at(100, 1, 0) + 3.0));
+}
+
+TEST_CASE("a member's fill is left out where it leaves the body: farther from the others than the joint reaches") {
+  // The body travels 2 cm a frame along x; a member exact on the probes lets joint 1 drift off
+  // it in the real gap (2 cm a frame on each axis): inside the clip's box and slower than its
+  // fastest step, but soon farther from the other joints' centroid than joint 1 ever is.
+  ban::Motion truth = sines(5, 300);
+  for (std::size_t f = 0; f < truth.frames(); ++f)
+    for (std::size_t j = 0; j < truth.joints(); ++j) truth.at(f, j, 0) += 2.0 * static_cast<double>(f);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 140; f < 200; ++f) hide(damaged, f, 1);
+  auto drifting = std::make_shared<OffsetFiller>(truth, "drifting", [](std::size_t f) {
+    return std::optional<double>(f >= 140 && f < 200 ? -2.0 * static_cast<double>(f - 139) : 0.0);
+  });
+  auto steady = std::make_shared<TruthFiller>(truth, 0.5, "steady");
+  ban::EnsembleOptions o;
+  o.prior_seconds = 0.0;
+  std::vector<ban::EnsembleGap> report;
+  const ban::Motion out = ban::EnsembleFiller({{drifting}, {steady}}, o).fill(damaged, &report);
+  REQUIRE(report.size() == 1);
+  CHECK(report[0].probe_rmse[0] == Approx(0.0).margin(1e-12));
+  CHECK(report[0].implausible_frames[0] > 40);
+  CHECK(report[0].implausible_frames[1] == 0);
+  CHECK(out.at(190, 1, 0) == Approx(truth.at(190, 1, 0) + 0.5));
+  CHECK(max_missing_error(truth, damaged, out) < 20.0);
+  // With the check off (plausible_margin 0 also lifts the box), the drift goes through: 120 cm.
+  o.plausible_margin = 0.0;
+  const ban::Motion through = ban::EnsembleFiller({{drifting}, {steady}}, o).fill(damaged, &report);
+  CHECK(max_missing_error(truth, damaged, through) > 100.0);
 }

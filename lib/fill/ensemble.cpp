@@ -3,6 +3,7 @@
 #include <numeric>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -180,7 +181,45 @@ struct ProbePlan {
 struct Limits {
   double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   double max_step = 0.0;  // the fastest observed frame-to-frame move of any joint
+  // Per frame, the sum and count of the observed joints' positions (their centroid, which in a
+  // gap frame leaves the gap's joint out); per joint, its reach: the farthest it is from the
+  // centroid of the other observed joints of a frame (three or more), NaN if never measured;
+  // body: the largest reach.
+  std::vector<std::array<double, 3>> sum;
+  std::vector<std::size_t> count;
+  std::vector<double> reach;
+  double body = 0.0;
 };
+
+// Limits::sum, count, reach and body of `m`.
+void body_reach(const Motion& m, Limits& l) {
+  const std::size_t F = m.frames(), J = m.joints();
+  l.sum.assign(F, {0.0, 0.0, 0.0});
+  l.count.assign(F, 0);
+  l.reach.assign(J, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t f = 0; f < F; ++f)
+    for (std::size_t j = 0; j < J; ++j)
+      if (m.is_observed(f, j)) {
+        ++l.count[f];
+        for (int a = 0; a < 3; ++a) l.sum[f][static_cast<std::size_t>(a)] += m.at(f, j, a);
+      }
+  for (std::size_t f = 0; f < F; ++f) {
+    if (l.count[f] < 4) continue;  // the joint and three others
+    const double others = static_cast<double>(l.count[f] - 1);
+    for (std::size_t j = 0; j < J; ++j) {
+      if (!m.is_observed(f, j)) continue;
+      double d2 = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double c = (l.sum[f][static_cast<std::size_t>(a)] - m.at(f, j, a)) / others;
+        d2 += std::pow(m.at(f, j, a) - c, 2);
+      }
+      const double d = std::sqrt(d2);
+      if (!(d <= l.reach[j])) l.reach[j] = std::isnan(l.reach[j]) ? d : std::max(l.reach[j], d);
+    }
+  }
+  for (double r : l.reach)
+    if (std::isfinite(r)) l.body = std::max(l.body, r);
+}
 
 Limits clip_limits(const Motion& m, double margin) {
   Limits l;
@@ -200,7 +239,20 @@ Limits clip_limits(const Motion& m, double margin) {
   double size = 0.0;
   for (int a = 0; a < 3; ++a) size = std::max(size, l.hi[a] - l.lo[a]);
   for (int a = 0; a < 3; ++a) l.lo[a] -= margin * size, l.hi[a] += margin * size;
+  body_reach(m, l);
   return l;
+}
+
+// Whether `fill` puts `joint` at frame f (a gap frame) farther from the centroid of the frame's
+// observed joints than its reach grown by `margin` of itself and of the body's (a joint left
+// behind while the body runs on, or thrown off it). Not checked with fewer than three observed
+// joints in the frame or an unmeasured reach.
+bool beyond_reach(const Motion& fill, std::size_t f, std::size_t joint, const Limits& l, double margin) {
+  if (l.count[f] < 3 || !std::isfinite(l.reach[joint])) return false;
+  double d2 = 0.0;
+  for (int a = 0; a < 3; ++a)
+    d2 += std::pow(fill.at(f, joint, a) - l.sum[f][static_cast<std::size_t>(a)] / static_cast<double>(l.count[f]), 2);
+  return std::sqrt(d2) > (1.0 + margin) * l.reach[joint] + margin * l.body;
 }
 
 // All the weight on the member with the lowest expected error (the first of equals).
@@ -318,12 +370,14 @@ std::vector<double> frame_weights(const EnsembleGap& g, std::size_t f, const std
 }
 
 // The gap's samples in `out`: the members' fills weighted (per frame, over the members that
-// filled it plausibly), marked observed.
+// filled it plausibly), marked observed. Returns each member's weight averaged over the frames.
 template <typename Weigh>
-void blend_gap(const EnsembleGap& gap, const std::vector<Motion>& fills, const FrameFlags& bad, Weigh weigh,
-               Motion& out) {
+std::vector<double> blend_gap(const EnsembleGap& gap, const std::vector<Motion>& fills, const FrameFlags& bad,
+                              Weigh weigh, Motion& out) {
+  std::vector<double> mean(fills.size(), 0.0);
   for (std::size_t f = gap.first; f < gap.first + gap.frames; ++f) {
     const std::vector<double> weights = frame_weights(gap, f, fills, bad, weigh);
+    for (std::size_t k = 0; k < fills.size(); ++k) mean[k] += weights[k];
     for (int a = 0; a < 3; ++a) {
       double v = 0.0;
       for (std::size_t k = 0; k < fills.size(); ++k) {
@@ -333,6 +387,8 @@ void blend_gap(const EnsembleGap& gap, const std::vector<Motion>& fills, const F
     }
     out.observed[f * out.joints() + gap.joint] = 1;
   }
+  for (double& w : mean) w /= static_cast<double>(gap.frames);
+  return mean;
 }
 
 // Per joint, the RMS distance of its observed positions from their mean when every one lies
@@ -424,6 +480,7 @@ ensemble_detail::FrameFlags EnsembleFiller::implausible(const Interval& gap, con
         const double v = m.at(f, gap.joint, a);
         if (check_box && (v < limits.lo[a] || v > limits.hi[a])) bad[k][i] = 1;
       }
+      if (check_box && beyond_reach(m, f, gap.joint, limits, options_.plausible_margin)) bad[k][i] = 1;
       // A step faster than any the clip shows: both of its frames (within the gap) are suspect.
       if (!check_speed || i + 1 >= gap.length || !m.is_observed(f + 1, gap.joint)) continue;
       double step = 0.0;
@@ -672,7 +729,7 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
       for (std::size_t k = 0; k < used.size(); ++k)
         if (g.dissenting[k]) std::fill(bad[k].begin(), bad[k].end(), std::uint8_t{1});
     }
-    blend_gap(
+    g.weights = blend_gap(
         g, used, bad, [&](const std::vector<double>& e) { return weigh(e, metres); }, out);
     if (report) report->push_back(std::move(g));
   }

@@ -64,8 +64,12 @@ struct BAN_API EnsembleOptions {
   // Plausibility: a member's fill is left out of a gap frame where it leaves the box of the
   // clip's observed positions grown by plausible_margin of its size on each side, or moves to or
   // from it faster than plausible_speed times the fastest observed step of any joint in the clip
-  // (an exploding fill; the frame's weights are then over the other members). When no member
-  // passes at a frame, none is left out there. 0 disables either check.
+  // (an exploding fill; the frame's weights are then over the other members), or puts the joint
+  // farther from the centroid of the frame's observed joints than it ever is in the clip's
+  // observed frames (its reach) by more than plausible_margin of that reach plus
+  // plausible_margin of the largest reach of any joint (a joint left behind while the body runs
+  // on). When no member passes at a frame, none is left out there. 0 disables either check
+  // (plausible_margin both the box and the reach).
   double plausible_speed = 3.0;
   double plausible_margin = 0.25;
   // Consensus: a member whose fill of a gap lies farther (RMS over the gap frames) from the
@@ -138,8 +142,9 @@ struct BAN_API EnsembleGap {
   std::vector<double> expected_rmse;  // per member, probes and prior together (clip units)
   std::vector<std::size_t> implausible_frames;  // per member: gap frames the plausibility check left out
   std::vector<bool> dissenting;                 // per member: left out by the consensus check
-  std::vector<double> weights;                  // per member, summing to 1 (frames a partial
-                                                // member left are weighted over the others)
+  // Per member, its weight averaged over the gap's frames, summing to 1: a frame that a partial
+  // member left, or where the plausibility check left a member out, is weighted over the others.
+  std::vector<double> weights;
   // Source "static": the RMS distance of the joint's observed positions from their mean (clip
   // units), the gap's expected error; NaN otherwise.
   double static_rms = std::numeric_limits<double>::quiet_NaN();
