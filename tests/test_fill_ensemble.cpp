@@ -493,9 +493,9 @@ TEST_CASE("a member's fill is left out where it leaves the body: farther from th
   CHECK(report[0].implausible_frames[0] > 40);
   CHECK(report[0].implausible_frames[1] == 0);
   CHECK(out.at(190, 1, 0) == Approx(truth.at(190, 1, 0) + 0.5));
-  CHECK(max_missing_error(truth, damaged, out) < 20.0);
-  // With the check off (plausible_margin 0 also lifts the box), the drift goes through: 120 cm.
-  o.plausible_margin = 0.0;
+  CHECK(max_missing_error(truth, damaged, out) < 30.0);  // the first frames of the drift are within reach
+  // With the check off, the drift goes through: 120 cm.
+  o.reach_margin = 0.0;
   const ban::Motion through = ban::EnsembleFiller({{drifting}, {steady}}, o).fill(damaged, &report);
   CHECK(max_missing_error(truth, damaged, through) > 100.0);
 }

@@ -458,7 +458,7 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
   const auto& o = options_;
   BAN_CHECK(o.guard_fraction >= 0 && o.min_guard_seconds >= 0 && o.floor_metres >= 0 && o.keep_within >= 1 &&
                 o.min_probe_share >= 0 && o.min_probe_share <= 1 && o.prior_seconds >= 0 && o.plausible_speed >= 0 &&
-                o.plausible_margin >= 0 && o.consensus_factor >= 0 && o.static_metres >= 0,
+                o.plausible_margin >= 0 && o.reach_margin >= 0 && o.consensus_factor >= 0 && o.static_metres >= 0,
             ArgumentError,
             "ensemble: guard, floor, probe share, plausibility and static limits must be >= 0, keep_within >= 1");
 }
@@ -469,7 +469,7 @@ ensemble_detail::FrameFlags EnsembleFiller::implausible(const Interval& gap, con
                                                         const Limits& limits) const {
   const double speed = options_.plausible_speed * limits.max_step;
   const bool check_speed = options_.plausible_speed > 0 && limits.max_step > 0,
-             check_box = options_.plausible_margin > 0;
+             check_box = options_.plausible_margin > 0, check_reach = options_.reach_margin > 0;
   FrameFlags bad(fills.size(), std::vector<std::uint8_t>(gap.length, 0));
   for (std::size_t k = 0; k < fills.size(); ++k) {
     const Motion& m = fills[k];
@@ -480,7 +480,7 @@ ensemble_detail::FrameFlags EnsembleFiller::implausible(const Interval& gap, con
         const double v = m.at(f, gap.joint, a);
         if (check_box && (v < limits.lo[a] || v > limits.hi[a])) bad[k][i] = 1;
       }
-      if (check_box && beyond_reach(m, f, gap.joint, limits, options_.plausible_margin)) bad[k][i] = 1;
+      if (check_reach && beyond_reach(m, f, gap.joint, limits, options_.reach_margin)) bad[k][i] = 1;
       // A step faster than any the clip shows: both of its frames (within the gap) are suspect.
       if (!check_speed || i + 1 >= gap.length || !m.is_observed(f + 1, gap.joint)) continue;
       double step = 0.0;

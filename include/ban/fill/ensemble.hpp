@@ -66,12 +66,12 @@ struct BAN_API EnsembleOptions {
   // from it faster than plausible_speed times the fastest observed step of any joint in the clip
   // (an exploding fill; the frame's weights are then over the other members), or puts the joint
   // farther from the centroid of the frame's observed joints than it ever is in the clip's
-  // observed frames (its reach) by more than plausible_margin of that reach plus
-  // plausible_margin of the largest reach of any joint (a joint left behind while the body runs
-  // on). When no member passes at a frame, none is left out there. 0 disables either check
-  // (plausible_margin both the box and the reach).
+  // observed frames (its reach) by more than reach_margin of that reach plus reach_margin of the
+  // largest reach of any joint (a joint left behind while the body runs on). When no member
+  // passes at a frame, none is left out there. 0 disables a check.
   double plausible_speed = 3.0;
   double plausible_margin = 0.25;
+  double reach_margin = 0.5;
   // Consensus: a member whose fill of a gap lies farther (RMS over the gap frames) from the
   // members' median than consensus_factor times the larger of its expected error and the lowest
   // prior error of any member at that length is left out of the gap. The median is per frame and
