@@ -464,11 +464,15 @@ TEST_CASE("a static joint's gaps are interpolated, whatever the members say") {
   o.static_metres = 0.0001;
   const ban::Motion moving = ban::EnsembleFiller({{off}}, o).fill(damaged, &report);
   CHECK(max_missing_error(truth, damaged, moving) == Approx(3.0));
-  // Observed in under a quarter of the frames: not known to be static.
+  // Observed for under a second (frames 160-184): not known to be static.
   o.static_metres = 0.001;
   ban::Motion sparse = damaged;
   for (std::size_t f = 0; f < 160; ++f) hide(sparse, f, 1);
   CHECK(ban::EnsembleFiller({{off}}, o).fill(sparse, &report).at(100, 1, 0) == Approx(truth.at(100, 1, 0) + 3.0));
+  // Observed for two seconds but only at the start (frames 0-59 of 200): not known to be static.
+  ban::Motion early = damaged;
+  for (std::size_t f = 60; f < 200; ++f) hide(early, f, 1);
+  CHECK(ban::EnsembleFiller({{off}}, o).fill(early, &report).at(100, 1, 0) == Approx(truth.at(100, 1, 0) + 3.0));
 }
 
 TEST_CASE("a member's fill is left out where it leaves the body: farther from the others than the joint reaches") {

@@ -392,21 +392,23 @@ std::vector<double> blend_gap(const EnsembleGap& gap, const std::vector<Motion>&
 }
 
 // Per joint, the RMS distance of its observed positions from their mean when every one lies
-// within `tolerance` of that mean on each axis and it is observed in a quarter of the frames and
-// one second's worth at least (a static joint, EnsembleOptions::static_metres); NaN otherwise.
+// within `tolerance` of that mean on each axis, it is observed in one second's worth of frames at
+// least, and its first and last observed frames are half the clip apart (a static joint,
+// EnsembleOptions::static_metres); NaN otherwise.
 std::vector<double> static_joints(const Motion& m, double tolerance) {
   const std::size_t F = m.frames(), J = m.joints();
   std::vector<double> out(J, std::numeric_limits<double>::quiet_NaN());
   if (!(tolerance > 0.0)) return out;
   for (std::size_t j = 0; j < J; ++j) {
-    std::size_t n = 0;
+    std::size_t n = 0, first = F, last = 0;
     double mean[3] = {0, 0, 0};
     for (std::size_t f = 0; f < F; ++f)
       if (m.is_observed(f, j)) {
         ++n;
+        first = std::min(first, f), last = f;
         for (int a = 0; a < 3; ++a) mean[a] += m.at(f, j, a);
       }
-    if (n == 0 || 4 * n < F || static_cast<double>(n) < m.fps) continue;
+    if (n == 0 || static_cast<double>(n) < m.fps || 2 * (last - first) < F) continue;
     for (double& v : mean) v /= static_cast<double>(n);
     double worst = 0.0, sum = 0.0;
     for (std::size_t f = 0; f < F; ++f)

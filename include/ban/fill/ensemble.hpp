@@ -85,10 +85,11 @@ struct BAN_API EnsembleOptions {
   // pick_best.
   double consensus_factor = 0.0;
   // A joint whose observed positions all lie within static_metres of their mean on every axis,
-  // observed in a quarter of the clip's frames and one second's worth at least, is static (a marker on the floor, a
-  // root pinned at the origin): its gaps are filled by linear interpolation between the gap's edges (held at the clip's
-  // ends) whatever the members' evidence, which for such a joint can only come from other, moving joints. The bone step
-  // (constrain_bones) still applies after. 0 disables.
+  // observed in one second's worth of frames at least, its first and last observed frames half
+  // the clip apart, is static (a marker on the floor, a root pinned at the origin): its gaps are
+  // filled by linear interpolation between the gap's edges (held at the clip's ends) whatever the
+  // members' evidence, which for such a joint can only come from other, moving joints. The bone
+  // step (constrain_bones) still applies after. 0 disables.
   double static_metres = 0.001;
   // How many seconds of probe samples the prior counts as (see EnsembleMember). 0 = probes alone.
   double prior_seconds = 0.25;
