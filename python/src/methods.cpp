@@ -25,8 +25,8 @@ MethodFill fill_with(const ban::Motion& damaged, const MethodOptions& options) {
   MethodFill out{std::move(r.motion), std::move(r.used), {}, std::move(r.mapping)};
   if (r.mapped) return out;  // the ensemble's gaps index the model's joints, not the clip's
   for (const ban::EnsembleGap& g : r.gaps) {
-    GapWeights w{g.joint, g.first, g.frames, {}};
-    for (std::size_t k = 0; k < r.member_names.size() && k < g.weights.size(); ++k) {
+    GapWeights w{g.joint, g.first, g.frames, {}, g.source == "static"};
+    for (std::size_t k = 0; k < r.member_names.size() && k < g.weights.size() && !w.static_joint; ++k) {
       w.weights.emplace_back(r.member_names[k], g.weights[k]);
     }
     out.weights.push_back(std::move(w));

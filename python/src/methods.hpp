@@ -25,7 +25,8 @@ struct MethodOptions {
 // How the ensemble weighted one gap: its members' names and weights.
 struct GapWeights {
   std::size_t joint = 0, first = 0, frames = 0;
-  std::vector<std::pair<std::string, double>> weights;
+  std::vector<std::pair<std::string, double>> weights;  // empty for a static joint's gap
+  bool static_joint = false;  // interpolated as a joint that never moves (EnsembleGap::source "static")
 };
 
 struct MethodFill {

@@ -80,7 +80,9 @@ py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcom
     d["filled"] = o.filled;
     d["method"] = o.filled ? py::object(py::str(fill.used)) : py::none();
     const auto it = weights.find({o.gap.joint, o.gap.first});
-    if (o.filled && it != weights.end() && it->second->frames == o.gap.length) {
+    if (o.filled && it != weights.end() && it->second->frames == o.gap.length && it->second->static_joint) {
+      d["method"] = fill.used + ": static joint (linear)";  // as in the --report file
+    } else if (o.filled && it != weights.end() && it->second->frames == o.gap.length) {
       py::dict w;
       for (const auto& [name, value] : it->second->weights) w[py::str(name)] = value;
       d["weights"] = w;

@@ -239,3 +239,16 @@ def test_up_axis_is_read_and_can_be_given(data_dir, damaged):
     assert not np.allclose(turned.motion.positions, default.motion.positions, equal_nan=True)
     with pytest.raises(ban.ArgumentError, match="up axis"):
         ban.recover(damaged, method="sr-l1", up="sideways")
+
+
+def test_a_static_joint_is_interpolated_and_named(damaged):
+    positions = np.array(damaged.positions)
+    root = 0
+    positions[:, root] = [1.0, 2.0, 3.0]  # pinned, as most Bandai Namco roots are
+    positions[30:50, root] = np.nan  # observed for 128 of 148 frames at 120 fps: over a second
+    pinned = ban.Motion(positions, damaged.joints, damaged.fps, damaged.units, parents=damaged.parents,
+                        file_unit_metres=damaged.file_unit_metres)
+    r = ban.recover(pinned)
+    gaps = [g for g in r.gaps if g["joint_index"] == root]
+    assert gaps and all(g["method"] == "ensemble: static joint (linear)" and "weights" not in g for g in gaps)
+    np.testing.assert_allclose(r.motion.positions[30:50, root], np.tile([1.0, 2.0, 3.0], (20, 1)))

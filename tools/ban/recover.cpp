@@ -4,6 +4,7 @@
 //              [--allow-unmatched-joints]`
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -21,30 +22,41 @@ namespace ban::cli {
 
 namespace {
 
-// Mean weight of each member over the gaps, as "ban 0.31, sr-l1 0.52, ...".
+// ", N of a static joint interpolated" when the ensemble interpolated gaps of joints that never move.
+std::string static_note(const MethodFill& r) {
+  const auto n = std::count_if(r.gaps.begin(), r.gaps.end(), [](const EnsembleGap& g) { return g.source == "static"; });
+  return n ? fmt::format(", {} of a static joint interpolated", n) : std::string();
+}
+
+// Mean weight of each member over the gaps it could weigh (not a static joint's), as
+// "ban 0.31, sr-l1 0.52, ...".
 std::string weight_summary(const MethodFill& r) {
   std::vector<double> mean(r.member_names.size(), 0.0);
-  std::size_t probed = 0;
+  std::size_t probed = 0, weighed = 0;
   for (const auto& g : r.gaps) {
-    for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += g.weights[k] / static_cast<double>(r.gaps.size());
+    if (g.source == "static") continue;
+    for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += g.weights[k];
     probed += g.source == "probes";
+    ++weighed;
   }
   std::string s;
   for (std::size_t k = 0; k < mean.size(); ++k)
-    s += fmt::format("{}{} {:.2f}", k ? ", " : "", r.member_names[k], mean[k]);
-  return fmt::format("{} gaps, {} weighted by their own probes; mean weights: {}", r.gaps.size(), probed, s);
+    s += fmt::format("{}{} {:.2f}", k ? ", " : "", r.member_names[k],
+                     weighed ? mean[k] / static_cast<double>(weighed) : 0.0);
+  return fmt::format("{} gaps, {} weighted by their own probes{}; mean weights: {}", r.gaps.size(), probed,
+                     static_note(r), s);
 }
 
 // How many gaps each member filled, as "sr-l1 12, rigid-body 3" (auto: one member per gap).
 std::string pick_summary(const MethodFill& r) {
   std::vector<std::size_t> count(r.member_names.size(), 0);
   for (const auto& g : r.gaps)
-    if (g.top_member() < count.size()) ++count[g.top_member()];
+    if (g.source != "static" && g.top_member() < count.size()) ++count[g.top_member()];
   std::string s;
   for (std::size_t k = 0; k < count.size(); ++k)
     if (count[k] > 0) s += fmt::format("{}{} {}", s.empty() ? "" : ", ", r.member_names[k], count[k]);
-  return fmt::format("{} gaps, each filled by the member with the lowest error on its probes: {}", r.gaps.size(),
-                     s.empty() ? "none" : s);
+  return fmt::format("{} gaps, each filled by the member with the lowest error on its probes: {}{}", r.gaps.size(),
+                     s.empty() ? "none" : s, static_note(r));
 }
 
 // " (...)" after the method's name in the report line.
