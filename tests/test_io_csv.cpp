@@ -225,10 +225,10 @@ TEST_CASE("CSV: in-memory edge cases") {
   }
 }
 
-TEST_CASE("CSV: lines that cross the reader's 1 MiB chunks") {
-  // The reader reads its input through a 1 MiB buffer (StreamLines::kChunkBytes). A row whose
+TEST_CASE("CSV: lines that cross the reader's 64 KiB chunks") {
+  // The reader reads its input through a 64 KiB buffer (StreamLines::kChunkBytes). A row whose
   // "\r\n" straddles the end of the first chunk, at each offset around it, must read as one line.
-  constexpr std::size_t kChunk = std::size_t{1} << 20;
+  constexpr std::size_t kChunk = std::size_t{1} << 16;
   const std::string head = "# fps=30\r\nframe,a_x,a_y,a_z\r\n";
   for (std::size_t cr_at = kChunk - 3; cr_at <= kChunk + 1; ++cr_at) {
     for (const char* ending : {"\r\n", "\r", "\n"}) {

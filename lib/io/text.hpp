@@ -56,10 +56,11 @@ class LineCursor {
 // so that a large file is never held whole: the same line rules, byte-order mark and limits as
 // LineCursor, and LimitError once the stream passes kMaxFileBytes. For readers that use each
 // line before asking for the next (CSV); the whole-file buffer's page faults were a fifth of
-// `ban info`'s time on an 11 MB CSV.
+// `ban info`'s time on an 11 MB CSV. 64 KiB: below malloc's mmap threshold, so that parsing many
+// small inputs reuses the memory (a 1 MiB buffer made the CSV fuzzer 27x slower).
 class StreamLines {
  public:
-  static constexpr std::size_t kChunkBytes = std::size_t{1} << 20;
+  static constexpr std::size_t kChunkBytes = std::size_t{1} << 16;
   StreamLines(std::istream& in, const std::string& source);
   // False at end of input. `line` is valid until the next call.
   bool next(std::string_view& line);
