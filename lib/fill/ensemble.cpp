@@ -11,6 +11,7 @@
 #include "../util/parallel.hpp"
 #include "ban/error.hpp"
 #include "ban/fill/gap_policy.hpp"
+#include "ban/fill/interpolate.hpp"
 #include "ban/fill/rigid_body.hpp"
 #include "../util/check.hpp"
 
@@ -214,7 +215,7 @@ void body_reach(const Motion& m, Limits& l) {
         d2 += std::pow(m.at(f, j, a) - c, 2);
       }
       const double d = std::sqrt(d2);
-      if (!(d <= l.reach[j])) l.reach[j] = std::isnan(l.reach[j]) ? d : std::max(l.reach[j], d);
+      if (std::isnan(l.reach[j]) || d > l.reach[j]) l.reach[j] = d;
     }
   }
   for (double r : l.reach)
@@ -423,15 +424,10 @@ std::vector<double> static_joints(const Motion& m, double tolerance) {
   return out;
 }
 
-// The gap's samples in `out`: linear interpolation between the observed frames at its edges,
-// the one edge's value held where it touches the clip's start or end; marked observed.
-void interpolate_gap(const Interval& gap, const Motion& damaged, Motion& out) {
-  const bool before = gap.first > 0, after = gap.first + gap.length < damaged.frames();
-  const std::size_t l = before ? gap.first - 1 : gap.first + gap.length, r = after ? gap.first + gap.length : l;
+// The gap's samples of `from` into `out`, marked observed.
+void copy_gap(const Interval& gap, const Motion& from, Motion& out) {
   for (std::size_t f = gap.first; f < gap.first + gap.length; ++f) {
-    const double t = r == l ? 0.0 : static_cast<double>(f - l) / static_cast<double>(r - l);
-    for (int a = 0; a < 3; ++a)
-      out.at(f, gap.joint, a) = (1.0 - t) * damaged.at(l, gap.joint, a) + t * damaged.at(r, gap.joint, a);
+    for (int a = 0; a < 3; ++a) out.at(f, gap.joint, a) = from.at(f, gap.joint, a);
     out.observed[f * out.joints() + gap.joint] = 1;
   }
 }
@@ -710,10 +706,13 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
   if (!(metres > 0.0)) metres = 1.0;  // unknown unit: read as metres
   const Limits limits = clip_limits(damaged, std::max(options_.plausible_margin, 0.0));
   const std::vector<double> still = static_joints(damaged, options_.static_metres / metres);
+  const bool any_still =
+      std::any_of(gaps.begin(), gaps.end(), [&](const Interval& g) { return std::isfinite(still[g.joint]); });
+  const Motion linear = any_still ? LinearFiller().fill(damaged) : Motion{};  // a static joint's gaps
   Motion out = damaged;
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     if (std::isfinite(still[gaps[i].joint])) {
-      interpolate_gap(gaps[i], damaged, out);
+      copy_gap(gaps[i], linear, out);
       if (report) report->push_back(static_gap(gaps[i], still[gaps[i].joint]));
       continue;
     }
