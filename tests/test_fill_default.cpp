@@ -1,5 +1,6 @@
 // The default fill as users get it: the shipped models, dictionary and a real held-out clip.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 
 #include "ban/error.hpp"
@@ -90,4 +91,21 @@ TEST_CASE("the default fill names a missing model file") {
   o.lstm_model.clear();
   o.dictionary = ban::test::scratch_dir("default_fill2") + "/none.json";
   CHECK_THROWS_AS(ban::DefaultFiller(o), ban::IoError);
+}
+
+TEST_CASE("a model set whose card asks for them gets SR-L1, PCA and LRMC over the clip's own frames too") {
+  ban::InstalledModel set = ban::installed_models().front();
+  REQUIRE(!set.dictionary.empty());
+  auto names = [](const ban::DefaultFiller& f) {
+    std::vector<std::string> out;
+    for (const auto& m : f.ensemble().members()) out.push_back(m.name);
+    return out;
+  };
+  const std::vector<std::string> plain = names(ban::DefaultFiller(set, {}));
+  CHECK(std::count(plain.begin(), plain.end(), "sr-l1") == 1);
+  CHECK(std::count(plain.begin(), plain.end(), "lrmc") == 0);
+  set.clip_fills = true;
+  std::vector<std::string> more = names(ban::DefaultFiller(set, {}));
+  CHECK(more.size() == plain.size() + 3);
+  for (const char* n : {"sr-l1", "sr-l1-clip", "pca", "lrmc"}) CHECK(std::count(more.begin(), more.end(), n) == 1);
 }

@@ -503,3 +503,31 @@ TEST_CASE("a member's fill is left out where it leaves the body: farther from th
   const ban::Motion through = ban::EnsembleFiller({{drifting}, {steady}}, o).fill(damaged, &report);
   CHECK(max_missing_error(truth, damaged, through) > 100.0);
 }
+
+TEST_CASE("a static joint is not part of the body the reach check measures") {
+  // As above, with joint 5 pinned at the origin (a Bandai Namco root) while the body travels 6 m:
+  // its distance from the others' centroid is no reach of the body, or the check would allow
+  // metres.
+  ban::Motion truth = sines(6, 300);
+  for (std::size_t f = 0; f < truth.frames(); ++f)
+    for (std::size_t j = 0; j < 5; ++j) truth.at(f, j, 0) += 2.0 * static_cast<double>(f);
+  for (std::size_t f = 0; f < truth.frames(); ++f)
+    for (int a = 0; a < 3; ++a) truth.at(f, 5, a) = 0.0;
+  ban::Motion damaged = truth;
+  for (std::size_t f = 140; f < 200; ++f) hide(damaged, f, 1);
+  auto drifting = std::make_shared<OffsetFiller>(truth, "drifting", [](std::size_t f) {
+    return std::optional<double>(f >= 140 && f < 200 ? -2.0 * static_cast<double>(f - 139) : 0.0);
+  });
+  auto steady = std::make_shared<TruthFiller>(truth, 0.5, "steady");
+  ban::EnsembleOptions o;
+  o.prior_seconds = 0.0;
+  std::vector<ban::EnsembleGap> report;
+  const ban::Motion out = ban::EnsembleFiller({{drifting}, {steady}}, o).fill(damaged, &report);
+  REQUIRE(report.size() == 1);
+  CHECK(report[0].implausible_frames[0] > 40);
+  CHECK(max_missing_error(truth, damaged, out) < 30.0);
+  // Not known to be static (static_metres off): the pinned joint counts, and the drift goes through.
+  o.static_metres = 0.0;
+  const ban::Motion through = ban::EnsembleFiller({{drifting}, {steady}}, o).fill(damaged, &report);
+  CHECK(max_missing_error(truth, damaged, through) > 100.0);
+}

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "ban/cmu_skeleton.hpp"
@@ -122,4 +123,25 @@ TEST_CASE("describe_model_file: a damaged model file is a CheckpointError naming
   }
   CHECK_THROWS_AS(ban::installed_models({dir}), ban::CheckpointError);
   CHECK(ban::installed_models({dir + "/no-such-folder"}).empty());
+}
+
+TEST_CASE("describe_model_file: the card beside a model says whether the clip's own fills join its set") {
+  const std::string dir = ban::test::scratch_dir("model_pick_card");
+  write_meta_only_model(dir + "/ban-sk.pt", ban::cmu_skeleton());
+  CHECK_FALSE(ban::describe_model_file(dir + "/ban-sk.pt").clip_fills);  // no card
+  auto card = [&](const std::string& text) {
+    std::ofstream(dir + "/ban-sk.card.json") << text;
+    return dir + "/ban-sk.pt";
+  };
+  CHECK(ban::describe_model_file(card(R"({"name": "x", "clip_fills": true})")).clip_fills);
+  CHECK_FALSE(ban::describe_model_file(card(R"({"name": "x"})")).clip_fills);
+  CHECK_FALSE(ban::describe_model_file(card(R"({"clip_fills": false})")).clip_fills);
+  for (const char* bad : {R"({"clip_fills": "yes"})", R"({"clip_fills": tru})"}) {
+    try {
+      (void)ban::describe_model_file(card(bad));
+      FAIL("no error for " << bad);
+    } catch (const ban::ParseError& e) {
+      CHECK(e.file() == dir + "/ban-sk.card.json");
+    }
+  }
 }

@@ -103,9 +103,10 @@ void add_donor_fills(std::vector<EnsembleMember>& members, const Priors& priors)
   members.back().partial = true;
 }
 
-// The fills whose dictionary or low-rank model is the clip's own observed frames.
-void add_self_fills(std::vector<EnsembleMember>& members, const Priors& priors) {
-  add(members, std::make_shared<SrL1Filler>(), priors.sr_l1, "sr-l1");
+// The fills whose dictionary or low-rank model is the clip's own observed frames (SR-L1 named
+// `sr_l1_name`: "sr-l1-clip" beside the SR-L1 of a shipped dictionary).
+void add_self_fills(std::vector<EnsembleMember>& members, const Priors& priors, const char* sr_l1_name = "sr-l1") {
+  add(members, std::make_shared<SrL1Filler>(), priors.sr_l1, sr_l1_name);
   add(members, std::make_shared<PcaFiller>(), priors.pca, "pca");
   add(members, std::make_shared<LrmcFiller>(), priors.lrmc, "lrmc");
 }
@@ -171,6 +172,7 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
     members.emplace_back(std::make_shared<SrL1Filler>(SrL1Filler::load_dictionary(model.dictionary, sr)), 0.028, 0.004,
                          "sr-l1");
     members.back().cost = 4.0;
+    if (model.clip_fills) add_self_fills(members, priors, "sr-l1-clip");  // chosen on the set's val split
   } else {
     add_self_fills(members, priors);  // no training poses shipped (a marker model): the clip's own
   }

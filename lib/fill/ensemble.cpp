@@ -185,22 +185,25 @@ struct Limits {
   // Per frame, the sum and count of the observed joints' positions (their centroid, which in a
   // gap frame leaves the gap's joint out); per joint, its reach: the farthest it is from the
   // centroid of the other observed joints of a frame (three or more), NaN if never measured;
-  // body: the largest reach.
+  // body: the largest reach. Static joints (static_joints) are not part of the body: left out of
+  // the centroids and never measured (a root pinned at the origin while the body runs away made
+  // the body's reach metres, and the check moot).
   std::vector<std::array<double, 3>> sum;
   std::vector<std::size_t> count;
   std::vector<double> reach;
   double body = 0.0;
 };
 
-// Limits::sum, count, reach and body of `m`.
-void body_reach(const Motion& m, Limits& l) {
+// Limits::sum, count, reach and body of `m`, without the joints whose `still` is finite.
+void body_reach(const Motion& m, const std::vector<double>& still, Limits& l) {
   const std::size_t F = m.frames(), J = m.joints();
   l.sum.assign(F, {0.0, 0.0, 0.0});
   l.count.assign(F, 0);
   l.reach.assign(J, std::numeric_limits<double>::quiet_NaN());
+  auto body = [&](std::size_t f, std::size_t j) { return m.is_observed(f, j) && !std::isfinite(still[j]); };
   for (std::size_t f = 0; f < F; ++f)
     for (std::size_t j = 0; j < J; ++j)
-      if (m.is_observed(f, j)) {
+      if (body(f, j)) {
         ++l.count[f];
         for (int a = 0; a < 3; ++a) l.sum[f][static_cast<std::size_t>(a)] += m.at(f, j, a);
       }
@@ -208,7 +211,7 @@ void body_reach(const Motion& m, Limits& l) {
     if (l.count[f] < 4) continue;  // the joint and three others
     const double others = static_cast<double>(l.count[f] - 1);
     for (std::size_t j = 0; j < J; ++j) {
-      if (!m.is_observed(f, j)) continue;
+      if (!body(f, j)) continue;
       double d2 = 0.0;
       for (int a = 0; a < 3; ++a) {
         const double c = (l.sum[f][static_cast<std::size_t>(a)] - m.at(f, j, a)) / others;
@@ -222,7 +225,9 @@ void body_reach(const Motion& m, Limits& l) {
     if (std::isfinite(r)) l.body = std::max(l.body, r);
 }
 
-Limits clip_limits(const Motion& m, double margin) {
+// The plausibility limits of `m` (the box grown by `margin` of its size), with the body reach of
+// its moving joints (`still` finite = a static joint).
+Limits clip_limits(const Motion& m, double margin, const std::vector<double>& still) {
   Limits l;
   for (int a = 0; a < 3; ++a) l.lo[a] = INFINITY, l.hi[a] = -INFINITY;
   const std::size_t J = m.joints();
@@ -240,7 +245,7 @@ Limits clip_limits(const Motion& m, double margin) {
   double size = 0.0;
   for (int a = 0; a < 3; ++a) size = std::max(size, l.hi[a] - l.lo[a]);
   for (int a = 0; a < 3; ++a) l.lo[a] -= margin * size, l.hi[a] += margin * size;
-  body_reach(m, l);
+  body_reach(m, still, l);
   return l;
 }
 
@@ -704,8 +709,8 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
   const Evidence ev = score_probes(damaged, plan, fills);
   double metres = clip_metres(damaged);
   if (!(metres > 0.0)) metres = 1.0;  // unknown unit: read as metres
-  const Limits limits = clip_limits(damaged, std::max(options_.plausible_margin, 0.0));
   const std::vector<double> still = static_joints(damaged, options_.static_metres / metres);
+  const Limits limits = clip_limits(damaged, std::max(options_.plausible_margin, 0.0), still);
   const bool any_still =
       std::any_of(gaps.begin(), gaps.end(), [&](const Interval& g) { return std::isfinite(still[g.joint]); });
   const Motion linear = any_still ? LinearFiller().fill(damaged) : Motion{};  // a static joint's gaps

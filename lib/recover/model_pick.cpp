@@ -9,6 +9,7 @@
 #include "ban/convention.hpp"
 #include "ban/error.hpp"
 #include "ban/train/checkpoint_file.hpp"
+#include "../io/text.hpp"
 #include "library_dir.hpp"
 
 namespace ban {
@@ -48,6 +49,17 @@ std::string difference(const Motion& clip, const InstalledModel& model) {
          (missing ? " (missing " + first + (missing > 4 ? ", ..." : "") + ")" : "");
 }
 
+// The card's "clip_fills" (false when there is no card or no such field).
+bool card_clip_fills(const fs::path& card) {
+  if (!fs::exists(card)) return false;
+  try {
+    const nlohmann::json c = nlohmann::json::parse(io::detail::read_file_bytes(card.string()));
+    return c.is_object() && c.contains("clip_fills") ? c.at("clip_fills").get<bool>() : false;
+  } catch (const nlohmann::json::exception& e) {
+    throw ParseError(std::string("model card: ") + e.what(), card.string());
+  }
+}
+
 }  // namespace
 
 std::string model_tag(const std::string& path) {
@@ -74,6 +86,7 @@ InstalledModel describe_model_file(const std::string& path) {
   const fs::path dir = file.parent_path();
   if (const fs::path lstm = dir / "baselines" / ("lstm-" + m.tag + ".pt"); fs::exists(lstm)) m.lstm = lstm.string();
   if (const fs::path dict = dir / ("sr-l1-" + m.tag + ".json"); fs::exists(dict)) m.dictionary = dict.string();
+  m.clip_fills = card_clip_fills(dir / ("ban-" + m.tag + ".card.json"));
   return m;
 }
 

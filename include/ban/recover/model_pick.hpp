@@ -22,11 +22,17 @@ struct BAN_API InstalledModel {
   std::string dictionary;  // sr-l1-<tag>.json, or empty when not installed
   Skeleton skeleton;       // the model's joints and parents, in its order
   double fps = 0.0;
+  // The default fill's members for this set also include SR-L1, PCA and LRMC over the clip's own
+  // frames (DefaultFiller). From the set's card `ban-<tag>.card.json` beside the model, field
+  // "clip_fills" (default false), chosen on the set's own validation split: on for the Bandai
+  // Namco set (val sum 27.9 -> 20.3 cm), off for CMU-31 (its val sum 8.58 -> 8.9-9.5).
+  bool clip_fills = false;
 };
 
 // The model set of one BAN model file `ban-<tag>.pt` (its members looked up beside it as above;
-// a file of another name has tag "" and no members beside it). CheckpointError / IoError naming
-// the file when it cannot be read.
+// a file of another name has tag "" and no members beside it), with clip_fills from its card.
+// CheckpointError / IoError naming the file when it cannot be read; ParseError naming the card
+// when the card is not JSON or "clip_fills" is not true or false.
 BAN_API InstalledModel describe_model_file(const std::string& path);
 // The tag of a model file's name: "cmu31" for ".../ban-cmu31.pt", "" for any other name.
 BAN_API std::string model_tag(const std::string& path);
