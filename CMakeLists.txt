@@ -137,8 +137,15 @@ install(TARGETS ban_torch ban EXPORT banTorchTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/ban DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The Bandai Namco model set inherits its data's CC BY-NC 4.0 licence (non-commercial; docs/model-card.md):
+# -DBAN_INSTALL_NONCOMMERCIAL_MODELS=OFF leaves it out of the installed tree.
+option(BAN_INSTALL_NONCOMMERCIAL_MODELS "install the non-commercial (CC BY-NC) Bandai Namco model set" ON)
+set(ban_model_excludes)
+if(NOT BAN_INSTALL_NONCOMMERCIAL_MODELS)
+  set(ban_model_excludes REGEX "-bn22[.]" EXCLUDE)
+endif()
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ban/models FILES_MATCHING PATTERN "*.pt" PATTERN "sr-l1-*.json"
-  PATTERN "*.tsv" PATTERN "*.card.json")
+  PATTERN "*.tsv" PATTERN "*.card.json" ${ban_model_excludes})
 install(EXPORT banCoreTargets NAMESPACE ban:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ban)
 install(EXPORT banTorchTargets NAMESPACE ban:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ban)
 configure_package_config_file(cmake/banConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/banConfig.cmake"

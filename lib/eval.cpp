@@ -74,9 +74,9 @@ const EvalCell* EvalResult::find(const std::string& method, const std::string& p
   return nullptr;
 }
 
-std::string baseline_model_path(const std::string& name, const std::string& baseline_dir) {
+std::string baseline_model_path(const std::string& name, const std::string& baseline_dir, const std::string& tag) {
   if (name != "lstm" && name != "fcnn") throw ArgumentError("'" + name + "' is not a learned baseline (lstm, fcnn)");
-  const std::string file = name + "-cmu31.pt";
+  const std::string file = name + "-" + (tag.empty() ? std::string("cmu31") : tag) + ".pt";
   if (baseline_dir.empty()) return Recoverer::shipped_model_path("baselines/" + file);
   const fs::path p = fs::path(baseline_dir) / file;
   if (!fs::exists(p)) throw IoError("no " + name + " baseline model", p.string());
@@ -84,6 +84,13 @@ std::string baseline_model_path(const std::string& name, const std::string& base
 }
 
 namespace {
+// The model set's tag of a BAN model file: "cmu31" for none (the shipped model) or a file not
+// named ban-<tag>.pt.
+std::string set_tag(const std::string& model_path) {
+  const std::string tag = model_path.empty() ? std::string() : model_tag(model_path);
+  return tag.empty() ? "cmu31" : tag;
+}
+
 // A filler under another name (the network alone, next to the product's "ban").
 class RenamedFiller : public GapFiller {
  public:
@@ -117,7 +124,7 @@ std::shared_ptr<GapFiller> default_fill(const FillerSources& s, bool pick_best) 
   if (s.boundary_blend_seconds) o.ban.boundary_blend_seconds = *s.boundary_blend_seconds;
   o.ban.model_path = s.model_path;
   o.ensemble.pick_best = pick_best;
-  const std::string tag = s.model_path.empty() ? "cmu31" : model_tag(s.model_path);
+  const std::string tag = set_tag(s.model_path);
   const fs::path lstm = fs::path(s.baseline_dir) / ("lstm-" + tag + ".pt");
   const fs::path dictionary = fs::path(s.baseline_dir) / ("sr-l1-" + tag + ".json");
   if (!s.baseline_dir.empty() && fs::exists(lstm)) o.lstm_model = lstm.string();
@@ -140,7 +147,7 @@ std::shared_ptr<GapFiller> ban_filler(const FillerSources& s, bool network_only)
 std::shared_ptr<GapFiller> baseline_filler(const std::string& name, const FillerSources& s) {
   RecoverOptions o;
   o.boundary_blend_seconds = 0.0;
-  o.model_path = baseline_model_path(name, s.baseline_dir);
+  o.model_path = baseline_model_path(name, s.baseline_dir, set_tag(s.model_path));
   auto filler = std::make_shared<Recoverer>(o);
   if (filler->name() != name) {
     throw ArgumentError("method '" + name + "' got a model file of architecture '" + filler->name() + "'",
@@ -204,15 +211,15 @@ std::vector<std::string> available_methods(const std::string& model_path, const 
   if (have_model) m.push_back("ban");
   if (have_model) {
     try {
-      (void)baseline_model_path("lstm", baseline_dir);
-      (void)Recoverer::shipped_model_path("sr-l1-cmu31.json");
+      (void)baseline_model_path("lstm", baseline_dir, set_tag(model_path));
+      (void)Recoverer::shipped_model_path("sr-l1-" + set_tag(model_path) + ".json");
       m.insert(m.begin(), "ensemble");
     } catch (const Error&) {
     }
   }
   for (const char* baseline : {"lstm", "fcnn"}) {
     try {
-      (void)baseline_model_path(baseline, baseline_dir);
+      (void)baseline_model_path(baseline, baseline_dir, set_tag(model_path));
       m.push_back(baseline);
     } catch (const Error&) {
     }

@@ -93,9 +93,35 @@ TEST_CASE("the default fill names a missing model file") {
   CHECK_THROWS_AS(ban::DefaultFiller(o), ban::IoError);
 }
 
+TEST_CASE("a Bandai Namco clip of a held-out content gets its own model set and beats interpolation") {
+  ban::io::LoadOptions lo;
+  lo.unit = ban::Unit::Centimetre;
+  lo.bvh_unit = ban::Unit::Centimetre;  // as the data's README says
+  const ban::Motion truth =
+      ban::io::read_motion(ban::test::data_dir() + "/bandai_namco/dataset-1_kick_normal_001.bvh", lo);
+  const ban::ModelPick pick = ban::pick_model(truth, ban::installed_models());
+  REQUIRE(pick.model);
+  REQUIRE(pick.model->tag == "bn22");
+  const ban::DefaultFiller filler(*pick.model, {});
+  REQUIRE(filler.fits_model(truth));
+  const ban::Motion damaged = ban::apply_mask(truth, ban::make_mask(ban::parse_mask_protocol("extremity:1"), truth, 5));
+  std::vector<ban::EnsembleGap> gaps;
+  const ban::Motion out = filler.fill(damaged, &gaps);
+  require_contract(damaged, out);
+  REQUIRE(gaps.size() == 1);
+  CHECK(gaps[0].weights.size() == filler.ensemble().members().size());
+  const double ours = rmse(truth, damaged, out), spline = rmse(truth, damaged, ban::SplineFiller().fill(damaged));
+  INFO("default " << ours << " cm, spline " << spline << " cm");
+  CHECK(ours < 0.5 * spline);
+}
+
 TEST_CASE("a model set whose card asks for them gets SR-L1, PCA and LRMC over the clip's own frames too") {
-  ban::InstalledModel set = ban::installed_models().front();
+  const std::vector<ban::InstalledModel> shipped = ban::installed_models();
+  const auto cmu = std::find_if(shipped.begin(), shipped.end(), [](const auto& m) { return m.tag == "cmu31"; });
+  REQUIRE(cmu != shipped.end());
+  ban::InstalledModel set = *cmu;
   REQUIRE(!set.dictionary.empty());
+  REQUIRE_FALSE(set.clip_fills);
   auto names = [](const ban::DefaultFiller& f) {
     std::vector<std::string> out;
     for (const auto& m : f.ensemble().members()) out.push_back(m.name);

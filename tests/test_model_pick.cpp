@@ -40,6 +40,14 @@ TEST_CASE("installed_models: the shipped CMU-31 set with its LSTM and pose dicti
   CHECK(cmu->fps == 30.0);
   CHECK(fs::path(cmu->lstm).filename() == "lstm-cmu31.pt");
   CHECK(fs::path(cmu->dictionary).filename() == "sr-l1-cmu31.json");
+  // The Bandai Namco set (CC BY-NC), whose card adds the clip's own fills.
+  const auto bn = std::find_if(models.begin(), models.end(), [](const auto& m) { return m.tag == "bn22"; });
+  REQUIRE(bn != models.end());
+  CHECK(bn->skeleton.size() == 22);
+  CHECK(fs::path(bn->lstm).filename() == "lstm-bn22.pt");
+  CHECK(fs::path(bn->dictionary).filename() == "sr-l1-bn22.json");
+  CHECK(bn->clip_fills);
+  CHECK_FALSE(cmu->clip_fills);
   CHECK(ban::model_tag("/a/b/ban-bn22.pt") == "bn22");
   CHECK(ban::model_tag("/a/b/model.pt").empty());
 }
@@ -59,8 +67,13 @@ TEST_CASE("pick_model: same joints first, then the naming convention, else none 
   CHECK(pick.model->tag == "cmu31");
   CHECK(pick.by_convention);
 
-  // A Bandai Namco clip fits no CMU model: the message names it and what is missing.
+  // A Bandai Namco clip gets the shipped Bandai Namco set, and fits no CMU model: the message
+  // names it and what is missing.
   const ban::Motion bn = ban::io::read_bvh(ban::test::data_dir() + "/bandai_namco/dataset-1_kick_normal_001.bvh");
+  pick = ban::pick_model(bn, shipped);
+  REQUIRE(pick.model);
+  CHECK(pick.model->tag == "bn22");
+  CHECK_FALSE(pick.by_convention);
   std::vector<ban::InstalledModel> cmu_only;
   for (const auto& m : shipped)
     if (m.tag == "cmu31") cmu_only.push_back(m);

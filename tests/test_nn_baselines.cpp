@@ -355,6 +355,11 @@ TEST_CASE("the trainer trains each baseline; the recoverer fills a real clip wit
   ban::FillerSources sources;
   sources.baseline_dir = shelf;
   REQUIRE(ban::make_filler("lstm", sources)->name() == "lstm");
+  // Another model set's baselines by its tag (ban-bn22.pt: lstm-bn22.pt).
+  REQUIRE_THROWS_AS(ban::baseline_model_path("lstm", shelf, "bn22"), ban::IoError);
+  fs::copy_file(dir + "/lstm.pt", shelf + "/lstm-bn22.pt");
+  REQUIRE(ban::baseline_model_path("lstm", shelf, "bn22") == shelf + "/lstm-bn22.pt");
+  REQUIRE(ban::baseline_model_path("lstm", shelf, "") == shelf + "/lstm-cmu31.pt");
   fs::copy_file(dir + "/lstm.pt", shelf + "/fcnn-cmu31.pt");
   REQUIRE_THROWS_WITH(ban::make_filler("fcnn", sources), Catch::Contains("architecture 'lstm'"));
 }

@@ -57,7 +57,8 @@ struct BAN_API FillerSources {
   // sr-l1: the pose dictionary is the train split of this folder (in cm); empty = each clip's own
   // complete frames.
   std::string data_dir;
-  // lstm, fcnn: <name>-cmu31.pt here (empty = the shipped models/baselines); ensemble and auto:
+  // lstm, fcnn: <name>-<tag>.pt here (empty = the shipped models/baselines), tag that of
+  // model_path (ban-<tag>.pt; "cmu31" when empty or otherwise named); ensemble and auto:
   // lstm-<tag>.pt and sr-l1-<tag>.json here replace the model set's own when they exist.
   std::string baseline_dir;
   // ban: the boundary blend (RecoverOptions::boundary_blend_seconds); empty = the recoverer's default.
@@ -87,10 +88,11 @@ BAN_API std::vector<std::string> expand_protocol_groups(const std::vector<std::s
 // SR-L1 over the fully observed frames of the AMC clips of data_dir's train split, in cm.
 BAN_API SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& options = {});
 
-// The model file of a learned baseline ("lstm" | "fcnn"): baseline_dir/<name>-cmu31.pt when
-// baseline_dir is given, else the shipped models/baselines/<name>-cmu31.pt
-// (Recoverer::shipped_model_path). IoError when it does not exist.
-BAN_API std::string baseline_model_path(const std::string& name, const std::string& baseline_dir = {});
+// The model file of a learned baseline ("lstm" | "fcnn") of the model set `tag` (ban-<tag>.pt;
+// empty = "cmu31"): baseline_dir/<name>-<tag>.pt when baseline_dir is given, else the shipped
+// models/baselines/<name>-<tag>.pt (Recoverer::shipped_model_path). IoError when it does not exist.
+BAN_API std::string baseline_model_path(const std::string& name, const std::string& baseline_dir = {},
+                                        const std::string& tag = "cmu31");
 // "all" = every method available (ban, lstm, fcnn only when their model files are found).
 BAN_API std::vector<std::string> available_methods(const std::string& model_path = {},
                                                    const std::string& baseline_dir = {});

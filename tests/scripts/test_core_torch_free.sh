@@ -19,8 +19,11 @@ asf="$BAN_DATA_DIR/cmu/asf/02.asf"
 for method in spline linear sr-l1 pca lrmc; do
   "$BAN_CLI" recover "$work/damaged.csv" --method "$method" -o "$work/$method.csv" >/dev/null
 done
-"$BAN_CLI" models | grep -q "^ban-cmu31.pt"
-"$BAN_CLI" models | grep -q "licence:   CMU"
+"$BAN_CLI" models >"$work/models.txt"  # to a file: grep -q stops reading early (SIGPIPE under pipefail)
+grep -q "^ban-cmu31.pt" "$work/models.txt"
+grep -q "licence:   CMU" "$work/models.txt"
+grep -q "^ban-bn22.pt" "$work/models.txt"
+grep -q "licence:   CC BY-NC 4.0" "$work/models.txt"
 "$BAN_CLI" score "$work/clip.csv" "$work/spline.csv" --mask "$work/damaged.csv" | grep -q -i rmse
 if "$BAN_CLI" recover "$work/damaged.csv" --method ban -o "$work/ban.csv" 2>"$work/err"; then
   echo "recover --method ban ran without its backend"; exit 1

@@ -80,7 +80,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--out", o.out_dir, "folder for results.md/.csv/.json, plots and strips");
   cmd->add_option("--model", a->sources.model_path, "BAN model (default: the shipped one)");
   cmd->add_option("--baselines", a->sources.baseline_dir,
-                  "folder with lstm-cmu31.pt and fcnn-cmu31.pt (default: the shipped models/baselines)");
+                  "folder with lstm-<tag>.pt and fcnn-<tag>.pt, <tag> that of --model ban-<tag>.pt (default cmu31; "
+                  "default folder: the shipped models/baselines)");
   cmd->add_option("--blend-seconds", a->blend,
                   "boundary blend of method ban: spline weight exp(-d/S) at d s from the gap's edge (0 = off; "
                   "default: the recoverer's)")
