@@ -6,6 +6,8 @@
 #include "ban/error.hpp"
 #include "ban/fill/default_fill.hpp"
 #include "ban/fill/interpolate.hpp"
+#include "ban/fill/method.hpp"
+#include "ban/fill/sr_l1.hpp"
 #include "ban/io/manifest.hpp"
 #include "ban/masking.hpp"
 
@@ -113,6 +115,43 @@ TEST_CASE("a Bandai Namco clip of a held-out content gets its own model set and 
   const double ours = rmse(truth, damaged, out), spline = rmse(truth, damaged, ban::SplineFiller().fill(damaged));
   INFO("default " << ours << " cm, spline " << spline << " cm");
   CHECK(ours < 0.5 * spline);
+}
+
+TEST_CASE("the network methods and SR-L1 take the model set that fits the clip, --model still wins") {
+  ban::io::LoadOptions lo;
+  lo.unit = ban::Unit::Centimetre;
+  lo.bvh_unit = ban::Unit::Centimetre;
+  const ban::Motion truth =
+      ban::io::read_motion(ban::test::data_dir() + "/bandai_namco/dataset-1_walk_tired_001.bvh", lo);
+  const ban::Motion damaged = ban::apply_mask(truth, ban::make_mask(ban::parse_mask_protocol("extremity:1"), truth, 2));
+  ban::MethodSpec spec;
+  for (const char* method : {"ban", "lstm"}) {
+    spec.method = ban::parse_fill_method(method);
+    const ban::MethodFill r = ban::fill_with(damaged, spec);
+    CHECK_THAT(r.model, Catch::Contains("bn22"));
+    CHECK(r.used == method);
+    require_contract(damaged, r.motion);
+  }
+  spec.method = ban::FillMethod::Fcnn;  // the set has none: the file it looked for is named
+  try {
+    (void)ban::fill_with(damaged, spec);
+    FAIL("no error");
+  } catch (const ban::IoError& e) {
+    CHECK_THAT(e.file(), Catch::EndsWith("fcnn-bn22.pt"));
+  }
+  // SR-L1 over the set's training poses, not the clip's own frames.
+  spec.method = ban::FillMethod::SrL1;
+  const ban::Motion dict = ban::fill_with(damaged, spec).motion, own = ban::SrL1Filler().fill(damaged);
+  require_contract(damaged, dict);
+  CHECK(rmse(truth, damaged, dict) != rmse(truth, damaged, own));
+  ban::SrL1Options sr;
+  sr.match_scale = true;
+  const std::string bn_dictionary = ban::test::source_dir() + "/models/sr-l1-bn22.json";
+  CHECK(dict.positions == ban::SrL1Filler::load_dictionary(bn_dictionary, sr).fill(damaged).positions);
+  // An explicit model file is used as it is: the CMU model does not fit these joints.
+  spec.method = ban::FillMethod::Ban;
+  spec.recover.model_path = ban::Recoverer::default_model_path();
+  CHECK_THROWS_AS(ban::fill_with(damaged, spec), ban::SkeletonError);
 }
 
 TEST_CASE("a model set whose card asks for them gets SR-L1, PCA and LRMC over the clip's own frames too") {

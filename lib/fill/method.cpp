@@ -1,8 +1,9 @@
 #include "ban/fill/method.hpp"
 
+#include <filesystem>
+
 #include "ban/recover/model_pick.hpp"
 
-#include "ban/cmu_skeleton.hpp"
 #include "ban/convention.hpp"
 #include "ban/error.hpp"
 #include "ban/fill/default_fill.hpp"
@@ -65,14 +66,31 @@ std::string mapped_note(const ModelMap& map, const std::string& rest) {
   return s;
 }
 
+// The network file of `method` in model set `m`: its BAN model, its LSTM, or
+// baselines/fcnn-<tag>.pt beside its BAN model. IoError naming the file the set lacks.
+std::string network_file(const InstalledModel& m, FillMethod method) {
+  if (method == FillMethod::Ban) return m.ban;
+  if (method == FillMethod::Lstm && !m.lstm.empty()) return m.lstm;
+  const std::string name = std::string(to_string(method)) + "-" + m.tag + ".pt";
+  const std::string file = (std::filesystem::path(m.ban).parent_path() / "baselines" / name).string();
+  if (method == FillMethod::Fcnn && std::filesystem::exists(file)) return file;
+  throw IoError("the model set " + m.tag + " picked for the clip has no " + to_string(method) + " network", file);
+}
+
 MethodFill fill_network(const Motion& damaged, const MethodSpec& spec) {
   RecoverOptions options = spec.recover;
-  if (spec.method != FillMethod::Ban && options.model_path.empty()) {
-    options.model_path =
-        Recoverer::shipped_model_path(std::string("baselines/") + to_string(spec.method) + "-cmu31.pt");
+  MethodFill out;
+  if (options.model_path.empty()) {  // the set that fits the clip (--model overrides), else CMU-31's
+    const ModelPick pick = pick_model(rename_joints(damaged, spec.recover.joint_map), installed_models());
+    if (pick.model) {
+      options.model_path = network_file(*pick.model, spec.method);
+      out.model = pick.message;
+    } else if (spec.method != FillMethod::Ban) {
+      options.model_path =
+          Recoverer::shipped_model_path(std::string("baselines/") + to_string(spec.method) + "-cmu31.pt");
+    }
   }
   const Recoverer recoverer(options);
-  MethodFill out;
   out.used = recoverer.name();  // the model file's architecture
   if (auto map = mappable(damaged, recoverer.skeleton(), spec, out.mapping)) {
     Recovery r = recoverer.recover(to_model_order(damaged, recoverer.skeleton(), *map));
@@ -151,30 +169,33 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   return out;
 }
 
-// A clip without bones (CSV, C3D, TRC) under CMU names gets the CMU hierarchy, so SR-L1 can
-// match its scale.
-Motion with_cmu_bones(Motion m) {
-  if (!m.skeleton.bones().empty()) return m;
-  try {
-    m.skeleton = cmu_skeleton_for(m.skeleton.names());
-  } catch (const SkeletonError&) {
-  }
-  return m;
+// The installed model set with a pose dictionary whose joints are the clip's (same names, same
+// order), if any.
+std::optional<InstalledModel> dictionary_set(const Motion& clip) {
+  for (const InstalledModel& m : installed_models())
+    if (!m.dictionary.empty() && m.skeleton.names() == clip.skeleton.names()) return m;
+  return std::nullopt;
+}
+
+// SR-L1 over the pose dictionary of the installed set with the clip's joints (a clip without
+// bones takes the set's, so the scale can be matched); any other clip (a marker set, another
+// skeleton) gets its own complete frames as the dictionary.
+Motion fill_sr_l1(const Motion& damaged, const MethodSpec& spec) {
+  Motion named = rename_joints(damaged, spec.recover.joint_map);
+  const std::optional<InstalledModel> set = dictionary_set(named);
+  if (!set) return SrL1Filler().fill(damaged);
+  if (named.skeleton.bones().empty()) named.skeleton = set->skeleton;
+  SrL1Options sr;
+  sr.match_scale = true;
+  Motion out = SrL1Filler::load_dictionary(set->dictionary, sr).fill(named);
+  out.skeleton = damaged.skeleton;
+  return out;
 }
 
 Motion fill_classical(const Motion& damaged, const MethodSpec& spec) {
   switch (spec.method) {
-    case FillMethod::SrL1: {
-      // The shipped CMU-31 pose dictionary for a clip of its joints; any other clip (a marker
-      // set, another skeleton) gets its own complete frames as the dictionary.
-      const Motion named = with_cmu_bones(rename_joints(damaged, spec.recover.joint_map));
-      SrL1Options sr;
-      sr.match_scale = true;
-      const SrL1Filler shipped = SrL1Filler::load_dictionary(Recoverer::shipped_model_path("sr-l1-cmu31.json"), sr);
-      Motion out = named.skeleton.names() == shipped.joint_names() ? shipped.fill(named) : SrL1Filler().fill(damaged);
-      out.skeleton = damaged.skeleton;
-      return out;
-    }
+    case FillMethod::SrL1:
+      return fill_sr_l1(damaged, spec);
     case FillMethod::Lrmc:
       return LrmcFiller().fill(damaged);
     case FillMethod::Pca:

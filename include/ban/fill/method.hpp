@@ -41,10 +41,13 @@ BAN_API bool is_network(FillMethod method) noexcept;
 
 struct BAN_API MethodSpec {
   FillMethod method = FillMethod::Ensemble;
-  // The network: model_path (empty = the shipped model of the method: models/ban-cmu31.pt, or
-  // models/baselines/<method>-cmu31.pt), boundary blend, allow_unmatched_joints (network methods
-  // only). The ensemble takes model_path and the blend for its BAN member. joint_map renames the
-  // clip's joints to the model's for every method (the result keeps the clip's names).
+  // The network: model_path (empty = the network of the method in the installed model set that
+  // fits the clip, pick_model: ban-<tag>.pt, baselines/lstm-<tag>.pt or baselines/fcnn-<tag>.pt,
+  // an IoError naming the file when the set lacks it; the CMU-31 files when no set fits), boundary
+  // blend, allow_unmatched_joints (network methods only). SR-L1 takes the pose dictionary of the
+  // installed set with the clip's joints, else the clip's own frames. The ensemble takes model_path and the blend for
+  // its BAN member. joint_map renames the clip's joints to the model's for every method (the result keeps the clip's
+  // names).
   RecoverOptions recover;
   // The clip's up axis; Unknown = resolve_up_axis (ban/up_axis.hpp): the file's statement, else
   // +y for known skeletons, else detected. The networks, the ensemble and SR-L1 get the clip
