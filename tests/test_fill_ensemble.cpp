@@ -475,59 +475,70 @@ TEST_CASE("a static joint's gaps are interpolated, whatever the members say") {
   CHECK(ban::EnsembleFiller({{off}}, o).fill(early, &report).at(100, 1, 0) == Approx(truth.at(100, 1, 0) + 3.0));
 }
 
-TEST_CASE("a member's fill is left out where it leaves the body: farther from the others than the joint reaches") {
-  // The body travels 2 cm a frame along x; a member exact on the probes lets joint 1 drift off
-  // it in the real gap (2 cm a frame on each axis): inside the clip's box and slower than its
-  // fastest step, but soon farther from the other joints' centroid than joint 1 ever is.
-  ban::Motion truth = sines(5, 300);
-  for (std::size_t f = 0; f < truth.frames(); ++f)
-    for (std::size_t j = 0; j < truth.joints(); ++j) truth.at(f, j, 0) += 2.0 * static_cast<double>(f);
-  ban::Motion damaged = truth;
-  for (std::size_t f = 140; f < 200; ++f) hide(damaged, f, 1);
-  auto drifting = std::make_shared<OffsetFiller>(truth, "drifting", [](std::size_t f) {
+namespace {
+
+// A body of `moving` joints travelling 2 cm a frame along x (plus `pinned` joints held at the
+// origin), joint 1 missing in frames 140-199, and two members: "drifting", exact on the probes,
+// lets joint 1 drift off the body in the real gap (2 cm a frame on each axis): inside the clip's
+// box and slower than its fastest step, but soon farther from the other joints' centroid than
+// joint 1 ever is; "steady" is 0.5 cm off everywhere.
+struct Runner {
+  ban::Motion truth, damaged;
+  std::vector<ban::EnsembleMember> members;
+};
+Runner runner(std::size_t moving, std::size_t pinned) {
+  Runner r{sines(moving + pinned, 300), {}, {}};
+  for (std::size_t f = 0; f < r.truth.frames(); ++f)
+    for (std::size_t j = 0; j < r.truth.joints(); ++j)
+      for (int a = 0; a < 3; ++a) {
+        if (j >= moving)
+          r.truth.at(f, j, a) = 0.0;
+        else if (a == 0)
+          r.truth.at(f, j, a) += 2.0 * static_cast<double>(f);
+      }
+  r.damaged = r.truth;
+  for (std::size_t f = 140; f < 200; ++f) hide(r.damaged, f, 1);
+  r.members.emplace_back(std::make_shared<OffsetFiller>(r.truth, "drifting", [](std::size_t f) {
     return std::optional<double>(f >= 140 && f < 200 ? -2.0 * static_cast<double>(f - 139) : 0.0);
-  });
-  auto steady = std::make_shared<TruthFiller>(truth, 0.5, "steady");
+  }));
+  r.members.emplace_back(std::make_shared<TruthFiller>(r.truth, 0.5, "steady"));
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("a member's fill is left out where it leaves the body: farther from the others than the joint reaches") {
+  const Runner r = runner(5, 0);
   ban::EnsembleOptions o;
   o.prior_seconds = 0.0;
   std::vector<ban::EnsembleGap> report;
-  const ban::Motion out = ban::EnsembleFiller({{drifting}, {steady}}, o).fill(damaged, &report);
+  const ban::Motion out = ban::EnsembleFiller(r.members, o).fill(r.damaged, &report);
   REQUIRE(report.size() == 1);
   CHECK(report[0].probe_rmse[0] == Approx(0.0).margin(1e-12));
   CHECK(report[0].implausible_frames[0] > 40);
   CHECK(report[0].implausible_frames[1] == 0);
-  CHECK(out.at(190, 1, 0) == Approx(truth.at(190, 1, 0) + 0.5));
-  CHECK(max_missing_error(truth, damaged, out) < 30.0);  // the first frames of the drift are within reach
+  CHECK(out.at(190, 1, 0) == Approx(r.truth.at(190, 1, 0) + 0.5));
+  CHECK(max_missing_error(r.truth, r.damaged, out) < 30.0);  // the first frames of the drift are within reach
   // With the check off, the drift goes through: 120 cm.
   o.reach_margin = 0.0;
-  const ban::Motion through = ban::EnsembleFiller({{drifting}, {steady}}, o).fill(damaged, &report);
-  CHECK(max_missing_error(truth, damaged, through) > 100.0);
+  const ban::Motion through = ban::EnsembleFiller(r.members, o).fill(r.damaged, &report);
+  CHECK(max_missing_error(r.truth, r.damaged, through) > 100.0);
 }
 
 TEST_CASE("a static joint is not part of the body the reach check measures") {
   // As above, with joint 5 pinned at the origin (a Bandai Namco root) while the body travels 6 m:
   // its distance from the others' centroid is no reach of the body, or the check would allow
   // metres.
-  ban::Motion truth = sines(6, 300);
-  for (std::size_t f = 0; f < truth.frames(); ++f)
-    for (std::size_t j = 0; j < 5; ++j) truth.at(f, j, 0) += 2.0 * static_cast<double>(f);
-  for (std::size_t f = 0; f < truth.frames(); ++f)
-    for (int a = 0; a < 3; ++a) truth.at(f, 5, a) = 0.0;
-  ban::Motion damaged = truth;
-  for (std::size_t f = 140; f < 200; ++f) hide(damaged, f, 1);
-  auto drifting = std::make_shared<OffsetFiller>(truth, "drifting", [](std::size_t f) {
-    return std::optional<double>(f >= 140 && f < 200 ? -2.0 * static_cast<double>(f - 139) : 0.0);
-  });
-  auto steady = std::make_shared<TruthFiller>(truth, 0.5, "steady");
+  const Runner r = runner(5, 1);
   ban::EnsembleOptions o;
   o.prior_seconds = 0.0;
   std::vector<ban::EnsembleGap> report;
-  const ban::Motion out = ban::EnsembleFiller({{drifting}, {steady}}, o).fill(damaged, &report);
+  const ban::Motion out = ban::EnsembleFiller(r.members, o).fill(r.damaged, &report);
   REQUIRE(report.size() == 1);
   CHECK(report[0].implausible_frames[0] > 40);
-  CHECK(max_missing_error(truth, damaged, out) < 30.0);
+  CHECK(max_missing_error(r.truth, r.damaged, out) < 30.0);
   // Not known to be static (static_metres off): the pinned joint counts, and the drift goes through.
   o.static_metres = 0.0;
-  const ban::Motion through = ban::EnsembleFiller({{drifting}, {steady}}, o).fill(damaged, &report);
-  CHECK(max_missing_error(truth, damaged, through) > 100.0);
+  const ban::Motion through = ban::EnsembleFiller(r.members, o).fill(r.damaged, &report);
+  CHECK(max_missing_error(r.truth, r.damaged, through) > 100.0);
 }
