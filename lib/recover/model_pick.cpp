@@ -86,6 +86,7 @@ InstalledModel describe_model_file(const std::string& path) {
   const fs::path dir = file.parent_path();
   if (const fs::path lstm = dir / "baselines" / ("lstm-" + m.tag + ".pt"); fs::exists(lstm)) m.lstm = lstm.string();
   if (const fs::path dict = dir / ("sr-l1-" + m.tag + ".json"); fs::exists(dict)) m.dictionary = dict.string();
+  if (const fs::path card = dir / ("ban-" + m.tag + ".card.json"); fs::exists(card)) m.card = card.string();
   m.clip_fills = card_clip_fills(dir / ("ban-" + m.tag + ".card.json"));
   return m;
 }

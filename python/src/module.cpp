@@ -14,6 +14,7 @@
 #include "ban/error.hpp"
 #include "ban/fill/gap_policy.hpp"
 #include "ban/io/manifest.hpp"
+#include "ban/recover/model_pick.hpp"
 #include "ban/version.hpp"
 #include "damage.hpp"
 #include "errors.hpp"
@@ -161,6 +162,25 @@ PYBIND11_MODULE(_core, m) {
                " gaps filled>";
       });
 
+  m.def(
+      "_installed_models",
+      [] {
+        py::list out;
+        for (const ban::InstalledModel& s : ban::installed_models()) {
+          py::dict d;
+          d["tag"] = s.tag;
+          d["network"] = s.ban;
+          d["lstm"] = s.lstm.empty() ? py::object(py::none()) : py::str(s.lstm);
+          d["dictionary"] = s.dictionary.empty() ? py::object(py::none()) : py::str(s.dictionary);
+          d["card"] = s.card.empty() ? py::object(py::none()) : py::str(s.card);
+          d["joints"] = s.skeleton.names();
+          d["fps"] = s.fps;
+          d["clip_fills"] = s.clip_fills;
+          out.append(std::move(d));
+        }
+        return out;
+      },
+      "The installed model sets (ban.models() adds their cards' fields).");
   m.def("read", &banpy::read_clip, py::arg("path"), py::arg("asf") = py::none(), py::arg("fps") = py::none(),
         "Reads any clip libban reads, by extension: .amc (with asf, else <subject>.asf nearby), .bvh, .csv, "
         ".c3d, .trc. fps: AMC's frame rate (default 120), or a CSV's when it has no '# fps=' line.");

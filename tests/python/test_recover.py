@@ -252,3 +252,14 @@ def test_a_static_joint_is_interpolated_and_named(damaged):
     gaps = [g for g in r.gaps if g["joint_index"] == root]
     assert gaps and all(g["method"] == "ensemble: static joint (linear)" and "weights" not in g for g in gaps)
     np.testing.assert_allclose(r.motion.positions[30:50, root], np.tile([1.0, 2.0, 3.0], (20, 1)))
+
+
+def test_models_lists_the_installed_sets_with_their_licences():
+    sets = {m["tag"]: m for m in ban.models()}
+    assert {"cmu31", "bn22"} <= set(sets)
+    cmu, bn = sets["cmu31"], sets["bn22"]
+    assert len(cmu["joints"]) == 31 and len(bn["joints"]) == 22
+    assert cmu["fps"] == bn["fps"] == 30.0
+    assert cmu["licence"].startswith("CMU") and "CC BY-NC 4.0" in bn["licence"]
+    assert bn["clip_fills"] and not cmu["clip_fills"]
+    assert bn["lstm"].endswith("lstm-bn22.pt") and bn["dictionary"].endswith("sr-l1-bn22.json")

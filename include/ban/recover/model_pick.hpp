@@ -20,6 +20,7 @@ struct BAN_API InstalledModel {
   std::string ban;         // the BAN model file
   std::string lstm;        // baselines/lstm-<tag>.pt, or empty when not installed
   std::string dictionary;  // sr-l1-<tag>.json, or empty when not installed
+  std::string card;        // ban-<tag>.card.json (data, licence, held-out headline), or empty when none
   Skeleton skeleton;       // the model's joints and parents, in its order
   double fps = 0.0;
   // The default fill's members for this set also include SR-L1, PCA and LRMC over the clip's own
