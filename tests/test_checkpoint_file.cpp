@@ -80,3 +80,43 @@ TEST_CASE("an atomic write removes temp files of killed writers, and only those"
   REQUIRE(fs::exists(dir + "/y.tmp-" + dead));        // another file's
   fs::remove_all(dir);
 }
+
+TEST_CASE("one section read by itself: the payload, and a precise error for every cut header") {
+  const std::string dir = ban::test::scratch_dir("checkpoint_section");
+  ban::CheckpointSections s;
+  s.set("weights", std::string(5000, 'w'));
+  s.set("meta", R"({"kind":"test"})");
+  s.set("optimizer", "opt");
+  const std::string path = dir + "/m.pt";
+  ban::write_checkpoint_file(path, s);
+  CHECK(ban::read_checkpoint_section(path, "meta") == R"({"kind":"test"})");
+  CHECK(ban::read_checkpoint_section(path, "weights") == std::string(5000, 'w'));
+  CHECK_THROWS_WITH(ban::read_checkpoint_section(path, "none"), Catch::Contains("no 'none' section"));
+  CHECK_THROWS_AS(ban::read_checkpoint_section(dir + "/absent.pt", "meta"), ban::IoError);
+  const std::string bytes = ban::serialize_checkpoint(s);
+  auto write = [&](const std::string& b) {
+    std::ofstream(path, std::ios::binary) << b;
+    return path;
+  };
+  // Every cut up to the end of the meta payload is refused, naming the file; no cut reads past it.
+  const std::size_t meta_end = bytes.find(R"({"kind":"test"})") + std::string(R"({"kind":"test"})").size();
+  for (std::size_t n = 0; n + 8 <= meta_end; ++n) {
+    try {
+      (void)ban::read_checkpoint_section(write(bytes.substr(0, n)), "meta");
+      FAIL("no error at " << n << " bytes");
+    } catch (const ban::CheckpointError& e) {
+      CHECK(e.file() == path);
+    }
+  }
+  std::string bad = bytes;
+  bad[0] = 'X';
+  CHECK_THROWS_WITH(ban::read_checkpoint_section(write(bad), "meta"), Catch::Contains("bad magic"));
+  bad = bytes;
+  bad[8] = 9;  // format version 9
+  CHECK_THROWS_WITH(ban::read_checkpoint_section(write(bad), "meta"), Catch::Contains("version 9"));
+  // A flipped weights byte: the section reader does not see it (no checksum); loading does.
+  bad = bytes;
+  bad[40] = static_cast<char>(bad[40] ^ 1);
+  CHECK(ban::read_checkpoint_section(write(bad), "meta") == R"({"kind":"test"})");
+  CHECK_THROWS_WITH(ban::read_checkpoint_file(path), Catch::Contains("checksum"));
+}

@@ -73,7 +73,7 @@ InstalledModel describe_model_file(const std::string& path) {
   m.tag = model_tag(path);
   m.ban = path;
   try {
-    const nlohmann::json meta = nlohmann::json::parse(read_checkpoint_file(path).at("meta", path));
+    const nlohmann::json meta = nlohmann::json::parse(read_checkpoint_section(path, "meta"));
     m.skeleton = Skeleton(meta.at("skeleton").at("names").get<std::vector<std::string>>(),
                           meta.at("skeleton").at("parents").get<std::vector<int>>());
     m.fps = meta.value("fps", 0.0);

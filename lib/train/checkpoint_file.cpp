@@ -1,6 +1,8 @@
 #include "ban/train/checkpoint_file.hpp"
 
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include "ban/error.hpp"
 #include "ban/util/atomic_file.hpp"
@@ -138,6 +140,71 @@ void write_checkpoint_file(const std::string& path, const CheckpointSections& se
 
 CheckpointSections read_checkpoint_file(const std::string& path) {
   return parse_checkpoint(read_file(path, kCheckpointMaxBytes), path);
+}
+
+namespace {
+
+// The header fields and section headers of a model file read in order from a stream, each
+// checked against the file's size (payloads end 8 bytes before it, at the checksum).
+class SectionStream {
+ public:
+  SectionStream(const std::string& path) : in_(path, std::ios::binary), path_(path) {
+    std::error_code ec;
+    if (!in_) throw IoError("cannot open the model file", path);
+    total_ = std::filesystem::file_size(path, ec);
+    if (ec) throw IoError("cannot read the model file's size", path);
+    if (total_ > kCheckpointMaxBytes) throw CheckpointError("model file is implausibly large", path);
+  }
+  std::string bytes(std::uint64_t n, const char* what) {
+    if (n > total_ || pos_ + n + 8 > total_) throw truncated(what);
+    std::string b(static_cast<std::size_t>(n), '\0');
+    if (!in_.read(b.data(), static_cast<std::streamsize>(n))) throw truncated(what);
+    pos_ += n;
+    return b;
+  }
+  std::uint64_t number(int width, const char* what) {
+    const std::string b = bytes(static_cast<std::uint64_t>(width), what);
+    return Reader(b, path_).get(width, what);
+  }
+  void skip(std::uint64_t n, const char* what) {
+    if (n > total_ || pos_ + n + 8 > total_) throw truncated(what);
+    in_.seekg(static_cast<std::streamoff>(n), std::ios::cur);
+    pos_ += n;
+  }
+
+ private:
+  CheckpointError truncated(const char* what) const {
+    return CheckpointError(std::string("model file is truncated (while reading ") + what + ")", path_);
+  }
+  std::ifstream in_;
+  const std::string& path_;
+  std::uint64_t total_ = 0, pos_ = 0;
+};
+
+}  // namespace
+
+std::string read_checkpoint_section(const std::string& path, std::string_view wanted) {
+  SectionStream in(path);
+  if (in.bytes(sizeof kMagic, "magic") != std::string_view(kMagic, sizeof kMagic))
+    throw CheckpointError("not a libban model file (bad magic bytes)", path);
+  const std::uint64_t version = in.number(4, "format version");
+  if (version != kCheckpointFormatVersion) {
+    throw CheckpointError("model file format version " + std::to_string(version) +
+                              " is not supported (this libban reads version " +
+                              std::to_string(kCheckpointFormatVersion) + ")",
+                          path);
+  }
+  const std::uint64_t count = in.number(4, "section count");
+  if (count > kCheckpointMaxSections) throw CheckpointError("model file declares too many sections", path);
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const std::uint64_t name_len = in.number(4, "section name length");
+    if (name_len == 0 || name_len > 256) throw CheckpointError("model file has a malformed section name", path);
+    const std::string name = in.bytes(name_len, "section name");
+    const std::uint64_t size = in.number(8, "section length");
+    if (name == wanted) return in.bytes(size, "section payload");
+    in.skip(size, "section payload");
+  }
+  throw CheckpointError("model file has no '" + std::string(wanted) + "' section", path);
 }
 
 }  // namespace ban

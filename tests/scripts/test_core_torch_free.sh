@@ -13,7 +13,8 @@ export BAN_BACKEND="$work/no-backend.so" BAN_TOOL_MODULE="$work/no-module.so"
 clip="$BAN_DATA_DIR/cmu/running/02_03.amc"
 asf="$BAN_DATA_DIR/cmu/asf/02.asf"
 "$BAN_CLI" --version | grep -q "^0\."
-"$BAN_CLI" info "$clip" --asf "$asf" >/dev/null
+"$BAN_CLI" info "$clip" --asf "$asf" >"$work/info.txt"
+grep -q "^model: *cmu31 (ban-cmu31.pt)" "$work/info.txt" || { cat "$work/info.txt"; exit 1; }  # picked without LibTorch
 "$BAN_CLI" convert "$clip" --asf "$asf" -o "$work/clip.csv" >/dev/null
 "$BAN_CLI" corrupt "$work/clip.csv" --protocol long-gap:0.5:lwrist --seed 3 -o "$work/damaged.csv" >/dev/null
 for method in spline linear sr-l1 pca lrmc; do

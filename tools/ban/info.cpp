@@ -1,5 +1,5 @@
 // `ban info FILE [--asf SKELETON.asf]`: what a clip holds: frames, rate, units, the share
-// missing, the gap lengths, and its markers or joints.
+// missing, the gap lengths, the model set `ban recover` would pick, and its markers or joints.
 #include <fmt/core.h>
 
 #include <array>
@@ -7,9 +7,11 @@
 #include <memory>
 
 #include "ban/convention.hpp"
+#include "ban/error.hpp"
 #include "ban/fill/gap_policy.hpp"
 #include "ban/io/c3d.hpp"
 #include "ban/io/manifest.hpp"
+#include "ban/recover/model_pick.hpp"
 #include "commands.hpp"
 
 namespace ban::cli {
@@ -83,6 +85,15 @@ void print_joints(const Motion& m) {
   }
 }
 
+// The installed model set `ban recover` would pick for the clip, and why (or why none fits).
+void print_model_pick(const Motion& m) {
+  try {
+    fmt::print("model:     {}\n", pick_model(m, installed_models()).message);
+  } catch (const Error& e) {
+    fmt::print("model:     the installed models cannot be listed: {}\n", e.what());
+  }
+}
+
 void run_info(const InfoArgs& a) {
   const Motion m = io::read_motion(a.file, a.load);
   print_summary(a.file, m);
@@ -95,6 +106,7 @@ void run_info(const InfoArgs& a) {
                io::c3d::to_string(c.parameters.processor), c.data.layout.is_float ? "float" : "integer", c.first_frame,
                c.data.layout.analog, c.manufacturer);
   }
+  print_model_pick(m);
   if (ext == ".c3d" || ext == ".trc")
     print_markers(m);
   else

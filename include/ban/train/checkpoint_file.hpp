@@ -46,5 +46,11 @@ BAN_API CheckpointSections parse_checkpoint(std::string_view bytes, const std::s
 // crash at any moment) sees either the old file or the new one, never a partial file.
 BAN_API void write_checkpoint_file(const std::string& path, const CheckpointSections& sections);
 BAN_API CheckpointSections read_checkpoint_file(const std::string& path);
+// One section's payload, read without reading (or checksumming) the others: to describe a model
+// file by its "meta" section without loading it (a corrupt byte elsewhere is found by
+// read_checkpoint_file when the model loads). IoError when the file cannot be opened;
+// CheckpointError naming it on a bad magic, an unknown version, truncation, a malformed section
+// header, or no section of that name.
+BAN_API std::string read_checkpoint_section(const std::string& path, std::string_view name);
 
 }  // namespace ban
