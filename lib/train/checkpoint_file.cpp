@@ -50,6 +50,18 @@ class Reader {
   std::size_t pos_ = 0;
 };
 
+// The header's format version and section count, as both readers check them.
+void check_version(std::uint64_t version, const std::string& source) {
+  if (version == kCheckpointFormatVersion) return;
+  throw CheckpointError("model file format version " + std::to_string(version) +
+                            " is not supported (this libban reads version " + std::to_string(kCheckpointFormatVersion) +
+                            ")",
+                        source);
+}
+void check_section_count(std::uint64_t count, const std::string& source) {
+  if (count > kCheckpointMaxSections) throw CheckpointError("model file declares too many sections", source);
+}
+
 }  // namespace
 
 void CheckpointSections::set(const std::string& name, std::string payload) {
@@ -112,14 +124,9 @@ CheckpointSections parse_checkpoint(std::string_view bytes, const std::string& s
   if (fnv1a64(body) != stored) {
     throw CheckpointError("model file is corrupt or truncated (checksum mismatch)", source);
   }
-  if (version != kCheckpointFormatVersion) {
-    throw CheckpointError("model file format version " + std::to_string(version) +
-                              " is not supported (this libban reads version " +
-                              std::to_string(kCheckpointFormatVersion) + ")",
-                          source);
-  }
+  check_version(version, source);
   const std::uint64_t count = r.get(4, "section count");
-  if (count > kCheckpointMaxSections) throw CheckpointError("model file declares too many sections", source);
+  check_section_count(count, source);
   CheckpointSections out;
   for (std::uint64_t i = 0; i < count; ++i) {
     const std::uint64_t name_len = r.get(4, "section name length");
@@ -188,14 +195,9 @@ std::string read_checkpoint_section(const std::string& path, std::string_view wa
   if (in.bytes(sizeof kMagic, "magic") != std::string_view(kMagic, sizeof kMagic))
     throw CheckpointError("not a libban model file (bad magic bytes)", path);
   const std::uint64_t version = in.number(4, "format version");
-  if (version != kCheckpointFormatVersion) {
-    throw CheckpointError("model file format version " + std::to_string(version) +
-                              " is not supported (this libban reads version " +
-                              std::to_string(kCheckpointFormatVersion) + ")",
-                          path);
-  }
+  check_version(version, path);
   const std::uint64_t count = in.number(4, "section count");
-  if (count > kCheckpointMaxSections) throw CheckpointError("model file declares too many sections", path);
+  check_section_count(count, path);
   for (std::uint64_t i = 0; i < count; ++i) {
     const std::uint64_t name_len = in.number(4, "section name length");
     if (name_len == 0 || name_len > 256) throw CheckpointError("model file has a malformed section name", path);
