@@ -160,7 +160,7 @@ TEST_CASE("a model set whose card asks for them gets SR-L1, PCA and LRMC over th
   REQUIRE(cmu != shipped.end());
   ban::InstalledModel set = *cmu;
   REQUIRE(!set.dictionary.empty());
-  REQUIRE_FALSE(set.clip_fills);
+  REQUIRE_FALSE(set.card.clip_fills);
   auto names = [](const ban::DefaultFiller& f) {
     std::vector<std::string> out;
     for (const auto& m : f.ensemble().members()) out.push_back(m.name);
@@ -169,7 +169,7 @@ TEST_CASE("a model set whose card asks for them gets SR-L1, PCA and LRMC over th
   const std::vector<std::string> plain = names(ban::DefaultFiller(set, {}));
   CHECK(std::count(plain.begin(), plain.end(), "sr-l1") == 1);
   CHECK(std::count(plain.begin(), plain.end(), "lrmc") == 0);
-  set.clip_fills = true;
+  set.card.clip_fills = true;
   std::vector<std::string> more = names(ban::DefaultFiller(set, {}));
   CHECK(more.size() == plain.size() + 3);
   for (const char* n : {"sr-l1", "sr-l1-clip", "pca", "lrmc"}) CHECK(std::count(more.begin(), more.end(), n) == 1);

@@ -46,8 +46,8 @@ TEST_CASE("installed_models: the shipped CMU-31 set with its LSTM and pose dicti
   CHECK(bn->skeleton.size() == 22);
   CHECK(fs::path(bn->lstm).filename() == "lstm-bn22.pt");
   CHECK(fs::path(bn->dictionary).filename() == "sr-l1-bn22.json");
-  CHECK(bn->clip_fills);
-  CHECK_FALSE(cmu->clip_fills);
+  CHECK(bn->card.clip_fills);
+  CHECK_FALSE(cmu->card.clip_fills);
   CHECK(ban::model_tag("/a/b/ban-bn22.pt") == "bn22");
   CHECK(ban::model_tag("/a/b/model.pt").empty());
 }
@@ -141,14 +141,14 @@ TEST_CASE("describe_model_file: a damaged model file is a CheckpointError naming
 TEST_CASE("describe_model_file: the card beside a model says whether the clip's own fills join its set") {
   const std::string dir = ban::test::scratch_dir("model_pick_card");
   write_meta_only_model(dir + "/ban-sk.pt", ban::cmu_skeleton());
-  CHECK_FALSE(ban::describe_model_file(dir + "/ban-sk.pt").clip_fills);  // no card
+  CHECK_FALSE(ban::describe_model_file(dir + "/ban-sk.pt").card.clip_fills);  // no card
   auto card = [&](const std::string& text) {
     std::ofstream(dir + "/ban-sk.card.json") << text;
     return dir + "/ban-sk.pt";
   };
-  CHECK(ban::describe_model_file(card(R"({"name": "x", "clip_fills": true})")).clip_fills);
-  CHECK_FALSE(ban::describe_model_file(card(R"({"name": "x"})")).clip_fills);
-  CHECK_FALSE(ban::describe_model_file(card(R"({"clip_fills": false})")).clip_fills);
+  CHECK(ban::describe_model_file(card(R"({"name": "x", "clip_fills": true})")).card.clip_fills);
+  CHECK_FALSE(ban::describe_model_file(card(R"({"name": "x"})")).card.clip_fills);
+  CHECK_FALSE(ban::describe_model_file(card(R"({"clip_fills": false})")).card.clip_fills);
   for (const char* bad : {R"({"clip_fills": "yes"})", R"({"clip_fills": tru})"}) {
     try {
       (void)ban::describe_model_file(card(bad));

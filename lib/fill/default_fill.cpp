@@ -172,7 +172,7 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
     members.emplace_back(std::make_shared<SrL1Filler>(SrL1Filler::load_dictionary(model.dictionary, sr)), 0.028, 0.004,
                          "sr-l1");
     members.back().cost = 4.0;
-    if (model.clip_fills) add_self_fills(members, priors, "sr-l1-clip");  // chosen on the set's val split
+    if (model.card.clip_fills) add_self_fills(members, priors, "sr-l1-clip");  // chosen on the set's val split
   } else {
     add_self_fills(members, priors);  // no training poses shipped (a marker model): the clip's own
   }

@@ -49,18 +49,26 @@ std::string difference(const Motion& clip, const InstalledModel& model) {
          (missing ? " (missing " + first + (missing > 4 ? ", ..." : "") + ")" : "");
 }
 
-// The card's "clip_fills" (false when there is no card or no such field).
-bool card_clip_fills(const fs::path& card) {
-  if (!fs::exists(card)) return false;
-  try {
-    const nlohmann::json c = nlohmann::json::parse(io::detail::read_file_bytes(card.string()));
-    return c.is_object() && c.contains("clip_fills") ? c.at("clip_fills").get<bool>() : false;
-  } catch (const nlohmann::json::exception& e) {
-    throw ParseError(std::string("model card: ") + e.what(), card.string());
-  }
-}
-
 }  // namespace
+
+ModelCard read_model_card(const std::string& model_path) {
+  ModelCard card;
+  const fs::path file = fs::path(model_path).replace_extension(".card.json");
+  if (!fs::exists(file)) return card;
+  card.file = file.string();
+  try {
+    const nlohmann::json c = nlohmann::json::parse(io::detail::read_file_bytes(card.file));
+    if (!c.is_object()) throw ParseError("model card: not a JSON object", card.file);
+    card.name = c.value("name", "");
+    card.data = c.value("data", "");
+    card.licence = c.value("licence", "");
+    card.held_out = c.value("held_out", "");
+    card.clip_fills = c.value("clip_fills", false);
+  } catch (const nlohmann::json::exception& e) {
+    throw ParseError(std::string("model card: ") + e.what(), card.file);
+  }
+  return card;
+}
 
 std::string model_tag(const std::string& path) {
   const std::string stem = fs::path(path).stem().string();
@@ -86,8 +94,7 @@ InstalledModel describe_model_file(const std::string& path) {
   const fs::path dir = file.parent_path();
   if (const fs::path lstm = dir / "baselines" / ("lstm-" + m.tag + ".pt"); fs::exists(lstm)) m.lstm = lstm.string();
   if (const fs::path dict = dir / ("sr-l1-" + m.tag + ".json"); fs::exists(dict)) m.dictionary = dict.string();
-  if (const fs::path card = dir / ("ban-" + m.tag + ".card.json"); fs::exists(card)) m.card = card.string();
-  m.clip_fills = card_clip_fills(dir / ("ban-" + m.tag + ".card.json"));
+  m.card = read_model_card(path);
   return m;
 }
 

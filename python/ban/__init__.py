@@ -45,15 +45,4 @@ def models():
     (the BAN model file), lstm and dictionary (None when the set has none), joints, fps,
     clip_fills, and from its card (None without one) name, data, licence and held_out.
     ban.recover picks among them by the clip's joints."""
-    import json
-
-    out = []
-    for m in _installed_models():
-        card = {}
-        if m["card"]:
-            with open(m["card"], encoding="utf-8") as f:
-                card = json.load(f)
-        for key in ("name", "data", "licence", "held_out"):
-            m[key] = card.get(key)
-        out.append(m)
-    return out
+    return _installed_models()

@@ -81,9 +81,10 @@ py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcom
     d["filled"] = o.filled;
     d["method"] = o.filled ? py::object(py::str(fill.used)) : py::none();
     const auto it = weights.find({o.gap.joint, o.gap.first});
-    if (o.filled && it != weights.end() && it->second->frames == o.gap.length && it->second->static_joint) {
+    const bool weighed = o.filled && it != weights.end() && it->second->frames == o.gap.length;
+    if (weighed && it->second->static_joint) {
       d["method"] = fill.used + ": static joint (linear)";  // as in the --report file
-    } else if (o.filled && it != weights.end() && it->second->frames == o.gap.length) {
+    } else if (weighed) {
       py::dict w;
       for (const auto& [name, value] : it->second->weights) w[py::str(name)] = value;
       d["weights"] = w;
@@ -172,15 +173,19 @@ PYBIND11_MODULE(_core, m) {
           d["network"] = s.ban;
           d["lstm"] = s.lstm.empty() ? py::object(py::none()) : py::str(s.lstm);
           d["dictionary"] = s.dictionary.empty() ? py::object(py::none()) : py::str(s.dictionary);
-          d["card"] = s.card.empty() ? py::object(py::none()) : py::str(s.card);
           d["joints"] = s.skeleton.names();
           d["fps"] = s.fps;
-          d["clip_fills"] = s.clip_fills;
+          d["clip_fills"] = s.card.clip_fills;
+          for (const auto& [key, text] : {std::pair<const char*, const std::string&>{"name", s.card.name},
+                                          {"data", s.card.data},
+                                          {"licence", s.card.licence},
+                                          {"held_out", s.card.held_out}})
+            d[key] = text.empty() ? py::object(py::none()) : py::str(text);
           out.append(std::move(d));
         }
         return out;
       },
-      "The installed model sets (ban.models() adds their cards' fields).");
+      "The installed model sets with their cards (ban.models()).");
   m.def("read", &banpy::read_clip, py::arg("path"), py::arg("asf") = py::none(), py::arg("fps") = py::none(),
         "Reads any clip libban reads, by extension: .amc (with asf, else <subject>.asf nearby), .bvh, .csv, "
         ".c3d, .trc. fps: AMC's frame rate (default 120), or a CSV's when it has no '# fps=' line.");

@@ -12,8 +12,8 @@
 #include "ban/convention.hpp"
 #include "ban/error.hpp"
 #include "ban/recover.hpp"
+#include "ban/recover/model_pick.hpp"
 #include "ban/train/checkpoint_file.hpp"
-#include "ban/util/atomic_file.hpp"
 #include "commands.hpp"
 
 namespace ban::cli {
@@ -36,7 +36,7 @@ std::string text(const json& j, const char* key, const std::string& otherwise = 
 }
 
 void describe_model(const fs::path& path, const fs::path& root) {
-  const json meta = json::parse(read_checkpoint_file(path.string()).at("meta", path.string()));
+  const json meta = json::parse(read_checkpoint_section(path.string(), "meta"));
   const std::vector<std::string> joints = meta.at("skeleton").at("names").get<std::vector<std::string>>();
   const auto ranked = rank_conventions(joints);
   const std::string naming =
@@ -49,12 +49,10 @@ void describe_model(const fs::path& path, const fs::path& root) {
     fmt::print("  training:  {} steps, {:.0f} min; validation mean RMSE {:.2f} cm\n", t.value("steps", 0),
                t.value("seconds", 0.0) / 60.0, t.value("val_mean_rmse_cm", 0.0));
   }
-  fs::path card = path;
-  card.replace_extension(".card.json");
-  if (fs::exists(card)) {
-    const json c = json::parse(read_file(card.string()));
-    fmt::print("  data:      {}\n  licence:   {}\n  held out:  {}\n", text(c, "data"), text(c, "licence"),
-               text(c, "held_out"));
+  if (const ModelCard card = read_model_card(path.string()); !card.file.empty()) {
+    auto shown = [](const std::string& s) { return s.empty() ? std::string("-") : s; };
+    fmt::print("  data:      {}\n  licence:   {}\n  held out:  {}\n", shown(card.data), shown(card.licence),
+               shown(card.held_out));
   } else {
     fmt::print("  data:      {} (no card)\n", text(t, "data"));
   }

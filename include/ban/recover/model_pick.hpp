@@ -15,25 +15,35 @@
 
 namespace ban {
 
+// A model file's card, MODEL.card.json beside MODEL.pt: what `ban models` shows and what a set's
+// default fill takes from it. Empty strings and false where the card (or the field) is absent.
+struct BAN_API ModelCard {
+  std::string file;  // the card's path, or empty when the model has none
+  std::string name, data, licence, held_out;
+  // The default fill's members for this set also include SR-L1, PCA and LRMC over the clip's own
+  // frames (DefaultFiller), chosen on the set's own validation split: on for the Bandai Namco set
+  // (val sum 27.9 -> 20.3 cm), off for CMU-31 (its val sum 8.58 -> 8.9-9.5).
+  bool clip_fills = false;
+};
+
+// The card of model file `model_path` (its extension replaced by .card.json); an empty card when
+// there is none. ParseError naming the card when it is not a JSON object, a text field is not a
+// string or "clip_fills" is not true or false.
+BAN_API ModelCard read_model_card(const std::string& model_path);
+
 struct BAN_API InstalledModel {
   std::string tag;         // "cmu31" for ban-cmu31.pt
   std::string ban;         // the BAN model file
   std::string lstm;        // baselines/lstm-<tag>.pt, or empty when not installed
   std::string dictionary;  // sr-l1-<tag>.json, or empty when not installed
-  std::string card;        // ban-<tag>.card.json (data, licence, held-out headline), or empty when none
   Skeleton skeleton;       // the model's joints and parents, in its order
   double fps = 0.0;
-  // The default fill's members for this set also include SR-L1, PCA and LRMC over the clip's own
-  // frames (DefaultFiller). From the set's card `ban-<tag>.card.json` beside the model, field
-  // "clip_fills" (default false), chosen on the set's own validation split: on for the Bandai
-  // Namco set (val sum 27.9 -> 20.3 cm), off for CMU-31 (its val sum 8.58 -> 8.9-9.5).
-  bool clip_fills = false;
+  ModelCard card;  // ban-<tag>.card.json (read_model_card)
 };
 
 // The model set of one BAN model file `ban-<tag>.pt` (its members looked up beside it as above;
-// a file of another name has tag "" and no members beside it), with clip_fills from its card.
-// CheckpointError / IoError naming the file when it cannot be read; ParseError naming the card
-// when the card is not JSON or "clip_fills" is not true or false.
+// a file of another name has tag "" and no members beside it), with its card. CheckpointError /
+// IoError naming the file when it cannot be read; ParseError from read_model_card.
 BAN_API InstalledModel describe_model_file(const std::string& path);
 // The tag of a model file's name: "cmu31" for ".../ban-cmu31.pt", "" for any other name.
 BAN_API std::string model_tag(const std::string& path);
