@@ -31,6 +31,9 @@ foreach(src IN LISTS BAN_TEST_SOURCES)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
 endforeach()
 
+# The lasso kernels are private to lib/ and take Eigen matrices.
+target_link_libraries(test_fill_lasso PRIVATE Eigen3::Eigen)
+
 # Shell-level tests (CLI behaviour, install + find_package consumer).
 file(GLOB BAN_SCRIPT_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_*.sh")
 foreach(script IN LISTS BAN_SCRIPT_TESTS)

@@ -8,6 +8,7 @@
 #include "ban/util/atomic_file.hpp"
 #include "../util/parallel.hpp"
 #include "baseline_support.hpp"
+#include "lasso.hpp"
 #include "../util/check.hpp"
 
 #include <nlohmann/json.hpp>
@@ -36,65 +37,21 @@ void centre_axes(MatrixXd& A) {
   }
 }
 
-// Lasso codes for the columns of Y over dictionary D (both already centred) by FISTA, in single
-// precision (twice the SIMD width of double; the codes are refitted or used as they are, and the
-// fill error is centimetres against float rounding of 1e-7 relative).
+// Lasso codes for the columns of Y over dictionary D (both already centred), in single precision
+// (twice the SIMD width of double; the codes are refitted or used as they are, and the fill error
+// is centimetres against float rounding of 1e-7 relative): lasso.hpp.
 MatrixXd lasso(const MatrixXd& D_in, const MatrixXd& Y_in, const SrL1Options& o) {
-  using Eigen::MatrixXf;
-  using Eigen::VectorXf;
-  const MatrixXf D = D_in.cast<float>(), Y = Y_in.cast<float>();
-  const Index N = D.cols(), B = Y.cols();
-  // Lipschitz constant ||D||_2^2 by power iteration (a small overestimate is safe).
-  VectorXf v = VectorXf::Ones(N) / std::sqrt(static_cast<float>(N));
-  float L = 0.0f;
-  for (int it = 0; it < 50; ++it) {
-    VectorXf u = D.transpose() * (D * v);
-    const float n = u.norm();
-    if (n == 0.0) break;
-    if (std::abs(n - L) <= 1e-6f * n) {
-      L = n;
-      break;
-    }
-    L = n;
-    v = u / n;
-  }
-  if (L == 0.0f) return MatrixXd::Zero(N, B);
-  L *= 1.01f;
-  const MatrixXf DtY = D.transpose() * Y;
-  VectorXf lambda(B);
-  for (Index b = 0; b < B; ++b) lambda(b) = static_cast<float>(o.lambda) * DtY.col(b).cwiseAbs().maxCoeff();
-  const bool use_gram = N <= 2 * D.rows();  // N x N Gram: cheaper than two products per step when N is small
-  const MatrixXf G = use_gram ? MatrixXf(D.transpose() * D) : MatrixXf();
-  MatrixXf A = MatrixXf::Zero(N, B), A_prev = A, Z = A, grad(N, B);
-  float t = 1.0f;
-  for (std::size_t it = 0; it < o.max_iterations; ++it) {
-    if (use_gram) {
-      grad.noalias() = G * Z;
-    } else {
-      grad.noalias() = D.transpose() * (D * Z);
-    }
-    grad -= DtY;
-    A_prev.swap(A);
-    A = Z - grad / L;
-    for (Index b = 0; b < B; ++b) {
-      const float thr = lambda(b) / L;
-      A.col(b) = A.col(b).unaryExpr([thr](float x) { return x > thr ? x - thr : (x < -thr ? x + thr : 0.0f); });
-    }
-    const float t_next = 0.5f * (1.0f + std::sqrt(1.0f + 4.0f * t * t));
-    Z = A + ((t - 1.0f) / t_next) * (A - A_prev);
-    t = t_next;
-    const float scale = std::max(A.cwiseAbs().maxCoeff(), 1e-30f);
-    if ((A - A_prev).cwiseAbs().maxCoeff() <= static_cast<float>(o.tolerance) * scale) break;
-  }
-  MatrixXd codes = A.cast<double>();
+  const fill_detail::LassoSettings settings{o.lambda, o.tolerance, o.max_iterations};
+  const Index N = D_in.cols(), B = Y_in.cols();
+  MatrixXd codes = fill_detail::lasso_codes(D_in.cast<float>(), Y_in.cast<float>(), settings).cast<double>();
   if (o.debias) {
     for (Index b = 0; b < B; ++b) {
       std::vector<Index> support;
       const double top = codes.col(b).cwiseAbs().maxCoeff();
       for (Index i = 0; i < N; ++i)
         if (std::abs(codes(i, b)) > 1e-6 * top) support.push_back(i);
-      if (support.empty() || static_cast<Index>(support.size()) > D.rows()) continue;
-      MatrixXd Ds(D.rows(), static_cast<Index>(support.size()));
+      if (support.empty() || static_cast<Index>(support.size()) > D_in.rows()) continue;
+      MatrixXd Ds(D_in.rows(), static_cast<Index>(support.size()));
       for (std::size_t s = 0; s < support.size(); ++s) Ds.col(static_cast<Index>(s)) = D_in.col(support[s]);
       const VectorXd coef = Ds.colPivHouseholderQr().solve(Y_in.col(b));
       codes.col(b).setZero();
