@@ -95,6 +95,17 @@ TEST_CASE("the default fill names a missing model file") {
   CHECK_THROWS_AS(ban::DefaultFiller(o), ban::IoError);
 }
 
+TEST_CASE("the network members' window overlap must be a fraction in [0, 1)") {
+  for (double bad : {-0.1, 1.0, std::nan("")}) {
+    ban::DefaultFillOptions o;
+    o.network_overlap = bad;
+    CHECK_THROWS_AS(ban::DefaultFiller(o), ban::ArgumentError);
+  }
+  ban::DefaultFillOptions o;
+  o.network_overlap = 0.0;
+  CHECK_NOTHROW(ban::DefaultFiller(o));
+}
+
 TEST_CASE("a Bandai Namco clip of a held-out content gets its own model set and beats interpolation") {
   ban::io::LoadOptions lo;
   lo.unit = ban::Unit::Centimetre;

@@ -148,6 +148,8 @@ DefaultFiller::DefaultFiller(const DefaultFillOptions& options) : DefaultFiller(
 
 DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptions& options)
     : model_skeleton_(model.skeleton) {
+  if (!(options.network_overlap >= 0.0 && options.network_overlap < 1.0))
+    throw ArgumentError("default fill: the network members' window overlap must be in [0, 1)");
   // Priors: RMSE = a + b * gap seconds, least-squares fits to the pooled RMSE of each method on
   // one-joint and extremity gaps of 0.5-2 s on the val split (docs/model.md, "The default fill").
   // cost: relative fill times (docs/recovery.md, "Speed"), so the slowest start first.
@@ -156,10 +158,11 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
   const Priors& priors = model.dictionary.empty() ? kMarkerPriors : kJointPriors;
   RecoverOptions ban = options.ban;
   ban.model_path = model.ban;
+  ban.overlap = options.network_overlap;
   members.emplace_back(std::make_shared<LazyRecoverer>(ban), 0.034, 0.023, "ban");
   members.back().cost = 2.0;
   if (!model.lstm.empty()) {
-    RecoverOptions lstm = options.ban;
+    RecoverOptions lstm = ban;
     lstm.model_path = model.lstm;
     members.emplace_back(std::make_shared<LazyRecoverer>(lstm), 0.036, 0.012, "lstm");
     members.back().cost = 1.0;

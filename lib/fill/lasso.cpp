@@ -168,7 +168,8 @@ BAN_AVX2 void product(const Packed& p, const float* z, float* u) {
 struct ColumnStep {
   const float *u, *dty;
   float *z, *a;
-  __m256 L, threshold, beta;
+  float threshold;
+  __m256 L, beta;
   __m256 max_change, max_code;
 };
 
@@ -181,13 +182,13 @@ BAN_AVX2 void step_codes(const Packed& p, Index i0, ColumnStep& s) {
     const float* d = p.rows.data() + r * p.N_padded + i0;
     for (int k = 0; k < K; ++k) acc[k] = _mm256_fmadd_ps(_mm256_loadu_ps(d + 8 * k), ur, acc[k]);
   }
-  const __m256 zero = _mm256_setzero_ps(), sign = _mm256_set1_ps(-0.0f);
+  const __m256 zero = _mm256_setzero_ps(), sign = _mm256_set1_ps(-0.0f), threshold = _mm256_set1_ps(s.threshold);
   for (int k = 0; k < K; ++k) {
     float* z = s.z + i0 + 8 * k;
     float* a = s.a + i0 + 8 * k;
     const __m256 x = _mm256_sub_ps(_mm256_loadu_ps(z), _mm256_div_ps(acc[k], s.L));
-    const __m256 code = _mm256_add_ps(_mm256_max_ps(_mm256_sub_ps(x, s.threshold), zero),
-                                      _mm256_min_ps(_mm256_add_ps(x, s.threshold), zero));
+    const __m256 code = _mm256_add_ps(_mm256_max_ps(_mm256_sub_ps(x, threshold), zero),
+                                      _mm256_min_ps(_mm256_add_ps(x, threshold), zero));
     const __m256 change = _mm256_sub_ps(code, _mm256_loadu_ps(a));
     _mm256_storeu_ps(a, code);
     _mm256_storeu_ps(z, _mm256_fmadd_ps(s.beta, change, code));
@@ -208,7 +209,7 @@ BAN_AVX2 MatrixXf fista_avx2(const Fista& f) {
   std::vector<float> z(static_cast<std::size_t>(stride * B), 0.0f), a = z, dty = z;
   for (Index b = 0; b < B; ++b)
     for (Index i = 0; i < p.N; ++i) dty[static_cast<std::size_t>(b * stride + i)] = f.DtY(i, b);
-  std::vector<float> u(static_cast<std::size_t>(p.n_padded));
+  std::vector<float> u(static_cast<std::size_t>(p.n_padded * B));
   float t = 1.0f;
   for (std::size_t it = 0; it < f.settings.max_iterations; ++it) {
     const float t_next = 0.5f * (1.0f + std::sqrt(1.0f + 4.0f * t * t));
@@ -216,17 +217,20 @@ BAN_AVX2 MatrixXf fista_avx2(const Fista& f) {
     s.L = _mm256_set1_ps(f.L);
     s.beta = _mm256_set1_ps((t - 1.0f) / t_next);
     s.max_change = s.max_code = _mm256_setzero_ps();
-    s.u = u.data();
-    for (Index b = 0; b < B; ++b) {
+    for (Index b = 0; b < B; ++b) product(p, z.data() + b * stride, u.data() + b * p.n_padded);
+    // Atoms outer, columns inner: a block's rows of D (n x 64 floats) stay in L1 for every column.
+    auto column = [&](Index b) {
+      s.u = u.data() + b * p.n_padded;
       s.z = z.data() + b * stride;
       s.a = a.data() + b * stride;
       s.dty = dty.data() + b * stride;
-      s.threshold = _mm256_set1_ps(f.threshold(b));
-      product(p, s.z, u.data());
-      Index i0 = 0;
-      for (; i0 + 64 <= stride; i0 += 64) step_codes<8>(p, i0, s);
-      for (; i0 < stride; i0 += 8) step_codes<1>(p, i0, s);
-    }
+      s.threshold = f.threshold(b);
+    };
+    Index i0 = 0;
+    for (; i0 + 64 <= stride; i0 += 64)
+      for (Index b = 0; b < B; ++b) column(b), step_codes<8>(p, i0, s);
+    for (; i0 < stride; i0 += 8)
+      for (Index b = 0; b < B; ++b) column(b), step_codes<1>(p, i0, s);
     t = t_next;
     const float scale = std::max(horizontal_max(s.max_code), 1e-30f);
     if (horizontal_max(s.max_change) <= static_cast<float>(f.settings.tolerance) * scale) break;

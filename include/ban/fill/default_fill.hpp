@@ -19,7 +19,12 @@ namespace ban {
 
 struct BAN_API DefaultFillOptions {
   // The BAN member (model_path empty = the shipped models/ban-cmu31.pt, with its boundary blend).
+  // Its overlap is replaced by network_overlap.
   RecoverOptions ban;
+  // How much the network members' windows overlap (RecoverOptions::overlap for BAN and the LSTM).
+  // 0.25, not the recoverer's 0.5: a third fewer windows, with the default's val sums unchanged
+  // (CMU 8.58 -> 8.58 cm, Bandai Namco 19.95 -> 19.94; docs/recovery.md, "Speed").
+  double network_overlap = 0.25;
   // The masked-BiLSTM member's model file; empty = the shipped models/baselines/lstm-cmu31.pt.
   std::string lstm_model;
   // SR-L1's pose dictionary (SrL1Filler::load_dictionary); empty = the shipped models/sr-l1-cmu31.json.
