@@ -88,11 +88,28 @@ TEST_CASE("a clip the model does not fit gets the classical ensemble, not an err
 
 TEST_CASE("the default fill names a missing model file") {
   ban::DefaultFillOptions o;
+  o.lstm_member = true;
   o.lstm_model = ban::test::scratch_dir("default_fill") + "/none.pt";
   CHECK_THROWS_AS(ban::DefaultFiller(o), ban::IoError);
   o.lstm_model.clear();
   o.dictionary = ban::test::scratch_dir("default_fill2") + "/none.json";
   CHECK_THROWS_AS(ban::DefaultFiller(o), ban::IoError);
+}
+
+TEST_CASE("the set's LSTM is a member only when asked for") {
+  auto names = [](const ban::DefaultFiller& f) {
+    std::vector<std::string> out;
+    for (const ban::EnsembleMember& m : f.ensemble().members()) out.push_back(m.name);
+    return out;
+  };
+  const std::vector<std::string> plain = names(ban::DefaultFiller{});
+  CHECK(plain.front() == "ban");
+  CHECK(std::find(plain.begin(), plain.end(), "lstm") == plain.end());
+  ban::DefaultFillOptions o;
+  o.lstm_member = true;
+  const std::vector<std::string> with = names(ban::DefaultFiller(o));
+  CHECK(std::find(with.begin(), with.end(), "lstm") != with.end());
+  CHECK(with.size() == plain.size() + 1);
 }
 
 TEST_CASE("the network members' window overlap must be a fraction in [0, 1)") {

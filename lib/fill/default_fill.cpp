@@ -161,7 +161,7 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
   ban.overlap = options.network_overlap;
   members.emplace_back(std::make_shared<LazyRecoverer>(ban), 0.034, 0.023, "ban");
   members.back().cost = 2.0;
-  if (!model.lstm.empty()) {
+  if (options.lstm_member && !model.lstm.empty()) {
     RecoverOptions lstm = ban;
     lstm.model_path = model.lstm;
     members.emplace_back(std::make_shared<LazyRecoverer>(lstm), 0.036, 0.012, "lstm");

@@ -25,8 +25,13 @@ struct BAN_API DefaultFillOptions {
   // 0.25, not the recoverer's 0.5: a third fewer windows, with the default's val sums unchanged
   // (CMU 8.58 -> 8.58 cm, Bandai Namco 19.95 -> 19.94; docs/recovery.md, "Speed").
   double network_overlap = 0.25;
-  // The masked-BiLSTM member's model file; empty = the shipped models/baselines/lstm-cmu31.pt.
+  // The masked-BiLSTM member's model file (with lstm_member); empty = the set's own
+  // (models/baselines/lstm-cmu31.pt for CMU-31).
   std::string lstm_model;
+  // The set's masked BiLSTM as a member beside BAN. Off since session 11: on both val splits the
+  // default was better without it (CMU 8.58 -> 8.51 cm, Bandai Namco 19.94 -> 19.89), and it took
+  // 0.7 s of the 2.5 s a 10,000-frame clip needed (docs/model.md, "The default fill: ideas measured").
+  bool lstm_member = false;
   // SR-L1's pose dictionary (SrL1Filler::load_dictionary); empty = the shipped models/sr-l1-cmu31.json.
   std::string dictionary;
   // The ensemble's options; the default fill also pulls filled samples to the clip's own bone
