@@ -21,10 +21,12 @@ struct BAN_API DefaultFillOptions {
   // The BAN member (model_path empty = the shipped models/ban-cmu31.pt, with its boundary blend).
   // Its overlap is replaced by network_overlap.
   RecoverOptions ban;
-  // How much the network members' windows overlap (RecoverOptions::overlap for BAN and the LSTM).
-  // 0.25, not the recoverer's 0.5: a third fewer windows, with the default's val sums unchanged
-  // (CMU 8.58 -> 8.58 cm, Bandai Namco 19.95 -> 19.94; docs/recovery.md, "Speed").
-  double network_overlap = 0.25;
+  // How much the network members' windows overlap (RecoverOptions::overlap of BAN and, with
+  // lstm_member, the LSTM). 0.125, not the recoverer's 0.5: 90 windows instead of 156 on 10,000
+  // frames, with the default's val sums unchanged (0.5 -> 0.25: CMU 8.58 -> 8.58 cm, Bandai Namco
+  // 19.95 -> 19.94; 0.25 -> 0.125 without the LSTM: 8.51 -> 8.52, 19.89 -> 19.89;
+  // docs/recovery.md, "Speed").
+  double network_overlap = 0.125;
   // The masked-BiLSTM member's model file (with lstm_member); empty = the set's own
   // (models/baselines/lstm-cmu31.pt for CMU-31).
   std::string lstm_model;
