@@ -163,7 +163,7 @@ class SectionStream {
     if (total_ > kCheckpointMaxBytes) throw CheckpointError("model file is implausibly large", path);
   }
   std::string bytes(std::uint64_t n, const char* what) {
-    if (n > total_ || pos_ + n + 8 > total_) throw truncated(what);
+    require(n, what);
     std::string b(static_cast<std::size_t>(n), '\0');
     if (!in_.read(b.data(), static_cast<std::streamsize>(n))) throw truncated(what);
     pos_ += n;
@@ -174,12 +174,16 @@ class SectionStream {
     return Reader(b, path_).get(width, what);
   }
   void skip(std::uint64_t n, const char* what) {
-    if (n > total_ || pos_ + n + 8 > total_) throw truncated(what);
+    require(n, what);
     in_.seekg(static_cast<std::streamoff>(n), std::ios::cur);
     pos_ += n;
   }
 
  private:
+  // n more bytes must fit before the checksum.
+  void require(std::uint64_t n, const char* what) const {
+    if (n > total_ || pos_ + n + 8 > total_) throw truncated(what);
+  }
   CheckpointError truncated(const char* what) const {
     return CheckpointError(std::string("model file is truncated (while reading ") + what + ")", path_);
   }
