@@ -166,21 +166,23 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "_installed_models",
       [] {
+        auto text_or_none = [](const std::string& text) {  // an empty field is None
+          return text.empty() ? py::object(py::none()) : py::object(py::str(text));
+        };
         py::list out;
         for (const ban::InstalledModel& s : ban::installed_models()) {
           py::dict d;
           d["tag"] = s.tag;
           d["network"] = s.ban;
-          d["lstm"] = s.lstm.empty() ? py::object(py::none()) : py::str(s.lstm);
-          d["dictionary"] = s.dictionary.empty() ? py::object(py::none()) : py::str(s.dictionary);
+          d["lstm"] = text_or_none(s.lstm);
+          d["dictionary"] = text_or_none(s.dictionary);
           d["joints"] = s.skeleton.names();
           d["fps"] = s.fps;
           d["clip_fills"] = s.card.clip_fills;
-          for (const auto& [key, text] : {std::pair<const char*, const std::string&>{"name", s.card.name},
-                                          {"data", s.card.data},
-                                          {"licence", s.card.licence},
-                                          {"held_out", s.card.held_out}})
-            d[key] = text.empty() ? py::object(py::none()) : py::str(text);
+          d["name"] = text_or_none(s.card.name);
+          d["data"] = text_or_none(s.card.data);
+          d["licence"] = text_or_none(s.card.licence);
+          d["held_out"] = text_or_none(s.card.held_out);
           out.append(std::move(d));
         }
         return out;
