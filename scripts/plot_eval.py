@@ -9,7 +9,8 @@ import argparse
 import json
 
 W, H, M = 420, 300, 50
-COLORS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22"]
+COLORS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22",
+          "#17becf", "#ff7f0e", "#000000", "#aec7e8"]
 
 
 def panel(x0, title, lines, ymax):

@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # Reproduces the shipped default fill and its held-out table from a fresh clone: splits the CMU
-# data by subject (02 and 49 held out, the extra takes included), trains the masked-BiLSTM member,
-# builds SR-L1's pose dictionary, and evaluates every method on the
+# data by subject (02 and 49 held out, the extra takes included), trains the masked-BiLSTM baseline,
+# fine-tunes BAN, builds SR-L1's pose dictionary, and evaluates every method on the
 # held-out subjects (docs/results/heldout). Each training stage checkpoints and resumes: run the
 # script again after an interruption and it continues (a finished stage leaves OUT.stageN).
 #
 #   scripts/reproduce_heldout.sh WORK_DIR        (models and results under WORK_DIR)
 #
-# Budget (minutes, one core, as shipped): LSTM 55 + 25 + 15 at lr 1e-3, 3e-4, 1e-4. The BAN member
-# is models/ban-cmu31.pt as shipped (trained on the same held-out split; docs/model-card.md).
-# Wall time as shipped: see docs/model.md ("The default fill").
+# Budget (minutes, one core, as shipped): LSTM 55 + 25 + 15 at lr 1e-3, 3e-4, 1e-4; BAN fine-tuned
+# from its base run's weights (models/training/ban-cmu31-base.pt, trained on the same split without
+# the extra takes: docs/model-card.md) for 45 + 30 at 3e-4, 1e-4, with the LSTM's augmentation.
+# About 3 h of training in all, then 20 min of evaluation, on a 2-core machine.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 work=${1:?usage: reproduce_heldout.sh WORK_DIR}
@@ -27,7 +28,9 @@ lstm=$work/lstm-cmu31.pt
 stage "$lstm" 1 1e-3 55 --architecture lstm --preset cpu --hidden 192 "${aug[@]}"
 stage "$lstm" 2 3e-4 25 --architecture lstm --preset cpu --hidden 192 "${aug[@]}"
 stage "$lstm" 3 1e-4 15 --architecture lstm --preset cpu --hidden 192 "${aug[@]}"
-banm=$root/models/ban-cmu31.pt  # the BAN member as shipped (docs/model-card.md has its own recipe)
+banm=$work/ban-cmu31.pt
+stage "$banm" 1 3e-4 45 --init "$root/models/training/ban-cmu31-base.pt" "${aug[@]}"
+stage "$banm" 2 1e-4 30 "${aug[@]}"
 [[ -e "$work/sr-l1-cmu31.json" ]] || "$ban" dictionary --data "$work/split/test" --out "$work/sr-l1-cmu31.json"
 mkdir -p "$work/baselines"
 cp "$lstm" "$work/baselines/lstm-cmu31.pt"
