@@ -25,5 +25,11 @@ for arch in ban lstm; do
   stage "$out" 1 1e-3 55 "${extra[@]}"
   stage "$out" 2 3e-4 25 "${extra[@]}"
   stage "$out" 3 1e-4 15 "${extra[@]}"
+  # BAN's second anneal (session 12): the LSTM's first stage ran 104 min at 1e-3 (docs/model-card.md),
+  # so BAN gets 45 min more, to about the LSTM's 144.
+  if [[ $arch == ban ]]; then
+    stage "$out" 4 3e-4 30 "${extra[@]}"
+    stage "$out" 5 1e-4 15 "${extra[@]}"
+  fi
 done
 echo "models: $work/ban-bn22.pt $work/lstm-bn22.pt"
