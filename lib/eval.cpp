@@ -3,6 +3,9 @@
 #include <ATen/ATen.h>
 
 #include <chrono>
+#include <functional>
+#include <map>
+#include <mutex>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -117,20 +120,78 @@ SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& o
 
 namespace {
 
-// ensemble and auto: the model set's own members, unless baseline_dir has retrained ones of that
-// set (lstm-<tag>.pt, sr-l1-<tag>.json).
+// A model set's members, with the retrained ones of baseline_dir (lstm-<tag>.pt, sr-l1-<tag>.json)
+// where they exist.
+InstalledModel with_baselines(InstalledModel m, const std::string& baseline_dir) {
+  if (baseline_dir.empty()) return m;
+  const fs::path lstm = fs::path(baseline_dir) / ("lstm-" + m.tag + ".pt");
+  const fs::path dictionary = fs::path(baseline_dir) / ("sr-l1-" + m.tag + ".json");
+  if (fs::exists(lstm)) m.lstm = lstm.string();
+  if (fs::exists(dictionary)) m.dictionary = dictionary.string();
+  return m;
+}
+
+// No model file given: each clip gets the filler of the installed model set its skeleton fits
+// (pick_model, as `ban recover` picks), or `fallback` when none fits (no fallback: a
+// SkeletonError naming the clip and why no set fits). One filler per set, made on first use by
+// `make` (a set's networks load once).
+class PickedSetFiller : public GapFiller {
+ public:
+  using Make = std::function<std::shared_ptr<GapFiller>(const InstalledModel&)>;
+  // fallback_tag: the set `fallback` already is (its filler is not made twice).
+  PickedSetFiller(std::string name, Make make, std::shared_ptr<GapFiller> fallback, const std::string& fallback_tag = {})
+      : name_(std::move(name)), make_(std::move(make)), fallback_(std::move(fallback)), sets_(installed_models()) {
+    if (fallback_ && !fallback_tag.empty()) made_[fallback_tag] = fallback_;
+  }
+  std::string name() const override { return name_; }
+  Motion fill(const Motion& damaged) const override { return filler_for(damaged).fill(damaged); }
+
+ private:
+  const GapFiller& filler_for(const Motion& clip) const {
+    const ModelPick pick = pick_model(clip, sets_);
+    // A clip picked through its naming convention is not in the model's joint order; eval's
+    // clips come from readers that name them as the model does, so it takes the fallback.
+    const bool fits = pick.model && pick.model->skeleton.names() == clip.skeleton.names();
+    if (!fits && fallback_) return *fallback_;
+    if (!fits) throw SkeletonError("method " + name_ + ": no installed model fits the clip: " + pick.message);
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::shared_ptr<GapFiller>& f = made_[pick.model->tag];
+    if (!f) f = make_(*pick.model);
+    return *f;
+  }
+  std::string name_;
+  Make make_;
+  std::shared_ptr<GapFiller> fallback_;
+  std::vector<InstalledModel> sets_;
+  mutable std::mutex mutex_;
+  mutable std::map<std::string, std::shared_ptr<GapFiller>> made_;
+};
+
+// ensemble and auto: the model set of s.model_path, or without one the set each clip fits (the
+// classical ensemble when none does); baseline_dir's retrained members replace the set's own.
 std::shared_ptr<GapFiller> default_fill(const FillerSources& s, bool pick_best) {
   DefaultFillOptions o;
   if (s.boundary_blend_seconds) o.ban.boundary_blend_seconds = *s.boundary_blend_seconds;
   o.ban.model_path = s.model_path;
   o.ensemble.pick_best = pick_best;
-  const std::string tag = set_tag(s.model_path);
+  const std::string name = pick_best ? "auto" : "ensemble";
+  const std::string tag = set_tag(s.model_path);  // cmu31 when none is given
   const fs::path lstm = fs::path(s.baseline_dir) / ("lstm-" + tag + ".pt");
   const fs::path dictionary = fs::path(s.baseline_dir) / ("sr-l1-" + tag + ".json");
   if (!s.baseline_dir.empty() && fs::exists(lstm)) o.lstm_model = lstm.string();
   if (!s.baseline_dir.empty() && fs::exists(dictionary)) o.dictionary = dictionary.string();
-  if (!pick_best) return std::make_shared<DefaultFiller>(o);
-  return std::make_shared<RenamedFiller>("auto", std::make_shared<DefaultFiller>(o));
+  auto given = std::make_shared<DefaultFiller>(o);  // for a clip no set fits: the classical ensemble
+  if (s.model_path.empty()) {
+    DefaultFillOptions plain = o;
+    plain.lstm_model.clear();
+    plain.dictionary.clear();
+    auto make = [plain, dir = s.baseline_dir](const InstalledModel& m) -> std::shared_ptr<GapFiller> {
+      return std::make_shared<DefaultFiller>(with_baselines(m, dir), plain);
+    };
+    return std::make_shared<PickedSetFiller>(name, make, given, "cmu31");
+  }
+  if (!pick_best) return given;
+  return std::make_shared<RenamedFiller>(name, given);
 }
 
 // ban (with the blend) and ban-network (the network alone).
@@ -138,22 +199,44 @@ std::shared_ptr<GapFiller> ban_filler(const FillerSources& s, bool network_only)
   RecoverOptions o;
   if (s.boundary_blend_seconds) o.boundary_blend_seconds = *s.boundary_blend_seconds;
   o.model_path = s.model_path;
-  if (!network_only) return std::make_shared<Recoverer>(o);
-  o.boundary_blend_seconds = 0.0;
-  return std::make_shared<RenamedFiller>("ban-network", std::make_shared<Recoverer>(o));
+  if (network_only) o.boundary_blend_seconds = 0.0;
+  auto make = [o, network_only](const std::string& path) -> std::shared_ptr<GapFiller> {
+    RecoverOptions with = o;
+    with.model_path = path;
+    auto r = std::make_shared<Recoverer>(with);
+    if (!network_only) return r;
+    return std::make_shared<RenamedFiller>("ban-network", r);
+  };
+  auto shipped = make(s.model_path);  // the shipped CMU-31 model when none is given
+  if (!s.model_path.empty()) return shipped;
+  return std::make_shared<PickedSetFiller>(
+      shipped->name(), [make](const InstalledModel& m) { return make(m.ban); }, shipped, "cmu31");
 }
 
-// lstm and fcnn as published: the network alone.
+// lstm and fcnn as published: the network alone; without a BAN model file given, the set each
+// clip fits (its <name>-<tag>.pt in baseline_dir or the shipped baselines).
 std::shared_ptr<GapFiller> baseline_filler(const std::string& name, const FillerSources& s) {
-  RecoverOptions o;
-  o.boundary_blend_seconds = 0.0;
-  o.model_path = baseline_model_path(name, s.baseline_dir, set_tag(s.model_path));
-  auto filler = std::make_shared<Recoverer>(o);
-  if (filler->name() != name) {
-    throw ArgumentError("method '" + name + "' got a model file of architecture '" + filler->name() + "'",
-                        o.model_path);
+  auto make = [name, dir = s.baseline_dir](const std::string& tag) -> std::shared_ptr<GapFiller> {
+    RecoverOptions o;
+    o.boundary_blend_seconds = 0.0;
+    o.model_path = baseline_model_path(name, dir, tag);
+    auto filler = std::make_shared<Recoverer>(o);
+    if (filler->name() != name) {
+      throw ArgumentError("method '" + name + "' got a model file of architecture '" + filler->name() + "'",
+                          o.model_path);
+    }
+    return filler;
+  };
+  if (!s.model_path.empty()) return make(set_tag(s.model_path));
+  // Without a BAN model: CMU-31's file now (its architecture checked) when it exists, the set
+  // of each clip's skeleton on first use.
+  std::shared_ptr<GapFiller> cmu;
+  try {
+    cmu = make("cmu31");
+  } catch (const IoError&) {
   }
-  return filler;
+  return std::make_shared<PickedSetFiller>(
+      name, [make](const InstalledModel& m) { return make(m.tag); }, cmu, "cmu31");
 }
 
 }  // namespace

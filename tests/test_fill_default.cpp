@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ban/error.hpp"
+#include "ban/eval.hpp"
 #include "ban/fill/default_fill.hpp"
 #include "ban/fill/interpolate.hpp"
 #include "ban/fill/method.hpp"
@@ -180,6 +181,35 @@ TEST_CASE("the network methods and SR-L1 take the model set that fits the clip, 
   spec.method = ban::FillMethod::Ban;
   spec.recover.model_path = ban::Recoverer::default_model_path();
   CHECK_THROWS_AS(ban::fill_with(damaged, spec), ban::SkeletonError);
+}
+
+TEST_CASE("ban eval without a model file fills each clip with the set its skeleton fits, as ban recover does") {
+  ban::io::LoadOptions lo;
+  lo.unit = ban::Unit::Centimetre;
+  lo.bvh_unit = ban::Unit::Centimetre;
+  const ban::Motion bn = ban::io::read_motion(ban::test::data_dir() + "/bandai_namco/dataset-1_walk_tired_001.bvh", lo);
+  const ban::Motion damaged = ban::apply_mask(bn, ban::make_mask(ban::parse_mask_protocol("extremity:1"), bn, 3));
+  const ban::ModelPick pick = ban::pick_model(bn, ban::installed_models());
+  REQUIRE(pick.model);
+  REQUIRE(pick.model->tag == "bn22");
+  // The ensemble: the Bandai Namco set's default fill, not the classical ensemble CMU-31's
+  // DefaultFiller falls back to for these joints.
+  const auto ensemble = ban::make_filler("ensemble");
+  CHECK(ensemble->name() == "ensemble");
+  const ban::Motion picked = ensemble->fill(damaged);
+  require_contract(damaged, picked);
+  CHECK(picked.positions == ban::DefaultFiller(*pick.model, {}).fill(damaged).positions);
+  CHECK(picked.positions != ban::DefaultFiller().fill(damaged).positions);
+  // The network alone: the set's BAN (the CMU-31 model does not take these joints).
+  const auto network = ban::make_filler("ban");
+  CHECK(network->name() == "ban");
+  ban::MethodSpec spec;
+  spec.method = ban::FillMethod::Ban;
+  CHECK(network->fill(damaged).positions == ban::fill_with(damaged, spec).motion.positions);
+  // A CMU clip still gets CMU-31's set.
+  const ban::Motion cmu = held_out_clip();
+  const ban::Motion cmu_damaged = ban::apply_mask(cmu, ban::make_mask(ban::parse_mask_protocol("extremity:1"), cmu, 3));
+  CHECK(ensemble->fill(cmu_damaged).positions == ban::DefaultFiller().fill(cmu_damaged).positions);
 }
 
 TEST_CASE("a model set whose card asks for them gets SR-L1, PCA and LRMC over the clip's own frames too") {

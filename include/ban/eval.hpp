@@ -52,13 +52,17 @@ struct BAN_API EvalResult {
 
 // What make_filler's methods read, beyond their name.
 struct BAN_API FillerSources {
-  // The BAN model of methods ban, ban-network, ensemble and auto; empty = the shipped default.
+  // The BAN model of methods ban, ban-network, ensemble and auto; empty = per clip, the installed
+  // model set its skeleton fits (pick_model, as `ban recover` picks: a Bandai Namco clip gets
+  // ban-bn22.pt and its members). A clip no set fits gets the classical ensemble (ensemble,
+  // auto) or a SkeletonError saying why (the networks).
   std::string model_path;
   // sr-l1: the pose dictionary is the train split of this folder (in cm); empty = each clip's own
   // complete frames.
   std::string data_dir;
   // lstm, fcnn: <name>-<tag>.pt here (empty = the shipped models/baselines), tag that of
-  // model_path (ban-<tag>.pt; "cmu31" when empty or otherwise named); ensemble and auto:
+  // model_path (ban-<tag>.pt; "cmu31" when otherwise named; when empty, the tag of the set each
+  // clip fits); ensemble and auto:
   // lstm-<tag>.pt and sr-l1-<tag>.json here replace the model set's own when they exist.
   std::string baseline_dir;
   // ban: the boundary blend (RecoverOptions::boundary_blend_seconds); empty = the recoverer's default.
