@@ -2,7 +2,7 @@
 """Gap filling on real marker files (issue 13): every method of `ban recover` on the same seeded
 damage of the C3D and TRC files in $BAN_DATA_DIR/markers, pooled RMSE per protocol.
 
-    scripts/marker_table.py OUT_DIR [BAN] [--set=all|heldout] [--model=DIR] [--redo=M1,M2] [--protocols=P1,P2]
+    scripts/marker_table.py OUT_DIR [BAN] [--set=all|heldout] [--model=DIR] [--redo=M1,M2] [--protocols=P1,P2] [--methods=M1,M2]
         BAN: the ban executable (default build/bin/ban)
         --set=all (default): the first dynamic trial of each OpenCap subject, the CMU 41-marker
             files and five vendor files, in one table
@@ -16,6 +16,7 @@ damage of the C3D and TRC files in $BAN_DATA_DIR/markers, pooled RMSE per protoc
             so they use it on the files whose markers it knows.
         --redo: rerun these methods even where OUT_DIR/files has their rows (after a change to them)
         --protocols: only these of the protocols below (a quick look; the tables show only them)
+        --methods: only these methods (default: the set's columns above)
 
 Writes OUT_DIR/results.md (pooled tables, millimetres) and OUT_DIR/results.json (every file).
 Temporary CSVs go to OUT_DIR/work and are removed at the end; OUT_DIR/files keeps each finished
@@ -101,6 +102,8 @@ def main():
     methods = WITH_MODEL if model_dir else CLASSICAL
     if opts.get("set") == "fit":
         methods = MEMBERS
+    if "methods" in opts:
+        methods = opts["methods"].split(",")
     global PROTOCOLS
     if "protocols" in opts:
         PROTOCOLS = [p for p in PROTOCOLS if p in opts["protocols"].split(",")]

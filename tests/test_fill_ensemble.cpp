@@ -407,6 +407,33 @@ TEST_CASE("pick_best gives each gap the fill of its best member alone, not a mea
   CHECK(max_missing_error(truth, damaged, picked) == Approx(0.2));
 }
 
+TEST_CASE("own_probe_power sharpens the weights of a gap whose own joint was probed: 1 / e^p") {
+  const ban::Motion truth = sines(4, 300);
+  ban::Motion damaged = truth;
+  for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 2);
+  auto better = std::make_shared<TruthFiller>(truth, 0.2, "better");
+  auto worse = std::make_shared<TruthFiller>(truth, 0.3, "worse");
+  ban::EnsembleOptions o;
+  o.prior_seconds = 0.0;
+  o.floor_metres = 0.0;
+  // Probe errors 0.3 and 0.2 (a constant offset: the probe RMSE is the offset): the worse
+  // member's weight is 1 / (1 + 1.5^p).
+  for (double power : {2.0, 6.0}) {
+    o.own_probe_power = power;
+    std::vector<ban::EnsembleGap> report;
+    const ban::Motion out = ban::EnsembleFiller({{worse}, {better}}, o).fill(damaged, &report);
+    require_contract(damaged, out);
+    REQUIRE(report.size() == 1);
+    REQUIRE(report[0].source == "probes");
+    CHECK(report[0].weights[0] == Approx(1.0 / (1.0 + std::pow(1.5, power))));
+    CHECK(max_missing_error(truth, damaged, out) == Approx(0.2 + 0.1 * report[0].weights[0]));
+  }
+  for (double bad : {0.0, -1.0, std::nan("")}) {
+    o.own_probe_power = bad;
+    CHECK_THROWS_AS(ban::EnsembleFiller({{better}}, o), ban::ArgumentError);
+  }
+}
+
 TEST_CASE("a member's fill is left out of the gap frames where it jumps or leaves the clip's box") {
   const ban::Motion truth = sines(3, 300);
   ban::Motion damaged = truth;

@@ -122,6 +122,7 @@ void add_interpolation(std::vector<EnsembleMember>& members, const Priors& prior
 EnsembleOptions marker_ensemble_options(const DefaultFillOptions& options) {
   EnsembleOptions o = options.ensemble;
   o.consensus_factor = options.marker_consensus_factor;
+  o.own_probe_power = options.marker_own_probe_power;
   // A marker set's "bones" are its steadiest marker pairs (ban/marker_tree.hpp), whose lengths
   // still vary by up to 15 mm: held at their median they moved 0.1 s fills of the held-out OpenCap
   // trials from 0.3 to 3.3 mm (docs/markers.md), so the bone step is off for markers.

@@ -122,14 +122,16 @@ struct ProbeScore {
 };
 
 // Inverse-squared-error weights over the members whose expected error is within keep_within of
-// the best.
-std::vector<double> inverse_square_weights(const std::vector<double>& expected, double floor, double keep_within) {
+// the best: 1 / (e² + floor²)^(power / 2), power 2 = inverse squares.
+std::vector<double> inverse_square_weights(const std::vector<double>& expected, double floor, double keep_within,
+                                           double power) {
   const double best = *std::min_element(expected.begin(), expected.end());
   std::vector<double> w(expected.size(), 0.0);
   double sum = 0.0;
   for (std::size_t k = 0; k < expected.size(); ++k) {
     if (!(expected[k] <= keep_within * best + floor)) continue;
-    w[k] = 1.0 / (expected[k] * expected[k] + floor * floor);
+    const double v = expected[k] * expected[k] + floor * floor;
+    w[k] = power == 2.0 ? 1.0 / v : std::pow(v, -0.5 * power);
     sum += w[k];
   }
   for (double& v : w) v /= sum;
@@ -461,9 +463,11 @@ EnsembleFiller::EnsembleFiller(std::vector<EnsembleMember> members, EnsembleOpti
   const auto& o = options_;
   BAN_CHECK(o.guard_fraction >= 0 && o.min_guard_seconds >= 0 && o.floor_metres >= 0 && o.keep_within >= 1 &&
                 o.min_probe_share >= 0 && o.min_probe_share <= 1 && o.prior_seconds >= 0 && o.plausible_speed >= 0 &&
-                o.plausible_margin >= 0 && o.reach_margin >= 0 && o.consensus_factor >= 0 && o.static_metres >= 0,
+                o.plausible_margin >= 0 && o.reach_margin >= 0 && o.consensus_factor >= 0 && o.static_metres >= 0 &&
+                o.own_probe_power > 0 && std::isfinite(o.own_probe_power),
             ArgumentError,
-            "ensemble: guard, floor, probe share, plausibility and static limits must be >= 0, keep_within >= 1");
+            "ensemble: guard, floor, probe share, plausibility and static limits must be >= 0, keep_within >= 1, "
+            "own_probe_power finite and > 0");
 }
 
 Motion EnsembleFiller::fill(const Motion& damaged) const { return fill(damaged, nullptr); }
@@ -592,7 +596,7 @@ EnsembleGap EnsembleFiller::gap_weights(const Interval& gap, const ProbeScore* s
     const double probe = std::max(g.probe_rmse[k], 1e-12);
     g.expected_rmse.push_back(n > 0 ? std::exp((n * std::log(probe) + n0 * std::log(prior)) / (n + n0)) : prior);
   }
-  g.weights = weigh(g.expected_rmse, metres);
+  g.weights = weigh(g.expected_rmse, metres, source);
   return g;
 }
 
@@ -612,9 +616,12 @@ EnsembleGap EnsembleFiller::static_gap(const Interval& gap, double rms) const {
   return g;
 }
 
-std::vector<double> EnsembleFiller::weigh(const std::vector<double>& expected, double metres) const {
-  return options_.pick_best ? pick_best_weights(expected)
-                            : inverse_square_weights(expected, options_.floor_metres / metres, options_.keep_within);
+std::vector<double> EnsembleFiller::weigh(const std::vector<double>& expected, double metres,
+                                          const std::string& source) const {
+  if (options_.pick_best) return pick_best_weights(expected);
+  const bool own_joint = source == "probes" || source == "joint";
+  return inverse_square_weights(expected, options_.floor_metres / metres, options_.keep_within,
+                                own_joint ? options_.own_probe_power : 2.0);
 }
 
 // Every member's fill of the probed copy, of the borrowed-probe copy (when there is one) and of
@@ -736,7 +743,7 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
         if (g.dissenting[k]) std::fill(bad[k].begin(), bad[k].end(), std::uint8_t{1});
     }
     g.weights = blend_gap(
-        g, used, bad, [&](const std::vector<double>& e) { return weigh(e, metres); }, out);
+        g, used, bad, [&](const std::vector<double>& e) { return weigh(e, metres, g.source); }, out);
     if (report) report->push_back(std::move(g));
   }
   if (options_.constrain_bones) (void)constrain_bone_lengths(damaged, out, options_.bones);

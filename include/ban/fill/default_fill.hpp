@@ -51,9 +51,15 @@ struct BAN_API DefaultFillOptions {
   // ensemble.consensus_factor (default off: on the CMU held-out subjects it moved three rows by
   // -0.11 to +0.08 cm, none better on the val split).
   double marker_consensus_factor = 3.0;
+  // EnsembleOptions::own_probe_power of the same ensembles. Default 6, chosen on the 12 OpenCap
+  // trials the marker priors were fitted on (subjects A, B, D, E; docs/markers.md): pooled sum
+  // over the six protocols 69.1 mm at 2 (inverse squares), 66.5 at 4, 66.0 at 6. The joint model
+  // sets keep 2 (4 on the CMU val split: 8.46 -> 8.48 cm).
+  double marker_own_probe_power = 6.0;
 };
 
-// `options.ensemble` with the marker ensembles' consensus check (marker_consensus_factor) and
+// `options.ensemble` with the marker ensembles' consensus check (marker_consensus_factor), their
+// weight exponent (marker_own_probe_power) and
 // without the bone-length step (a marker set's steadiest pairs are not bones; docs/markers.md).
 BAN_API EnsembleOptions marker_ensemble_options(const DefaultFillOptions& options);
 

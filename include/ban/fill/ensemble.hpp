@@ -49,6 +49,11 @@ struct BAN_API EnsembleOptions {
   double floor_metres = 0.002;
   // Only members whose probe error is within this factor of the best member's are averaged.
   double keep_within = 2.0;
+  // The exponent p of the weights 1 / (expected^2 + floor^2)^(p/2) of a gap whose evidence is
+  // probes on its own joint (sources "probes" and "joint"); other gaps keep p = 2. A larger p
+  // leans harder on the member the gap's own probes favour. 2 (the default) = inverse squares
+  // everywhere; the marker ensembles use DefaultFillOptions::marker_own_probe_power.
+  double own_probe_power = 2.0;
   // true: each gap takes the fill of the one member with the lowest expected error (ties: the
   // first member), not a weighted mean (`ban recover --method auto`). keep_within and floor then
   // play no part in the choice.
@@ -202,8 +207,9 @@ class BAN_API EnsembleFiller : public GapFiller {
                           double fps, double metres) const;
   // The report of a gap of a static joint (EnsembleOptions::static_metres) of that RMS spread.
   EnsembleGap static_gap(const Interval& gap, double rms) const;
-  // The weights of expected errors (clip units; +inf = no fill): pick_best or inverse squares.
-  std::vector<double> weigh(const std::vector<double>& expected, double metres) const;
+  // The weights of expected errors (clip units; +inf = no fill) of a gap whose evidence came from
+  // `source` (EnsembleGap::source): pick_best, or inverse powers (own_probe_power).
+  std::vector<double> weigh(const std::vector<double>& expected, double metres, const std::string& source) const;
 
   std::vector<EnsembleMember> members_;
   EnsembleOptions options_;
