@@ -129,7 +129,7 @@ TEST_CASE("recovering the CMU BVH of a take with no map is like recovering its A
   // The BVH is the AMC scaled by 1/0.9406 (its root positions say so) with the thorax folded.
   const double amc_rmse = std::sqrt(amc_sq / 3), bvh_rmse = 0.9406 * std::sqrt(bvh_sq / 3);
   INFO("AMC " << amc_rmse << ", BVH " << bvh_rmse << " (ASF units)");
-  // Measured (session 12, the fine-tuned BAN): AMC 0.658, BVH 0.612. The issue asks for 5 %; three
+  // Measured (session 13, the fine-tuned BAN): AMC 0.623, BVH 0.573. The issue asks for 5 %; three
   // gaps of one seed are too few to hold that, so the bound is 15 %.
   CHECK(bvh_rmse < 1.15 * amc_rmse);
   CHECK(bvh_rmse > 0.85 * amc_rmse);
