@@ -139,7 +139,8 @@ class PickedSetFiller : public GapFiller {
  public:
   using Make = std::function<std::shared_ptr<GapFiller>(const InstalledModel&)>;
   // fallback_tag: the set `fallback` already is (its filler is not made twice).
-  PickedSetFiller(std::string name, Make make, std::shared_ptr<GapFiller> fallback, const std::string& fallback_tag = {})
+  PickedSetFiller(std::string name, Make make, std::shared_ptr<GapFiller> fallback,
+                  const std::string& fallback_tag = {})
       : name_(std::move(name)), make_(std::move(make)), fallback_(std::move(fallback)), sets_(installed_models()) {
     if (fallback_ && !fallback_tag.empty()) made_[fallback_tag] = fallback_;
   }

@@ -78,10 +78,13 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--repeats", o.repeats, "masks per clip and protocol")->capture_default_str();
   cmd->add_option("--max-clips", o.max_clips, "use at most this many clips (0 = all)")->capture_default_str();
   cmd->add_option("--out", o.out_dir, "folder for results.md/.csv/.json, plots and strips");
-  cmd->add_option("--model", a->sources.model_path, "BAN model of ban, ensemble and auto (default: per clip, the installed model set its skeleton fits, as "
-                  "`ban recover` picks)");
+  cmd->add_option(
+      "--model", a->sources.model_path,
+      "BAN model of ban, ensemble and auto (default: per clip, the installed model set its skeleton fits, as "
+      "`ban recover` picks)");
   cmd->add_option("--baselines", a->sources.baseline_dir,
-                  "folder with lstm-<tag>.pt and fcnn-<tag>.pt, <tag> that of --model ban-<tag>.pt (default: that of the set each clip fits; "
+                  "folder with lstm-<tag>.pt and fcnn-<tag>.pt, <tag> that of --model ban-<tag>.pt (default: that of "
+                  "the set each clip fits; "
                   "default folder: the shipped models/baselines)");
   cmd->add_option("--blend-seconds", a->blend,
                   "boundary blend of method ban: spline weight exp(-d/S) at d s from the gap's edge (0 = off; "
