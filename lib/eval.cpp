@@ -176,18 +176,16 @@ std::shared_ptr<GapFiller> default_fill(const FillerSources& s, bool pick_best) 
   o.ban.model_path = s.model_path;
   o.ensemble.pick_best = pick_best;
   const std::string name = pick_best ? "auto" : "ensemble";
-  const std::string tag = set_tag(s.model_path);  // cmu31 when none is given
-  const fs::path lstm = fs::path(s.baseline_dir) / ("lstm-" + tag + ".pt");
-  const fs::path dictionary = fs::path(s.baseline_dir) / ("sr-l1-" + tag + ".json");
-  if (!s.baseline_dir.empty() && fs::exists(lstm)) o.lstm_model = lstm.string();
-  if (!s.baseline_dir.empty() && fs::exists(dictionary)) o.dictionary = dictionary.string();
-  auto given = std::make_shared<DefaultFiller>(o);  // for a clip no set fits: the classical ensemble
+  InstalledModel own;  // the retrained members of the given set (cmu31 when none is given)
+  own.tag = set_tag(s.model_path);
+  own = with_baselines(own, s.baseline_dir);
+  DefaultFillOptions given_options = o;
+  given_options.lstm_model = own.lstm;
+  given_options.dictionary = own.dictionary;
+  auto given = std::make_shared<DefaultFiller>(given_options);  // a clip no set fits: the classical ensemble
   if (s.model_path.empty()) {
-    DefaultFillOptions plain = o;
-    plain.lstm_model.clear();
-    plain.dictionary.clear();
-    auto make = [plain, dir = s.baseline_dir](const InstalledModel& m) -> std::shared_ptr<GapFiller> {
-      return std::make_shared<DefaultFiller>(with_baselines(m, dir), plain);
+    auto make = [o, dir = s.baseline_dir](const InstalledModel& m) -> std::shared_ptr<GapFiller> {
+      return std::make_shared<DefaultFiller>(with_baselines(m, dir), o);
     };
     return std::make_shared<PickedSetFiller>(name, make, given, "cmu31");
   }

@@ -88,6 +88,19 @@ class OffsetFiller : public ban::GapFiller {
   Offset offset_;
 };
 
+// A 4-joint sine clip with joint 2 missing in frames 140-169, and two members that fill it with
+// the truth plus 0.2 ("better") and 0.3 ("worse").
+struct OneGap {
+  ban::Motion truth = sines(4, 300);
+  ban::Motion damaged = [this] {
+    ban::Motion d = truth;
+    for (std::size_t f = 140; f < 170; ++f) hide(d, f, 2);
+    return d;
+  }();
+  std::shared_ptr<TruthFiller> better = std::make_shared<TruthFiller>(truth, 0.2, "better");
+  std::shared_ptr<TruthFiller> worse = std::make_shared<TruthFiller>(truth, 0.3, "worse");
+};
+
 }  // namespace
 
 TEST_CASE("the ensemble gives a gap to the member that was right on its probes") {
@@ -383,12 +396,9 @@ TEST_CASE("a member that breaks on a gap without probes is left out when the oth
 }
 
 TEST_CASE("pick_best gives each gap the fill of its best member alone, not a mean") {
-  const ban::Motion truth = sines(4, 300);
-  ban::Motion damaged = truth;
-  for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 2);
+  const OneGap c;
+  const auto& [truth, damaged, better, worse] = c;
   // Errors 0.2 and 0.3: both within keep_within of the best, so the mean takes both ...
-  auto better = std::make_shared<TruthFiller>(truth, 0.2, "better");
-  auto worse = std::make_shared<TruthFiller>(truth, 0.3, "worse");
   ban::EnsembleOptions o;
   o.prior_seconds = 0.0;
   std::vector<ban::EnsembleGap> report;
@@ -408,11 +418,8 @@ TEST_CASE("pick_best gives each gap the fill of its best member alone, not a mea
 }
 
 TEST_CASE("own_probe_power sharpens the weights of a gap whose own joint was probed: 1 / e^p") {
-  const ban::Motion truth = sines(4, 300);
-  ban::Motion damaged = truth;
-  for (std::size_t f = 140; f < 170; ++f) hide(damaged, f, 2);
-  auto better = std::make_shared<TruthFiller>(truth, 0.2, "better");
-  auto worse = std::make_shared<TruthFiller>(truth, 0.3, "worse");
+  const OneGap c;
+  const auto& [truth, damaged, better, worse] = c;
   ban::EnsembleOptions o;
   o.prior_seconds = 0.0;
   o.floor_metres = 0.0;
