@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <numeric>
 #include <random>
@@ -148,6 +149,11 @@ void run(const BenchRecoverSettings& s) {
           parts +=
               fmt::format("{}{} {:.2f} s", k ? ", " : "", ensemble->ensemble().members()[k].name, member_seconds[k]);
         fmt::print("members (last run): {}\n", parts);
+        std::map<std::string, std::size_t> sources;  // where the gaps' weights came from
+        for (const auto& g : gaps) ++sources[g.source];
+        std::string counts;
+        for (const auto& [source, n] : sources) counts += fmt::format("{}{} {}", counts.empty() ? "" : ", ", source, n);
+        fmt::print("gap evidence (last run): {}\n", counts);
       }
       filled = 0;
       for (const auto& g : gaps) filled += g.frames;

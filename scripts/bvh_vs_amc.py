@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Recover the CMU BVH conversion of a take and its AMC on the same damage (issue 16).
+
+  PYTHONPATH=build/python BAN_DATA_DIR=../shared/data python3 scripts/bvh_vs_amc.py [--seeds 10] [--methods ensemble,ban]
+
+For every take that `cmu/bvh_samples/` and the AMC folders both hold, each seed hides 1 s (or
+--seconds) on --per-seed joints at random frames, the same frames and the same points of the body
+in both files (the joint pairs `models/conventions/cmu-bvh.tsv` marks `same`). Both are recovered
+with no flag and no map (`ban.recover`, as `ban recover` does), and scored on the hidden samples.
+The BVH is the AMC scaled (cgspeed's conversion), so its errors are brought to ASF units by the
+least-squares scale between the two files' root trajectories. Prints per take and pooled RMSE and
+the ratio BVH / AMC.
+"""
+import argparse
+import glob
+import math
+import os
+import random
+
+import numpy as np
+
+import ban
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def convention():
+    """(cmu, bvh) pairs at the same point; per BVH joint, the CMU joints it only stands in for."""
+    same, near = [], {}
+    with open(os.path.join(HERE, "..", "models", "conventions", "cmu-bvh.tsv")) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            bvh, cmu, kind = line.rstrip("\n").split("\t")
+            if kind == "same":
+                same.append((cmu, bvh))
+            elif kind == "near":
+                near.setdefault(bvh, []).append(cmu)
+    return same, near
+
+
+def damage(motion, joints, first, length, also=None):
+    """Hide `length` frames from first[j] of each joint j, and of the joints also[j] lists."""
+    pos = np.array(motion.positions)
+    for j in joints:
+        for k in [j] + (also or {}).get(j, []):
+            pos[first[j]:first[j] + length, k, :] = np.nan
+    return ban.Motion(pos, motion.joints, motion.fps, motion.units, parents=motion.parents)
+
+
+def hidden_sq(truth, filled, joints, first, length, scale):
+    d = (np.asarray(filled.positions) - np.asarray(truth.positions)) * scale
+    return sum(float(np.sum(d[first[j]:first[j] + length, j, :] ** 2)) for j in joints), 3 * length * len(joints)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--per-seed", type=int, default=4)
+    ap.add_argument("--seconds", type=float, default=1.0)
+    ap.add_argument("--methods", default="ensemble,ban")
+    ap.add_argument("--matched", action="store_true",
+                    help="the AMC also loses the tips the BVH lacks, where its hidden joint stands in for them")
+    a = ap.parse_args()
+    data = os.environ.get("BAN_DATA_DIR", os.path.join(HERE, "..", "..", "shared", "data"))
+    cmu = os.path.join(data, "cmu")
+    pooled = {m: [0.0, 0.0, 0] for m in a.methods.split(",")}  # amc sq, bvh sq, n
+    for bvh_path in sorted(glob.glob(os.path.join(cmu, "bvh_samples", "*.bvh"))):
+        take = os.path.basename(bvh_path)[:-4]
+        amcs = glob.glob(os.path.join(cmu, "*", take + ".amc"))
+        if not amcs:
+            continue
+        amc = ban.read(amcs[0])
+        bvh = ban.read(bvh_path)
+        if bvh.frames != amc.frames:
+            print(f"{take}: {amc.frames} AMC frames, {bvh.frames} BVH frames: skipped")
+            continue
+        ja = {n: i for i, n in enumerate(amc.joints)}
+        jb = {n: i for i, n in enumerate(bvh.joints)}
+        same, near = convention()
+        both = [(ja[c], jb[b]) for c, b in same if c in ja and b in jb]
+        # matched: the AMC also loses the points the BVH file has no place for (its toe, finger and
+        # head tips), which the model is given from the hidden BVH joint ('near' in the table).
+        stand_in = {ja[c]: [ja[n] for n in near.get(b, []) if n in ja] for c, b in same if c in ja}
+        ra, rb = np.asarray(amc.positions)[:, ja["root"]], np.asarray(bvh.positions)[:, jb["Hips"]]
+        scale = float(np.sum(ra * rb) / np.sum(rb * rb))  # BVH units -> ASF units
+        length = int(round(a.seconds * amc.fps))
+        for m in pooled:
+            sa = sb = 0.0
+            n = 0
+            for seed in range(a.seeds):
+                rng = random.Random(seed)
+                chosen = rng.sample(both, a.per_seed)
+                starts = [rng.randrange(0, amc.frames - length) for _ in chosen]
+                fa = {i: s for (i, _), s in zip(chosen, starts)}
+                fb = {k: s for (_, k), s in zip(chosen, starts)}
+                da = damage(amc, fa, fa, length, stand_in if a.matched else None)
+                db = damage(bvh, fb, fb, length)
+                xa, na = hidden_sq(amc, ban.recover(da, method=m).motion, fa, fa, length, 1.0)
+                xb, _ = hidden_sq(bvh, ban.recover(db, method=m).motion, fb, fb, length, scale)
+                sa, sb, n = sa + xa, sb + xb, n + na
+            pooled[m][0] += sa
+            pooled[m][1] += sb
+            pooled[m][2] += n
+            amc_rmse, bvh_rmse = math.sqrt(sa / n), math.sqrt(sb / n)
+            print(f"{take} {m}: AMC {amc_rmse:.4f}, BVH {bvh_rmse:.4f} (ASF units; scale {scale:.4f}), "
+                  f"ratio {bvh_rmse / amc_rmse:.3f}", flush=True)
+    for m, (sa, sb, n) in pooled.items():
+        if n:
+            print(f"pooled {m}: AMC {math.sqrt(sa / n):.4f}, BVH {math.sqrt(sb / n):.4f}, "
+                  f"ratio {math.sqrt(sb / sa):.3f} ({n // 3} samples)")
+
+
+if __name__ == "__main__":
+    main()
