@@ -2,7 +2,7 @@
 """Gap filling on real marker files (issue 13): every method of `ban recover` on the same seeded
 damage of the C3D and TRC files in $BAN_DATA_DIR/markers, pooled RMSE per protocol.
 
-    scripts/marker_table.py OUT_DIR [BAN] [--set=all|heldout] [--model=DIR] [--redo=M1,M2] [--protocols=P1,P2] [--methods=M1,M2]
+    scripts/marker_table.py OUT_DIR [BAN] [--set=all|heldout] [--model=DIR] [--redo=M1,M2] [--protocols=P1,P2] [--methods=M1,M2] [--seeds=1,2,3]
         BAN: the ban executable (default build/bin/ban)
         --set=all (default): the first dynamic trial of each OpenCap subject, the CMU 41-marker
             files and five vendor files, in one table
@@ -17,12 +17,14 @@ damage of the C3D and TRC files in $BAN_DATA_DIR/markers, pooled RMSE per protoc
         --redo: rerun these methods even where OUT_DIR/files has their rows (after a change to them)
         --protocols: only these of the protocols below (a quick look; the tables show only them)
         --methods: only these methods (default: the set's columns above)
+        --seeds: the damage seeds (default 1: one damaged copy of each file per protocol); every
+            seed is one more gap per file and protocol in the pooled tables
 
 Writes OUT_DIR/results.md (pooled tables, millimetres) and OUT_DIR/results.json (every file).
 Temporary CSVs go to OUT_DIR/work and are removed at the end; OUT_DIR/files keeps each finished
 file's rows, so a rerun continues where it stopped and runs only the (protocol, method) pairs a
 file lacks. Damage: `ban corrupt` (one marker missing for 0.1, 0.25, 0.5, 1 or 2 s; 20 % of the
-markers missing in 0.5 s stretches), one seed per file; cells missing in the file itself are not
+markers missing in 0.5 s stretches), one copy per seed and file; cells missing in the file itself are not
 scored. A method that cannot run on a file (the model on another marker set) gets no row there.
 """
 import json, os, shutil, subprocess, sys, time
@@ -104,7 +106,9 @@ def main():
         methods = MEMBERS
     if "methods" in opts:
         methods = opts["methods"].split(",")
-    global PROTOCOLS
+    global PROTOCOLS, SEEDS
+    if "seeds" in opts:
+        SEEDS = [int(v) for v in opts["seeds"].split(",")]
     if "protocols" in opts:
         PROTOCOLS = [p for p in PROTOCOLS if p in opts["protocols"].split(",")]
     data = Path(os.environ.get("BAN_DATA_DIR", root.parent / "shared/data"))
@@ -118,28 +122,29 @@ def main():
         name = f.parent.name + "/" + f.name
         done = cache / (name.replace("/", "__") + ".json")
         file_rows = [r for r in json.loads(done.read_text()) if r["method"] not in redo] if done.exists() else []
-        have = {(r["protocol"], r["method"]) for r in file_rows}
-        skipped = {r["protocol"] for r in file_rows if r.get("skipped")}
-        todo = [(p, m) for p in PROTOCOLS for m in methods if (p, m) not in have and p not in skipped]
+        have = {(r["protocol"], r["method"], r.get("seed", 1)) for r in file_rows}
+        skipped = {(r["protocol"], r.get("seed", 1)) for r in file_rows if r.get("skipped")}
+        todo = [(p, m, s) for p in PROTOCOLS for s in SEEDS for m in methods
+                if (p, m, s) not in have and (p, s) not in skipped]
         if todo:
             file_rows += run_file(ban, f, name, todo, work, model_dir)
             done.write_text(json.dumps(file_rows) + "\n")
             print(f"{name}: done ({time.time() - started:.0f} s)", file=sys.stderr)
         rows += [dict(r, group=group) for r in file_rows
                  if not r.get("skipped") and not r.get("unscored") and not r.get("cannot")
-                 and r["method"] in methods and r["protocol"] in PROTOCOLS]
+                 and r["method"] in methods and r["protocol"] in PROTOCOLS and r.get("seed", 1) in SEEDS]
     shutil.rmtree(work)
     (out / "results.json").write_text(json.dumps(rows, indent=1) + "\n")
     write_markdown(out, rows, methods, time.time() - started)
 
 
 def run_file(ban, f, name, todo, work, model_dir):
-    """Rows of the (protocol, method) pairs in `todo` on file f (a skipped protocol: one row saying so)."""
+    """Rows of the (protocol, method, seed) triples in `todo` on file f (a skipped protocol: one row saying so)."""
     file_rows = []
     truth = work / "truth.csv"
     run(ban, "convert", f, "-o", truth)
-    for protocol in dict.fromkeys(p for p, _ in todo):
-        for seed in SEEDS:
+    for protocol in dict.fromkeys(p for p, _, _ in todo):
+        for seed in dict.fromkeys(s for p, _, s in todo if p == protocol):
             damaged = work / "damaged.csv"
             try:
                 run(ban, "corrupt", truth, "--protocol", protocol, "--seed", seed, "-o", damaged)
@@ -147,7 +152,7 @@ def run_file(ban, f, name, todo, work, model_dir):
                 print(f"skip {name} {protocol}: {e.stderr.strip()}", file=sys.stderr)
                 file_rows.append({"file": name, "protocol": protocol, "seed": seed, "method": "", "skipped": True})
                 continue
-            for method in [m for p, m in todo if p == protocol]:
+            for method in [m for p, m, s in todo if p == protocol and s == seed]:
                 filled = work / "filled.csv"
                 method_args, env = recover_command(method, model_dir)
                 t0 = time.time()

@@ -130,7 +130,8 @@ TEST_CASE("recovering the CMU BVH of a take with no map is like recovering its A
   const double amc_rmse = std::sqrt(amc_sq / 3), bvh_rmse = 0.9406 * std::sqrt(bvh_sq / 3);
   INFO("AMC " << amc_rmse << ", BVH " << bvh_rmse << " (ASF units)");
   // Measured (session 13, the fine-tuned BAN): AMC 0.623, BVH 0.573. The issue asks for 5 %; three
-  // gaps of one seed are too few to hold that, so the bound is 15 %.
+  // gaps of one seed are too few to hold that, so the bound is 15 %. scripts/bvh_vs_amc.py measures
+  // 80 gaps over two takes (docs/formats.md): within 5 % once the AMC loses the tips the BVH lacks.
   CHECK(bvh_rmse < 1.15 * amc_rmse);
   CHECK(bvh_rmse > 0.85 * amc_rmse);
 }
