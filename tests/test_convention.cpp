@@ -7,6 +7,7 @@
 #include "ban/cmu_skeleton.hpp"
 #include "ban/convention.hpp"
 #include "ban/error.hpp"
+#include "ban/fill/gap_report.hpp"
 #include "ban/fill/method.hpp"
 #include "ban/io/manifest.hpp"
 #include "ban/masking.hpp"
@@ -134,6 +135,35 @@ TEST_CASE("recovering the CMU BVH of a take with no map is like recovering its A
   // 80 gaps over two takes (docs/formats.md): within 5 % once the AMC loses the tips the BVH lacks.
   CHECK(bvh_rmse < 1.15 * amc_rmse);
   CHECK(bvh_rmse > 0.85 * amc_rmse);
+}
+
+TEST_CASE(
+    "the gap report of a CMU BVH clip filled through the map: weights where the model filled, the classical ensemble "
+    "elsewhere") {
+  const ban::Motion bvh = read("bvh_samples/02_01.bvh");
+  const std::size_t knee = *bvh.skeleton.find("LeftLeg"), hip = *bvh.skeleton.find("LHipJoint");
+  ban::Motion damaged = bvh;
+  for (std::size_t f = 100; f < 160; ++f) damaged.observed[f * bvh.joints() + knee] = 0;  // at a model point
+  for (std::size_t f = 40; f < 70; ++f) damaged.observed[f * bvh.joints() + hip] = 0;     // at none
+  for (std::size_t i = 0; i < damaged.positions.size(); ++i)
+    if (!damaged.observed[i / 3]) damaged.positions[i] = std::nan("");
+  const ban::MethodFill fill = ban::fill_with(damaged, ban::MethodSpec{});
+  REQUIRE(fill.mapped);
+  REQUIRE(fill.gaps.size() == 1);  // the knee's: the model's joints fed from the nearest point have none here
+  CHECK(fill.gaps[0].joint == knee);
+  CHECK(fill.gaps[0].first == 100);
+  const std::vector<ban::GapReportRow> rows = ban::gap_report(damaged, fill);
+  REQUIRE(rows.size() == 2);
+  const ban::GapReportRow& at_none = rows[0].joint == "LHipJoint" ? rows[0] : rows[1];
+  const ban::GapReportRow& at_model = rows[0].joint == "LHipJoint" ? rows[1] : rows[0];
+  CHECK(at_model.joint == "LeftLeg");
+  CHECK(at_model.method == "ensemble");
+  CHECK(std::isfinite(at_model.expected_rmse));
+  CHECK(at_model.expected_rmse > 0.0);
+  CHECK(at_model.weights.find("ban ") != std::string::npos);
+  CHECK(at_none.method == "the classical ensemble");
+  CHECK(std::isnan(at_none.expected_rmse));
+  CHECK(at_none.weights.empty());
 }
 
 TEST_CASE("mirrored_pair_named: the first mirrored pair whose name holds a key, keys in order") {

@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -19,10 +20,9 @@ std::string extension(const std::string& path) {
   return io::detail::lower(std::filesystem::path(path).extension().string());
 }
 
-// The ensemble's report for a gap, by (joint, first frame); only when its joints are the clip's.
+// The ensemble's report for a gap, by (joint, first frame).
 std::map<std::pair<std::size_t, std::size_t>, const EnsembleGap*> ensemble_gaps(const MethodFill& fill) {
   std::map<std::pair<std::size_t, std::size_t>, const EnsembleGap*> out;
-  if (fill.mapped) return out;
   for (const EnsembleGap& g : fill.gaps) out[{g.joint, g.first}] = &g;
   return out;
 }
@@ -60,7 +60,10 @@ std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fi
     row.length = g.length;
     row.seconds = damaged.fps > 0.0 ? static_cast<double>(g.length) / damaged.fps : std::nan("");
     row.filled = outcomes.empty() || outcomes[i].filled;
-    if (row.filled) {
+    const bool rest = std::find(fill.rest_joints.begin(), fill.rest_joints.end(), g.joint) != fill.rest_joints.end();
+    if (row.filled && rest) {
+      row.method = fill.rest_method;  // a joint at no model point of a mapped clip
+    } else if (row.filled) {
       row.method = fill.used;
       if (auto it = by_gap.find({g.joint, g.first}); it != by_gap.end() && it->second->source == "static") {
         row.method += ": static joint (linear)";

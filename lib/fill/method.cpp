@@ -55,6 +55,27 @@ std::optional<ModelMap> mappable(const Motion& clip, const Skeleton& model, cons
   return map;
 }
 
+// The clip's joints at no model point (filled by `method`, not the model) into `out`.
+void note_rest(const Motion& clip, const ModelMap& map, const std::string& method, MethodFill& out) {
+  out.mapped = true;
+  out.rest_method = method;
+  for (const std::string& name : map.unmapped)
+    if (auto j = clip.skeleton.find(name)) out.rest_joints.push_back(*j);
+}
+
+// The ensemble's report of the model-order clip as gaps of the clip: the gaps of model joints at
+// a `same` point, under the clip joint that point is (to_model_order copies its mask, so the
+// gaps are the same frames); the `near` joints' gaps are the model's alone and are left out.
+std::vector<EnsembleGap> to_clip_joints(std::vector<EnsembleGap> model_gaps, const ModelMap& map) {
+  std::vector<EnsembleGap> out;
+  for (EnsembleGap& g : model_gaps) {
+    if (!map.same[g.joint]) continue;
+    g.joint = static_cast<std::size_t>(map.source[g.joint]);
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
 std::string mapped_note(const ModelMap& map, const std::string& rest) {
   std::size_t through = 0;
   for (bool s : map.same) through += s ? 1 : 0;
@@ -97,7 +118,7 @@ MethodFill fill_network(const Motion& damaged, const MethodSpec& spec) {
     out.motion = from_model_order(damaged, r.motion, *map, SplineFiller().fill(damaged));
     out.network = std::move(r.stats);
     out.mapping += mapped_note(*map, "the spline");
-    out.mapped = true;
+    note_rest(damaged, *map, "spline", out);
     return out;
   }
   Recovery r = recoverer.recover(damaged);
@@ -152,12 +173,14 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   if (auto map = mappable(named, filler.model_skeleton(), spec, out.mapping)) {
     const Motion model_order = to_model_order(damaged, filler.model_skeleton(), *map);
     const Motion rest = map->unmapped.empty() ? damaged : filler.classical().fill(damaged);
-    out.motion = from_model_order(damaged, filler.fill(model_order, &out.gaps), *map, rest);
+    std::vector<EnsembleGap> model_gaps;
+    out.motion = from_model_order(damaged, filler.fill(model_order, &model_gaps), *map, rest);
+    out.gaps = to_clip_joints(std::move(model_gaps), *map);
     out.used = ensemble_name(true, o.ensemble);
     out.member_names = member_names(filler.ensemble());
     out.picked = o.ensemble.pick_best;
     out.mapping += mapped_note(*map, "the classical ensemble");
-    out.mapped = true;
+    note_rest(damaged, *map, ensemble_name(false, o.ensemble), out);
     return out;
   }
   out.motion = filler.fill(named, &out.gaps);

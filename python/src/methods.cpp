@@ -22,8 +22,7 @@ MethodFill fill_with(const ban::Motion& damaged, const MethodOptions& options) {
   if (options.blend_seconds >= 0.0) spec.recover.boundary_blend_seconds = options.blend_seconds;
   if (!options.up.empty()) spec.up = ban::parse_up_axis(options.up);
   ban::MethodFill r = ban::fill_with(damaged, spec);
-  MethodFill out{std::move(r.motion), std::move(r.used), {}, std::move(r.mapping)};
-  if (r.mapped) return out;  // the ensemble's gaps index the model's joints, not the clip's
+  MethodFill out{std::move(r.motion), std::move(r.used), {}, std::move(r.mapping), r.rest_joints, r.rest_method};
   for (const ban::EnsembleGap& g : r.gaps) {
     GapWeights w{g.joint, g.first, g.frames, {}, g.source == "static"};
     for (std::size_t k = 0; k < r.member_names.size() && k < g.weights.size() && !w.static_joint; ++k) {

@@ -30,10 +30,12 @@ struct GapWeights {
 };
 
 struct MethodFill {
-  ban::Motion motion;               // every sample filled
-  std::string used;                 // the method as `ban recover` reports it
-  std::vector<GapWeights> weights;  // ensemble only (not for a clip mapped onto the model)
-  std::string mapping;              // ban::MethodFill::mapping: the naming convention, or why not
+  ban::Motion motion;                    // every sample filled
+  std::string used;                      // the method as `ban recover` reports it
+  std::vector<GapWeights> weights;       // ensemble only (the clip's joints at a model point)
+  std::string mapping;                   // ban::MethodFill::mapping: the naming convention, or why not
+  std::vector<std::size_t> rest_joints;  // ban::MethodFill::rest_joints: filled by rest_method
+  std::string rest_method;
 };
 
 // The method names, in the CLI's order.

@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -80,6 +81,12 @@ py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcom
     d["seconds"] = ban::gap_seconds(o.gap, damaged.fps);
     d["filled"] = o.filled;
     d["method"] = o.filled ? py::object(py::str(fill.used)) : py::none();
+    if (o.filled &&
+        std::find(fill.rest_joints.begin(), fill.rest_joints.end(), o.gap.joint) != fill.rest_joints.end()) {
+      d["method"] = fill.rest_method;  // a joint at no model point of a mapped clip
+      out.append(d);
+      continue;
+    }
     const auto it = weights.find({o.gap.joint, o.gap.first});
     const bool weighed = o.filled && it != weights.end() && it->second->frames == o.gap.length;
     if (weighed && it->second->static_joint) {

@@ -227,6 +227,23 @@ def test_recover_cmu_bvh_through_the_model(data_dir):
         assert err(r) < err(spline), (method, err(r), err(spline))
 
 
+def test_gap_report_of_a_clip_through_the_model(data_dir):
+    """A CMU BVH clip through the map: the gap at a model point carries the ensemble's weights,
+    the gap of a joint at no model point names the classical ensemble that filled it."""
+    bvh = ban.read(str(data_dir / "cmu" / "bvh_samples" / "02_01.bvh"))
+    names = list(bvh.joints)
+    positions = np.array(bvh.positions)
+    positions[100:160, names.index("LeftLeg")] = np.nan
+    positions[40:70, names.index("LHipJoint")] = np.nan
+    r = ban.recover(ban.Motion(positions, names, bvh.fps))
+    by_joint = {g["joint"]: g for g in r.gaps}
+    assert set(by_joint) == {"LeftLeg", "LHipJoint"}
+    knee, hip = by_joint["LeftLeg"], by_joint["LHipJoint"]
+    assert knee["method"] == "ensemble" and knee["first"] == 100 and knee["length"] == 60
+    assert abs(sum(knee["weights"].values()) - 1.0) < 1e-9 and "ban" in knee["weights"]
+    assert hip["method"] == "the classical ensemble" and "weights" not in hip
+
+
 def test_up_axis_is_read_and_can_be_given(data_dir, damaged):
     """C3D states its up axis; ban.recover takes up= and refuses a bad one."""
     c3d = ban.read(str(data_dir / "markers" / "cmu41" / "01_01.c3d"))

@@ -22,7 +22,8 @@ struct BAN_API GapReportRow {
   std::string method;      // what filled it ("ensemble", "ban", "spline", "auto: rigid-body", ...; empty when open)
   // The ensemble's expected RMSE of this gap (the members' expected errors at this gap length,
   // from their probes and priors, weighted by their weights), in the clip's units; NaN for other
-  // methods, for an open gap, or a clip filled through a naming-convention map.
+  // methods, for an open gap, or a joint of a mapped clip at no model point (MethodFill::rest_joints,
+  // whose method is then MethodFill::rest_method).
   double expected_rmse = std::numeric_limits<double>::quiet_NaN();
   std::string weights;  // ensemble: "ban 0.21, lstm 0.30, ..."; empty otherwise
 };

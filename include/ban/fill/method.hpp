@@ -60,7 +60,7 @@ struct BAN_API MethodFill {
   Motion motion;                          // every sample filled; the clip's own skeleton
   std::string used;                       // the method as reported ("the classical ensemble" for
                                           // a clip the ensemble's model does not fit)
-  std::vector<EnsembleGap> gaps;          // ensemble and auto: how each gap was weighted
+  std::vector<EnsembleGap> gaps;          // ensemble and auto: how each gap was weighted (the clip's joints)
   std::vector<std::string> member_names;  // ensemble and auto: the members gaps[i].weights refer to
   bool picked = false;                    // auto: each gap is one member's fill (weights 1 and 0)
   std::optional<RecoveryStats> network;   // network methods: windows, time, interpolated joints
@@ -68,7 +68,12 @@ struct BAN_API MethodFill {
   // mapped onto the model (ban/convention.hpp) and which joints the model filled and which a
   // classical fill did; or why it could not be mapped. Empty when the names are the model's.
   std::string mapping;
-  bool mapped = false;  // filled through that map (gaps then index the model's joints)
+  // Filled through that map: `gaps` then hold the gaps of the joints at a model point (their
+  // joint indices the clip's), and the joints at no model point (rest_joints, the clip's indices)
+  // were filled by rest_method ("the classical ensemble", "auto (classical)" or "spline").
+  bool mapped = false;
+  std::vector<std::size_t> rest_joints;
+  std::string rest_method;
   // Ensemble without a model file given: the model set picked for the clip and why, or why none
   // fits (then `used` is the classical ensemble and no network ran).
   std::string model;
