@@ -39,18 +39,19 @@ def convention():
     return same, near
 
 
-def damage(motion, joints, first, length, also=None):
+def damage(motion, first, length, also=None):
     """Hide `length` frames from first[j] of each joint j, and of the joints also[j] lists."""
     pos = np.array(motion.positions)
-    for j in joints:
+    for j in first:
         for k in [j] + (also or {}).get(j, []):
             pos[first[j]:first[j] + length, k, :] = np.nan
     return ban.Motion(pos, motion.joints, motion.fps, motion.units, parents=motion.parents)
 
 
-def hidden_sq(truth, filled, joints, first, length, scale):
+def hidden_sq(truth, filled, first, length, scale):
+    """Squared error over the stretches `damage` hid (the joints of `first`), and their sample count."""
     d = (np.asarray(filled.positions) - np.asarray(truth.positions)) * scale
-    return sum(float(np.sum(d[first[j]:first[j] + length, j, :] ** 2)) for j in joints), 3 * length * len(joints)
+    return sum(float(np.sum(d[s:s + length, j, :] ** 2)) for j, s in first.items()), 3 * length * len(first)
 
 
 def main():
@@ -65,6 +66,7 @@ def main():
     data = os.environ.get("BAN_DATA_DIR", os.path.join(HERE, "..", "..", "shared", "data"))
     cmu = os.path.join(data, "cmu")
     pooled = {m: [0.0, 0.0, 0] for m in a.methods.split(",")}  # amc sq, bvh sq, n
+    same, near = convention()
     for bvh_path in sorted(glob.glob(os.path.join(cmu, "bvh_samples", "*.bvh"))):
         take = os.path.basename(bvh_path)[:-4]
         amcs = glob.glob(os.path.join(cmu, "*", take + ".amc"))
@@ -77,7 +79,6 @@ def main():
             continue
         ja = {n: i for i, n in enumerate(amc.joints)}
         jb = {n: i for i, n in enumerate(bvh.joints)}
-        same, near = convention()
         both = [(ja[c], jb[b]) for c, b in same if c in ja and b in jb]
         # matched: the AMC also loses the points the BVH file has no place for (its toe, finger and
         # head tips), which the model is given from the hidden BVH joint ('near' in the table).
@@ -94,10 +95,10 @@ def main():
                 starts = [rng.randrange(0, amc.frames - length) for _ in chosen]
                 fa = {i: s for (i, _), s in zip(chosen, starts)}
                 fb = {k: s for (_, k), s in zip(chosen, starts)}
-                da = damage(amc, fa, fa, length, stand_in if a.matched else None)
-                db = damage(bvh, fb, fb, length)
-                xa, na = hidden_sq(amc, ban.recover(da, method=m).motion, fa, fa, length, 1.0)
-                xb, _ = hidden_sq(bvh, ban.recover(db, method=m).motion, fb, fb, length, scale)
+                da = damage(amc, fa, length, stand_in if a.matched else None)
+                db = damage(bvh, fb, length)
+                xa, na = hidden_sq(amc, ban.recover(da, method=m).motion, fa, length, 1.0)
+                xb, _ = hidden_sq(bvh, ban.recover(db, method=m).motion, fb, length, scale)
                 sa, sb, n = sa + xa, sb + xb, n + na
             pooled[m][0] += sa
             pooled[m][1] += sb
