@@ -173,28 +173,51 @@ NamingConvention read_convention(const std::string& path) {
   c.path = path;
   c.name = fs::path(path).stem().string();
   const std::vector<std::string> lines = read_lines(path);
-  std::set<std::string> seen, cmu_seen;
+  std::set<std::string> required, optional;
+  std::set<std::pair<std::string, std::string>> rows;
   for (std::size_t n = 0; n < lines.size(); ++n) {
     const std::string& line = lines[n];
     if (const std::string v = header_value(line, "convention"); !v.empty()) c.name = v;
     if (const std::string v = header_value(line, "description"); !v.empty()) c.description = v;
     if (line.empty() || line[0] == '#') continue;
     const auto cells = split_tabs(line);
-    if (cells.size() != 3 || cells[0].empty() || cells[1].empty())
-      throw ParseError("expected 'joint<TAB>cmu31<TAB>same|near|-'", path, n + 1);
-    if (seen.insert(cells[0]).second) c.joints.push_back(cells[0]);
+    if (cells.size() < 3 || cells.size() > 4 || cells[0].empty() || cells[1].empty())
+      throw ParseError("expected 'joint<TAB>cmu31<TAB>same|near|-[<TAB>optional]'", path, n + 1);
+    const bool is_optional = cells.size() == 4;
+    if (is_optional && cells[3] != "optional")
+      throw ParseError("fourth column must be 'optional' or absent, got '" + cells[3] + "'", path, n + 1);
+    (is_optional ? optional : required).insert(cells[0]);
     if (cells[1] == "-") {
       if (cells[2] != "-") throw ParseError("a joint with no CMU-31 point takes '-' in the third column", path, n + 1);
       continue;
     }
     if (cells[2] != "same" && cells[2] != "near")
       throw ParseError("third column must be 'same' or 'near', got '" + cells[2] + "'", path, n + 1);
-    if (!cmu_seen.insert(cells[1]).second)
-      throw ParseError("CMU-31 joint '" + cells[1] + "' is given twice", path, n + 1);
+    if (!rows.insert({cells[0], cells[1]}).second)
+      throw ParseError("the row " + cells[0] + " -> " + cells[1] + " is given twice", path, n + 1);
     c.to_cmu31.push_back({cells[0], cells[1], cells[2] == "same"});
+  }
+  std::set<std::string> listed;
+  for (std::size_t n = 0; n < lines.size(); ++n) {  // joints in file order, each once
+    if (lines[n].empty() || lines[n][0] == '#') continue;
+    const std::string j = split_tabs(lines[n])[0];
+    if (!listed.insert(j).second) continue;
+    (required.count(j) ? c.joints : c.optional).push_back(j);
   }
   if (c.joints.empty()) throw ParseError("no joints", path);
   return c;
+}
+
+std::vector<std::string> convention_end_sites() {
+  std::set<std::string> names;
+  try {
+    for (const NamingConvention& c : shipped_conventions())
+      for (const std::string& j : c.optional)
+        if (j.size() > 4 && j.compare(j.size() - 4, 4, "_end") == 0) names.insert(j);
+  } catch (const IoError&) {
+    return {};  // no conventions installed: no End Site is named
+  }
+  return {names.begin(), names.end()};
 }
 
 const std::vector<NamingConvention>& shipped_conventions() {
@@ -223,7 +246,8 @@ std::vector<ConventionMatch> rank_conventions(const std::vector<std::string>& na
   for (const NamingConvention& c : shipped_conventions()) {
     ConventionMatch m;
     m.convention = &c;
-    const std::set<std::string> own(c.joints.begin(), c.joints.end());
+    std::set<std::string> own(c.joints.begin(), c.joints.end());
+    own.insert(c.optional.begin(), c.optional.end());
     for (const auto& j : c.joints) (clip.count(j) ? m.found : m.missing).push_back(j);
     for (const auto& n : names)
       if (!own.count(base_name(n))) m.extra.push_back(base_name(n));
@@ -293,10 +317,10 @@ std::optional<ModelMap> map_onto_model(const Motion& clip, const Skeleton& model
   map.source.assign(model.size(), -1);
   map.same.assign(model.size(), false);
   std::vector<bool> written(clip.joints(), false);
-  for (const ConventionJoint& cj : best.convention->to_cmu31) {
+  for (const ConventionJoint& cj : best.convention->to_cmu31) {  // the first row the clip has wins
     const auto m = model.find(cj.cmu31);
     const auto c = clip_index.find(cj.joint);
-    if (!m || c == clip_index.end()) continue;
+    if (!m || c == clip_index.end() || map.source[*m] >= 0) continue;
     map.source[*m] = static_cast<int>(c->second);
     map.same[*m] = cj.same;
     if (cj.same) written[c->second] = true;

@@ -179,9 +179,11 @@ std::vector<Clip> load_clips(const DatasetOptions& options) {
 
 std::vector<Clip> load_clip_files(const std::vector<std::string>& paths, const DatasetOptions& options) {
   std::vector<Motion> motions;
+  io::LoadOptions load;
+  load.convention_end_sites = false;  // as read_entry: the clips share one layout
   for (const std::string& path : paths) {
     if (options.max_clips() > 0 && motions.size() >= options.max_clips()) break;
-    motions.push_back(io::read_motion(path));
+    motions.push_back(io::read_motion(path, load));
   }
   if (motions.empty()) throw DataError("no clip files given");
   align_joint_order(motions, options);

@@ -2,10 +2,12 @@
 """Recover the CMU BVH conversion of a take and its AMC on the same damage (issue 16).
 
   PYTHONPATH=build/python BAN_DATA_DIR=../shared/data python3 scripts/bvh_vs_amc.py [--seeds 10] [--methods ensemble,ban]
+      [--end-sites named|all|none] [--no-tip-damage] [--matched]
 
 For every take that `cmu/bvh_samples/` and the AMC folders both hold, each seed hides 1 s (or
 --seconds) on --per-seed joints at random frames, the same frames and the same points of the body
-in both files (the joint pairs `models/conventions/cmu-bvh.tsv` marks `same`). Both are recovered
+in both files (the joint pairs `models/conventions/cmu-bvh.tsv` marks `same`, End Sites included
+where the BVH has them). A BVH with a frame more than its AMC is aligned by the root trajectory. Both are recovered
 with no flag and no map (`ban.recover`, as `ban recover` does), and scored on the hidden samples.
 The BVH is the AMC scaled (cgspeed's conversion), so its errors are brought to ASF units by the
 least-squares scale between the two files' root trajectories. Prints per take and pooled RMSE and
@@ -24,19 +26,36 @@ import ban
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-def convention():
-    """(cmu, bvh) pairs at the same point; per BVH joint, the CMU joints it only stands in for."""
-    same, near = [], {}
+def convention(bvh_joints):
+    """(cmu, bvh) pairs at the same point for a file with `bvh_joints`; per BVH joint, the CMU joints
+    it only stands in for. Rows for one CMU joint are alternatives: the first the file has wins."""
+    same, near, taken = [], {}, set()
     with open(os.path.join(HERE, "..", "models", "conventions", "cmu-bvh.tsv")) as f:
         for line in f:
             if line.startswith("#") or not line.strip():
                 continue
-            bvh, cmu, kind = line.rstrip("\n").split("\t")
+            bvh, cmu, kind = line.rstrip("\n").split("\t")[:3]
+            if kind == "-" or bvh not in bvh_joints or cmu in taken:
+                continue
+            taken.add(cmu)
             if kind == "same":
                 same.append((cmu, bvh))
-            elif kind == "near":
+            else:
                 near.setdefault(bvh, []).append(cmu)
     return same, near
+
+
+def aligned(amc, bvh):
+    """The BVH's frames that are the AMC's (some conversions add a first frame), and the
+    least-squares scale BVH units -> ASF units of the root trajectories; None if no offset fits."""
+    ra = np.asarray(amc.positions)[:, amc.joints.index("root")]
+    for off in range(0, bvh.frames - amc.frames + 1):
+        rb = np.asarray(bvh.positions)[off:off + amc.frames, bvh.joints.index("Hips")]
+        scale = float(np.sum(ra * rb) / np.sum(rb * rb))
+        if np.sqrt(np.mean((ra - scale * rb) ** 2)) < 1e-3:
+            pos = np.asarray(bvh.positions)[off:off + amc.frames]
+            return ban.Motion(pos, bvh.joints, bvh.fps, bvh.units, parents=bvh.parents), scale
+    return None, 0.0
 
 
 def damage(motion, first, length, also=None):
@@ -60,31 +79,34 @@ def main():
     ap.add_argument("--per-seed", type=int, default=4)
     ap.add_argument("--seconds", type=float, default=1.0)
     ap.add_argument("--methods", default="ensemble,ban")
+    ap.add_argument("--end-sites", default="named", help="ban.read's end_sites for the BVH: named, all, none")
+    ap.add_argument("--no-tip-damage", action="store_true",
+                    help="hide only points other than End Sites (the same damage with and without them)")
     ap.add_argument("--matched", action="store_true",
                     help="the AMC also loses the tips the BVH lacks, where its hidden joint stands in for them")
     a = ap.parse_args()
     data = os.environ.get("BAN_DATA_DIR", os.path.join(HERE, "..", "..", "shared", "data"))
     cmu = os.path.join(data, "cmu")
     pooled = {m: [0.0, 0.0, 0] for m in a.methods.split(",")}  # amc sq, bvh sq, n
-    same, near = convention()
     for bvh_path in sorted(glob.glob(os.path.join(cmu, "bvh_samples", "*.bvh"))):
         take = os.path.basename(bvh_path)[:-4]
         amcs = glob.glob(os.path.join(cmu, "*", take + ".amc"))
         if not amcs:
             continue
         amc = ban.read(amcs[0])
-        bvh = ban.read(bvh_path)
-        if bvh.frames != amc.frames:
-            print(f"{take}: {amc.frames} AMC frames, {bvh.frames} BVH frames: skipped")
+        bvh = ban.read(bvh_path, end_sites=a.end_sites)
+        bvh, scale = aligned(amc, bvh)
+        if bvh is None:
+            print(f"{take}: no BVH frames match the AMC's root trajectory: skipped")
             continue
+        same, near = convention(set(bvh.joints))
         ja = {n: i for i, n in enumerate(amc.joints)}
         jb = {n: i for i, n in enumerate(bvh.joints)}
-        both = [(ja[c], jb[b]) for c, b in same if c in ja and b in jb]
+        both = [(ja[c], jb[b]) for c, b in same
+                if c in ja and b in jb and not (a.no_tip_damage and b.endswith("_end"))]
         # matched: the AMC also loses the points the BVH file has no place for (its toe, finger and
         # head tips), which the model is given from the hidden BVH joint ('near' in the table).
         stand_in = {ja[c]: [ja[n] for n in near.get(b, []) if n in ja] for c, b in same if c in ja}
-        ra, rb = np.asarray(amc.positions)[:, ja["root"]], np.asarray(bvh.positions)[:, jb["Hips"]]
-        scale = float(np.sum(ra * rb) / np.sum(rb * rb))  # BVH units -> ASF units
         length = int(round(a.seconds * amc.fps))
         for m in pooled:
             sa = sb = 0.0
@@ -104,7 +126,8 @@ def main():
             pooled[m][1] += sb
             pooled[m][2] += n
             amc_rmse, bvh_rmse = math.sqrt(sa / n), math.sqrt(sb / n)
-            print(f"{take} {m}: AMC {amc_rmse:.4f}, BVH {bvh_rmse:.4f} (ASF units; scale {scale:.4f}), "
+            print(f"{take} {m}: AMC {amc_rmse:.4f}, BVH {bvh_rmse:.4f} (ASF units; scale {scale:.4f}; "
+                  f"{len(both)} points at the same place), "
                   f"ratio {bvh_rmse / amc_rmse:.3f}", flush=True)
     for m, (sa, sb, n) in pooled.items():
         if n:

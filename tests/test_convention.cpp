@@ -1,5 +1,6 @@
 // Joint naming conventions (ban/convention.hpp) on the real files in the data folder and on
 // hand-made joint lists, and a CMU BVH clip recovered with no map like the AMC of the same take.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
@@ -31,7 +32,7 @@ ban::Motion read(const std::string& relative, const std::string& asf = {}) {
 
 }  // namespace
 
-TEST_CASE("every shipped convention reads, each CMU-31 joint at most once") {
+TEST_CASE("every shipped convention reads; its rows name CMU-31 joints") {
   const auto& all = ban::shipped_conventions();
   std::vector<std::string> names;
   for (const auto& c : all) names.push_back(c.name);
@@ -42,6 +43,63 @@ TEST_CASE("every shipped convention reads, each CMU-31 joint at most once") {
     CHECK(!c.description.empty());
     for (const auto& j : c.to_cmu31) CHECK(ban::cmu_skeleton().find(j.cmu31).has_value());
   }
+}
+
+TEST_CASE("a convention file's optional joints and alternative rows; malformed rows name the line") {
+  const std::string dir = ban::test::scratch_dir("convention");
+  const std::string path = dir + "/toy.tsv";
+  auto write = [&](const std::string& rows) {
+    std::ofstream(path) << "# convention: toy\n# description: a test\n" << rows;
+  };
+  write("Hips\troot\tsame\nToe_end\tltoes\tsame\toptional\nToe\tltoes\tnear\nToe\tlfoot\tsame\n");
+  const ban::NamingConvention c = ban::read_convention(path);
+  CHECK(c.joints == std::vector<std::string>{"Hips", "Toe"});
+  CHECK(c.optional == std::vector<std::string>{"Toe_end"});
+  REQUIRE(c.to_cmu31.size() == 4);
+  CHECK(c.to_cmu31[1].joint == "Toe_end");  // file order: the End Site first, the stand-in after it
+  write("Hips\troot\tsame\nToe\tltoes\tnear\toptionel\n");
+  try {
+    ban::read_convention(path);
+    FAIL("no error");
+  } catch (const ban::ParseError& e) {
+    CHECK(e.line() == 4);
+    CHECK(std::string(e.what()).find("'optional'") != std::string::npos);
+  }
+  write("Hips\troot\tsame\nToe\tltoes\tnear\nToe\tltoes\tsame\n");
+  try {
+    ban::read_convention(path);
+    FAIL("no error");
+  } catch (const ban::ParseError& e) {
+    CHECK(e.line() == 5);
+    CHECK(std::string(e.what()).find("given twice") != std::string::npos);
+  }
+  const std::vector<std::string> ends = ban::convention_end_sites();
+  for (const char* tip : {"LeftToeBase_end", "Head_end", "LThumb_end", "LFingers_end", "LeftToe_end"})
+    CHECK(std::count(ends.begin(), ends.end(), tip) == 1);
+}
+
+TEST_CASE("CMU BVH files with End Sites give the model every point; zero-offset End Sites are not read") {
+  for (const char* take : {"bvh_samples/01_01.bvh", "bvh_samples/131_01.bvh"}) {
+    INFO(take);
+    const ban::Motion bvh = read(take);
+    CHECK(bvh.joints() == 38);  // 31 and the toe, head, finger and thumb tips
+    std::string why;
+    const auto map = ban::map_onto_model(bvh, ban::cmu_skeleton(), &why);
+    INFO(why);
+    REQUIRE(map.has_value());
+    CHECK(std::count(map->same.begin(), map->same.end(), true) == 31);
+    CHECK(bvh.skeleton.name(static_cast<std::size_t>(map->source[*ban::cmu_skeleton().find("ltoes")])).find("_end") !=
+          std::string::npos);
+    CHECK(map->bones.passed());
+  }
+  const ban::Motion bvh = read("bvh_samples/02_01.bvh");  // its End Sites all have OFFSET 0 0 0
+  CHECK(bvh.joints() == 31);
+  const auto map = ban::map_onto_model(bvh, ban::cmu_skeleton());
+  REQUIRE(map.has_value());
+  CHECK(std::count(map->same.begin(), map->same.end(), true) == 24);
+  ban::io::LoadOptions none;
+  none.convention_end_sites = false;
+  CHECK(ban::io::read_motion(ban::test::cmu_dir() + "/bvh_samples/01_01.bvh", none).joints() == 31);
 }
 
 TEST_CASE("conventions recognised on real files") {

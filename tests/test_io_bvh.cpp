@@ -56,6 +56,32 @@ TEST_CASE("BVH: forward kinematics matches hand-computed positions") {
   require_at(e, 1, "slider_end", 5, 2, 0);  // slider Yrotation 90: R*Ry(90)*(0,0,2) = R*(2,0,0) = (0,2,0)
 }
 
+TEST_CASE("BVH: named End Sites are joints where their offset is not zero") {
+  std::ifstream in(io_data("tiny.bvh"), std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ban::io::BvhOptions named;
+  named.end_sites = {"slider_end", "nothing_end"};
+  std::istringstream a(text);
+  const ban::Motion m = ban::io::parse_bvh(a, "named.bvh", named);
+  REQUIRE(m.skeleton.names() == std::vector<std::string>{"base", "arm", "slider", "slider_end"});
+  REQUIRE(m.skeleton.parents() == std::vector<int>{-1, 0, 0, 2});
+  require_at(m, 1, "slider_end", 5, 2, 0);  // as with every End Site read
+  // A zero offset puts the End Site at its parent's point: it carries nothing and is not kept.
+  std::string zero = text;
+  zero.replace(zero.find("OFFSET 0 0 2"), 12, "OFFSET 0 0 0");
+  std::istringstream b(zero);
+  CHECK(ban::io::parse_bvh(b, "zero.bvh", named).skeleton.names() == std::vector<std::string>{"base", "arm", "slider"});
+  // A kept End Site whose name a joint already has is an error at the End Site's line; one not
+  // kept is not.
+  std::string clash = text;
+  clash.replace(clash.find("JOINT arm"), 9, "JOINT slider_end");
+  std::istringstream c(clash);
+  CHECK(require_error<ban::ParseError>([&] { ban::io::parse_bvh(c, "clash.bvh", named); }, "clash.bvh", 19)
+            .find("duplicate joint name 'slider_end'") != std::string::npos);
+  std::istringstream d(clash);
+  CHECK(ban::io::parse_bvh(d, "clash.bvh").joints() == 3);
+}
+
 TEST_CASE("BVH: CRLF input gives the same result") {
   std::ifstream in(io_data("tiny.bvh"), std::ios::binary);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -53,9 +53,8 @@ TEST_CASE("manifest: every clip loads with 31 joints, the listed frame count and
   const ban::io::Manifest man = ban::io::read_manifest(ban::test::cmu_dir());
   std::size_t total_frames = 0;
   for (const auto& e : man.entries) {
-    const std::string path = (fs::path(man.root) / e.path).string();
     INFO(e.path);
-    const ban::Motion m = ban::io::read_motion(path);
+    const ban::Motion m = ban::io::read_entry(man, e);  // as training reads it: no End Sites
     REQUIRE(static_cast<long>(m.frames()) == e.frames);
     REQUIRE(static_cast<int>(m.joints()) == e.joints);
     REQUIRE(m.joints() == 31);

@@ -31,15 +31,20 @@ struct BAN_API NamingConvention {
   std::string description;                // one line, from the file
   std::string path;                       // the file it was read from
   std::vector<std::string> joints;        // its joints, in file order, each once
-  std::vector<ConventionJoint> to_cmu31;  // its rows with a CMU-31 joint
+  std::vector<std::string> optional;      // joints a clip may lack (BVH End Sites): not counted for recognition
+  std::vector<ConventionJoint> to_cmu31;  // its rows with a CMU-31 joint, in file order; the first row
+                                          // whose joint a clip has gives that CMU-31 joint
 };
 
 // Reads a convention file (format in models/conventions/*.tsv). ParseError with file and line
-// for a malformed row, an unknown 'same'/'near', or a CMU-31 joint given twice.
+// for a malformed row, an unknown 'same'/'near'/'optional', or a row given twice.
 BAN_API NamingConvention read_convention(const std::string& path);
 // Every shipped convention (models/conventions/*.tsv but the bone table), by name; read once.
 // IoError when the folder is missing.
 BAN_API const std::vector<NamingConvention>& shipped_conventions();
+// The BVH End Sites ("<parent>_end") the shipped conventions name as optional joints, sorted;
+// empty when no convention is installed. io::read_motion keeps these End Sites of a BVH file.
+BAN_API std::vector<std::string> convention_end_sites();
 // A joint name without a namespace prefix: "mixamorig:Hips" -> "Hips".
 BAN_API std::string base_name(const std::string& joint);
 

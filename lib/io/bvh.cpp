@@ -170,6 +170,8 @@ class BvhReader {
     std::string_view key = ts_.expect("OFFSET");
     if (!detail::iequals(key, "OFFSET")) ts_.fail("expected OFFSET in " + quote(node.name) + ", got " + quote(key));
     for (int a = 0; a < 3; ++a) node.offset[static_cast<std::size_t>(a)] = ts_.number("OFFSET");
+    if (node.end_site && kept(node) && !names_.insert(node.name).second)
+      throw ParseError("duplicate joint name " + quote(node.name), source_, node.line);
     if (!node.end_site) read_channels(node);
     open_.push_back(static_cast<int>(nodes_.size()));
     nodes_.push_back(std::move(node));
@@ -188,14 +190,21 @@ class BvhReader {
     }
   }
 
-  // Depth, unique names, joint and node counts.
+  // Whether a node becomes a joint: every JOINT and ROOT; an End Site when asked for all of them,
+  // or when options_.end_sites names it and its OFFSET is not zero (a zero offset is its parent's point).
+  bool kept(const Node& node) const {
+    if (!node.end_site || options_.include_end_sites) return true;
+    const auto& named = options_.end_sites;
+    if (std::find(named.begin(), named.end(), node.name) == named.end()) return false;
+    return node.offset[0] != 0.0 || node.offset[1] != 0.0 || node.offset[2] != 0.0;
+  }
+
+  // Depth, unique names (End Sites: read_node, once the offset is read), joint and node counts.
   void check_limits(const Node& node) {
     if (open_.size() + 1 > detail::kMaxDepth) {
       throw LimitError("hierarchy deeper than " + std::to_string(detail::kMaxDepth) + " levels", source_, ts_.line());
     }
-    if (!node.end_site || options_.include_end_sites) {
-      if (!names_.insert(node.name).second) ts_.fail("duplicate joint name " + quote(node.name));
-    }
+    if (!node.end_site && !names_.insert(node.name).second) ts_.fail("duplicate joint name " + quote(node.name));
     if (!node.end_site && ++joint_count_ > detail::kMaxJoints) {
       throw LimitError("more than " + std::to_string(detail::kMaxJoints) + " joints", source_, ts_.line());
     }
@@ -289,7 +298,7 @@ class BvhReader {
     std::vector<std::string> jnames;
     std::vector<int> jparents;
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
-      if (nodes_[i].end_site && !options_.include_end_sites) continue;
+      if (!kept(nodes_[i])) continue;
       joint_of_[i] = static_cast<int>(jnames.size());
       jnames.push_back(nodes_[i].name);
       int p = nodes_[i].parent;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <unordered_map>
 
+#include "ban/convention.hpp"
 #include "ban/error.hpp"
 #include "ban/io/asf_amc.hpp"
 #include "ban/io/bvh.hpp"
@@ -209,6 +210,7 @@ Motion read_motion(const std::string& path, const LoadOptions& options) {
   } else if (ext == ".bvh") {
     BvhOptions bo;
     bo.include_end_sites = options.include_end_sites;
+    if (options.convention_end_sites) bo.end_sites = convention_end_sites();
     bo.unit = options.bvh_unit;
     motion = read_bvh(path, bo);
   } else if (ext == ".csv") {
@@ -241,6 +243,7 @@ std::string main_format(const Manifest& manifest) {
 
 Motion read_entry(const Manifest& manifest, const ManifestEntry& entry, Unit unit) {
   LoadOptions load;
+  load.convention_end_sites = false;
   load.fps = entry.fps;
   load.bvh_unit = entry.unit;
   load.unit = unit;

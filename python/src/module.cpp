@@ -37,9 +37,13 @@ struct Recovery {
   std::string mapping;
 };
 
-ban::Motion read_clip(const std::string& path, const std::optional<std::string>& asf,
-                      const std::optional<double>& fps) {
+ban::Motion read_clip(const std::string& path, const std::optional<std::string>& asf, const std::optional<double>& fps,
+                      const std::string& end_sites) {
   ban::io::LoadOptions options;
+  if (end_sites != "named" && end_sites != "all" && end_sites != "none")
+    throw ban::ArgumentError("end_sites must be 'named', 'all' or 'none', got '" + end_sites + "'", path);
+  options.include_end_sites = end_sites == "all";
+  options.convention_end_sites = end_sites == "named";
   if (asf) options.asf = *asf;
   if (fps) {
     if (!(*fps > 0.0) || !std::isfinite(*fps)) throw ban::ArgumentError("fps must be positive and finite", path);
@@ -196,8 +200,11 @@ PYBIND11_MODULE(_core, m) {
       },
       "The installed model sets with their cards (ban.models()).");
   m.def("read", &banpy::read_clip, py::arg("path"), py::arg("asf") = py::none(), py::arg("fps") = py::none(),
+        py::arg("end_sites") = "named",
         "Reads any clip libban reads, by extension: .amc (with asf, else <subject>.asf nearby), .bvh, .csv, "
-        ".c3d, .trc. fps: AMC's frame rate (default 120), or a CSV's when it has no '# fps=' line.");
+        ".c3d, .trc. fps: AMC's frame rate (default 120), or a CSV's when it has no '# fps=' line. end_sites "
+        "(BVH): 'named' keeps the End Sites a naming convention names where their offset is not zero (the "
+        "CMU BVH's tips, as joints '<parent>_end'), 'all' every End Site, 'none' none.");
   m.def("write", &banpy::write_clip, py::arg("motion"), py::arg("path"),
         "Writes by extension: .csv, .trc, .c3d (atomically: nothing is written on error).");
   m.def("recover", &banpy::recover, py::arg("motion"), py::arg("method") = "ensemble", py::arg("model") = py::none(),

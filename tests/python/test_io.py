@@ -37,6 +37,16 @@ def test_reads_bvh_c3d_and_trc(data_dir):
     assert np.isfinite(trc.positions[trc.observed]).all()
 
 
+def test_bvh_end_sites(data_dir):
+    path = str(data_dir / "cmu" / "bvh_samples" / "01_01.bvh")  # End Sites with real offsets
+    named = ban.read(path)
+    assert len(named.joints) == 38 and "LeftToeBase_end" in named.joints and "Head_end" in named.joints
+    assert len(ban.read(path, end_sites="none").joints) == 31
+    assert len(ban.read(path, end_sites="all").joints) == 38
+    with pytest.raises(ban.ArgumentError, match="end_sites must be"):
+        ban.read(path, end_sites="some")
+
+
 @pytest.mark.parametrize("ext", ["csv", "trc", "c3d"])
 def test_round_trip_keeps_values_and_gaps(cmu_clip, tmp_path, ext):
     damaged = damaged_cm(cmu_clip)

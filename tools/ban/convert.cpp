@@ -1,4 +1,5 @@
-// `ban convert FILE [--asf SKELETON.asf] [--units cm] [--fps N] [--nan-free] [--no-rewrite]
+// `ban convert FILE [--asf SKELETON.asf] [--units cm] [--fps N] [--end-sites named|all|none] [--nan-free]
+// [--no-rewrite]
 //  -o OUT.csv|OUT.trc|OUT.c3d`
 #include <fmt/core.h>
 
@@ -13,7 +14,7 @@ namespace {
 
 // The command's inputs, bound to the library's LoadOptions and WriteOptions (their defaults).
 struct ConvertArgs {
-  std::string file, units = "file", out;
+  std::string file, units = "file", out, end_sites = "named";
   io::LoadOptions load;
   io::WriteOptions write;
   bool nan_free = false, fresh = false;
@@ -21,6 +22,8 @@ struct ConvertArgs {
 
 void run_convert(ConvertArgs a) {
   a.load.unit = parse_unit(a.units);
+  a.load.include_end_sites = a.end_sites == "all";
+  a.load.convention_end_sites = a.end_sites == "named";
   const Motion m = io::read_motion(a.file, a.load);
   if (a.nan_free) a.write.trc_missing = io::TrcMissing::Refuse;
   if (a.fresh) a.write.rewrite_source = false;
@@ -39,6 +42,11 @@ void add_convert_command(CLI::App& app) {
   cmd->add_option("--asf", a->load.asf, "ASF skeleton for an AMC clip (default: <subject>.asf near the file)");
   cmd->add_option("--units", a->units, "output length unit: file, mm, cm, m, in")->capture_default_str();
   cmd->add_option("--fps", a->load.fps, "frame rate for formats that carry none (AMC; default 120)");
+  cmd->add_option("--end-sites", a->end_sites,
+                  "BVH End Sites as joints '<parent>_end': named (those a naming convention names, where the "
+                  "offset is not zero: the CMU BVH's tips), all, none")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"named", "all", "none"}));
   cmd->add_option("-o,--output", a->out, "file to write: .csv, .trc or .c3d")->required();
   cmd->add_flag("--nan-free", a->nan_free, "TRC output: refuse to write missing samples (for tools that fail on NaN)");
   cmd->add_flag("--no-rewrite", a->fresh,

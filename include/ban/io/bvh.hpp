@@ -7,6 +7,7 @@
 #include <functional>
 #include <istream>
 #include <string>
+#include <vector>
 
 #include "ban/error.hpp"
 #include "ban/motion.hpp"
@@ -15,6 +16,11 @@ namespace ban::io {
 
 struct BAN_API BvhOptions {
   bool include_end_sites = false;  // End Sites become joints named "<parent>_end"
+  // End Sites kept as joints when include_end_sites is false: those named here ("<parent>_end")
+  // whose OFFSET is not zero (a zero offset puts the End Site at its parent's point). read_motion
+  // passes the End Sites of the shipped naming conventions (ban::convention_end_sites(): the CMU
+  // BVH's toe, head, finger and thumb tips).
+  std::vector<std::string> end_sites;
   // BVH files do not state their unit; when set, positions are labelled with it.
   Unit unit = Unit::File;
   // More frame lines than `Frames:` declares (exporters write one too many, or junk follows):

@@ -57,11 +57,15 @@ BAN_API std::vector<std::string> manifest_files(const std::string& dir, const st
 BAN_API Manifest read_manifests(const std::string& dir, const std::vector<std::string>& specs);
 
 struct BAN_API LoadOptions {
-  std::string asf;             // skeleton for .amc; empty = look for <subject>.asf near the file
-  Unit unit = Unit::File;      // output unit; File keeps the file's own unit (converting needs its size)
-  double fps = 0.0;            // AMC (no frame rate): 0 = 120; CSV: fills in a missing '# fps='
-  Unit bvh_unit = Unit::File;  // the unit a .bvh file's numbers are in (BVH does not say); File = unknown
-  bool include_end_sites = false;
+  std::string asf;                 // skeleton for .amc; empty = look for <subject>.asf near the file
+  Unit unit = Unit::File;          // output unit; File keeps the file's own unit (converting needs its size)
+  double fps = 0.0;                // AMC (no frame rate): 0 = 120; CSV: fills in a missing '# fps='
+  Unit bvh_unit = Unit::File;      // the unit a .bvh file's numbers are in (BVH does not say); File = unknown
+  bool include_end_sites = false;  // every BVH End Site becomes a joint "<parent>_end"
+  // BVH: keep the End Sites a shipped naming convention names (ban::convention_end_sites(): the
+  // CMU BVH's toe, head, finger and thumb tips) where their OFFSET is not zero, so that a model
+  // gets those points (docs/formats.md). read_entry turns it off: a manifest's clips share a layout.
+  bool convention_end_sites = true;
 };
 
 // Dispatches on the extension: .amc, .bvh, .csv, .c3d, .trc (ArgumentError otherwise). .amc without
