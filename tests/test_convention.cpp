@@ -218,7 +218,7 @@ TEST_CASE(
   CHECK(at_model.method == "ensemble");
   CHECK(std::isfinite(at_model.expected_rmse));
   CHECK(at_model.expected_rmse > 0.0);
-  CHECK(at_model.weights.find("ban ") != std::string::npos);
+  CHECK(ban::weights_text(at_model).find("ban ") != std::string::npos);
   CHECK(at_none.method == "the classical ensemble");
   CHECK(std::isnan(at_none.expected_rmse));
   CHECK(at_none.weights.empty());

@@ -30,7 +30,7 @@ std::map<std::pair<std::size_t, std::size_t>, const EnsembleGap*> ensemble_gaps(
 void describe_weights(const EnsembleGap& g, const std::vector<std::string>& names, GapReportRow& row) {
   double expected = 0.0;
   for (std::size_t k = 0; k < g.weights.size() && k < names.size(); ++k) {
-    row.weights += fmt::format("{}{} {:.2f}", k ? ", " : "", names[k], g.weights[k]);
+    row.weights.emplace_back(names[k], g.weights[k]);
     if (k < g.expected_rmse.size() && g.weights[k] > 0.0) expected += g.weights[k] * g.expected_rmse[k];
   }
   row.expected_rmse = expected;
@@ -45,6 +45,13 @@ std::string csv_cell(const std::string& s) {
 
 }  // namespace
 
+std::string weights_text(const GapReportRow& row) {
+  std::string s;
+  for (std::size_t k = 0; k < row.weights.size(); ++k)
+    s += fmt::format("{}{} {:.2f}", k ? ", " : "", row.weights[k].first, row.weights[k].second);
+  return s;
+}
+
 std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fill,
                                      const std::vector<GapOutcome>& outcomes) {
   const std::vector<Gap> gaps = find_gaps(damaged);
@@ -56,6 +63,7 @@ std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fi
     const Gap& g = gaps[i];
     GapReportRow row;
     row.joint = damaged.skeleton.name(g.joint);
+    row.joint_index = g.joint;
     row.first = g.first;
     row.length = g.length;
     row.seconds = damaged.fps > 0.0 ? static_cast<double>(g.length) / damaged.fps : std::nan("");
@@ -65,7 +73,9 @@ std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fi
       row.method = fill.rest_method;  // a joint at no model point of a mapped clip
     } else if (row.filled) {
       row.method = fill.used;
-      if (auto it = by_gap.find({g.joint, g.first}); it != by_gap.end() && it->second->source == "static") {
+      auto it = by_gap.find({g.joint, g.first});
+      if (it != by_gap.end() && it->second->frames != g.length) it = by_gap.end();  // not this gap's report
+      if (it != by_gap.end() && it->second->source == "static") {
         row.method += ": static joint (linear)";
         row.expected_rmse = it->second->static_rms;
       } else if (it != by_gap.end()) {
@@ -94,7 +104,7 @@ void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damag
       nlohmann::json j{{"joint", r.joint},     {"first_frame", r.first}, {"frames", r.length},
                        {"seconds", r.seconds}, {"filled", r.filled},     {"method", r.method}};
       j["expected_rmse"] = std::isfinite(r.expected_rmse) ? nlohmann::json(r.expected_rmse) : nlohmann::json();
-      if (!r.weights.empty()) j["weights"] = r.weights;
+      if (!r.weights.empty()) j["weights"] = weights_text(r);
       gaps.push_back(std::move(j));
     }
     const nlohmann::json doc{{"clip", damaged.source},
@@ -109,7 +119,7 @@ void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damag
       text +=
           fmt::format("{},{},{},{},{},{},{},{}\n", csv_cell(r.joint), r.first, r.length, r.seconds, r.filled ? 1 : 0,
                       csv_cell(r.method), std::isfinite(r.expected_rmse) ? fmt::format("{}", r.expected_rmse) : "",
-                      csv_cell(r.weights));
+                      csv_cell(weights_text(r)));
     }
   }
   write_file_atomic(path, text);

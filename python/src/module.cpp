@@ -14,6 +14,7 @@
 
 #include "ban/error.hpp"
 #include "ban/fill/gap_policy.hpp"
+#include "ban/fill/gap_report.hpp"
 #include "ban/io/manifest.hpp"
 #include "ban/recover/model_pick.hpp"
 #include "ban/version.hpp"
@@ -71,33 +72,24 @@ double max_gap_of(const py::object& max_gap) {
   return v;
 }
 
-// The gap report: one dict per gap of `damaged`, in ban::find_gaps order.
-py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcome>& outcome, const MethodFill& fill) {
-  std::map<std::pair<std::size_t, std::size_t>, const GapWeights*> weights;
-  for (const GapWeights& w : fill.weights) weights[{w.joint, w.first}] = &w;
+// The gap report (ban::gap_report, what `ban recover --report` writes) as one dict per gap of
+// `damaged`, in ban::find_gaps order.
+py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcome>& outcome,
+                    const ban::MethodFill& fill) {
   py::list out;
-  for (const ban::GapOutcome& o : outcome) {
+  for (const ban::GapReportRow& row : ban::gap_report(damaged, fill, outcome)) {
     py::dict d;
-    d["joint"] = damaged.skeleton.name(o.gap.joint);
-    d["joint_index"] = o.gap.joint;
-    d["first"] = o.gap.first;
-    d["length"] = o.gap.length;
-    d["seconds"] = ban::gap_seconds(o.gap, damaged.fps);
-    d["filled"] = o.filled;
-    d["method"] = o.filled ? py::object(py::str(fill.used)) : py::none();
-    if (o.filled &&
-        std::find(fill.rest_joints.begin(), fill.rest_joints.end(), o.gap.joint) != fill.rest_joints.end()) {
-      d["method"] = fill.rest_method;  // a joint at no model point of a mapped clip
-      out.append(d);
-      continue;
-    }
-    const auto it = weights.find({o.gap.joint, o.gap.first});
-    const bool weighed = o.filled && it != weights.end() && it->second->frames == o.gap.length;
-    if (weighed && it->second->static_joint) {
-      d["method"] = fill.used + ": static joint (linear)";  // as in the --report file
-    } else if (weighed) {
+    d["joint"] = row.joint;
+    d["joint_index"] = row.joint_index;
+    d["first"] = row.first;
+    d["length"] = row.length;
+    d["seconds"] = row.seconds;
+    d["filled"] = row.filled;
+    d["method"] = row.filled ? py::object(py::str(row.method)) : py::none();
+    d["expected_rmse"] = std::isfinite(row.expected_rmse) ? py::object(py::float_(row.expected_rmse)) : py::none();
+    if (!row.weights.empty()) {
       py::dict w;
-      for (const auto& [name, value] : it->second->weights) w[py::str(name)] = value;
+      for (const auto& [name, value] : row.weights) w[py::str(name)] = value;
       d["weights"] = w;
     }
     out.append(d);
@@ -125,7 +117,7 @@ Recovery recover(const ban::Motion& damaged, const std::string& method, const st
   if (damaged.frames() == 0) throw ban::DataError("the clip has no frames", damaged.source);
   if (damaged.observed_count() == 0)
     throw ban::DataError("every sample is missing: nothing to recover from", damaged.source);
-  MethodFill fill;
+  ban::MethodFill fill;
   std::vector<ban::GapOutcome> outcome;
   {
     py::gil_scoped_release release;

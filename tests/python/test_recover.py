@@ -1,6 +1,7 @@
 """ban.recover: the same values as `ban recover`, the gap report, max_gap, the GIL, bad input;
 ban.corrupt and ban.score as the command computes them."""
 
+import json
 import subprocess
 import threading
 import time
@@ -82,6 +83,28 @@ def test_ensemble_reports_its_weights(damaged):
     assert len(weighted) == len(r.gaps)
     for g in weighted:
         assert sum(g["weights"].values()) == pytest.approx(1.0)
+        assert g["expected_rmse"] > 0
+
+
+@pytest.mark.parametrize("method", ["ensemble", "auto"])
+def test_gap_report_is_the_commands(cli, damaged, tmp_path, method):
+    """ban.Recovery.gaps holds what `ban recover --report` writes, row for row."""
+    src, out, report = tmp_path / "damaged.csv", tmp_path / "out.csv", tmp_path / "report.json"
+    ban.write(damaged, str(src))
+    run = subprocess.run([cli, "recover", str(src), "-o", str(out), "--method", method, "--report", str(report)],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    rows = json.loads(report.read_text())["gaps"]
+    gaps = ban.recover(ban.read(str(src)), method=method).gaps
+    assert len(rows) == len(gaps) > 0
+    for row, g in zip(rows, gaps):
+        assert (row["joint"], row["first_frame"], row["frames"]) == (g["joint"], g["first"], g["length"])
+        assert row["method"] == g["method"]
+        assert row["expected_rmse"] == pytest.approx(g["expected_rmse"], rel=1e-12)
+        text = ", ".join(f"{k} {v:.2f}" for k, v in g["weights"].items())
+        assert row["weights"] == text
+    if method == "auto":  # each gap names the member that filled it, as the command does
+        assert all(g["method"].startswith("auto: ") for g in gaps)
 
 
 def test_max_gap_leaves_long_gaps_open(clip):

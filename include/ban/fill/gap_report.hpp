@@ -6,6 +6,7 @@
 
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ban/fill/gap_policy.hpp"
@@ -14,19 +15,25 @@
 namespace ban {
 
 struct BAN_API GapReportRow {
-  std::string joint;       // the joint or marker
-  std::size_t first = 0;   // first missing frame (0-based)
-  std::size_t length = 0;  // frames
-  double seconds = 0.0;    // length / fps
-  bool filled = true;      // false: longer than the maximum gap, left missing
-  std::string method;      // what filled it ("ensemble", "ban", "spline", "auto: rigid-body", ...; empty when open)
+  std::string joint;            // the joint or marker
+  std::size_t joint_index = 0;  // its index in the damaged clip
+  std::size_t first = 0;        // first missing frame (0-based)
+  std::size_t length = 0;       // frames
+  double seconds = 0.0;         // length / fps
+  bool filled = true;           // false: longer than the maximum gap, left missing
+  std::string method;  // what filled it ("ensemble", "ban", "spline", "auto: rigid-body", ...; empty when open)
   // The ensemble's expected RMSE of this gap (the members' expected errors at this gap length,
   // from their probes and priors, weighted by their weights), in the clip's units; NaN for other
   // methods, for an open gap, or a joint of a mapped clip at no model point (MethodFill::rest_joints,
   // whose method is then MethodFill::rest_method).
   double expected_rmse = std::numeric_limits<double>::quiet_NaN();
-  std::string weights;  // ensemble: "ban 0.21, lstm 0.30, ..."; empty otherwise
+  // Ensemble: each member's weight for this gap (they sum to 1), in member order; empty otherwise
+  // (a static joint's gap, other methods, an open gap, a joint at no model point).
+  std::vector<std::pair<std::string, double>> weights;
 };
+
+// The weights as the report files write them: "ban 0.21, lstm 0.30, ..." ("" when none).
+BAN_API std::string weights_text(const GapReportRow& row);
 
 // One row per gap of `damaged`, in find_gaps order. `outcomes` says which stayed filled (empty =
 // every gap was filled); `fill` is what fill_with returned.
