@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "ban/error.hpp"
 #include "ban/fill/bone_constraint.hpp"
@@ -99,6 +100,33 @@ TEST_CASE("a pair whose observed length varies is no rigid bone and is not const
   for (std::size_t f = 30; f < 45; ++f)
     for (int k = 0; k < 3; ++k) moved_by_stretchy |= filled.at(f, 1, k) != strict.at(f, 1, k);
   CHECK(moved_by_stretchy);  // the stretching pair changed the result only when counted as a bone
+}
+
+TEST_CASE("the per-gap rule moves only samples whose expected error exceeds the pair's spread") {
+  ban::Motion truth = arm(120);
+  for (std::size_t f = 0; f < 120; ++f)  // the hand's bone is nearly rigid: 25 +- 0.5
+    for (int k = 0; k < 3; ++k)
+      truth.at(f, 2, k) += 0.02 * std::sin(0.7 * static_cast<double>(f)) * (truth.at(f, 2, k) - truth.at(f, 1, k));
+  ban::Motion damaged = truth;
+  for (std::size_t f = 20; f < 40; ++f) hide(damaged, f, 2);  // a gap expected to be good
+  for (std::size_t f = 70; f < 90; ++f) hide(damaged, f, 2);  // a gap expected to be poor
+  const ban::Motion plain = ban::LinearFiller().fill(damaged);
+  std::vector<double> expected(damaged.observed.size(), std::nan(""));
+  for (std::size_t f = 20; f < 40; ++f) expected[f * 3 + 2] = 0.1;
+  for (std::size_t f = 70; f < 90; ++f) expected[f * 3 + 2] = 10.0;
+  ban::BoneConstraintOptions rule;
+  rule.min_error_over_spread = 2.0;  // the bone's spread is about 0.35: moves above 0.7
+  ban::Motion out = plain;
+  (void)ban::constrain_bone_lengths(damaged, out, rule, &expected);
+  for (std::size_t f = 20; f < 40; ++f)
+    for (int k = 0; k < 3; ++k) CHECK(out.at(f, 2, k) == plain.at(f, 2, k));
+  for (std::size_t f = 70; f < 90; ++f) CHECK(length(out, f, 1, 2) == Approx(25.0).margin(0.5));
+  bool moved = false;
+  for (std::size_t f = 70; f < 90; ++f) moved |= out.at(f, 2, 0) != plain.at(f, 2, 0);
+  CHECK(moved);
+  // The rule needs an expected error per sample; a filler has none.
+  CHECK_THROWS_AS(ban::constrain_bone_lengths(damaged, out, rule), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::BoneConstraintFiller(std::make_shared<ban::LinearFiller>(), rule), ban::ArgumentError);
 }
 
 TEST_CASE("the bone constraint refuses bad options and shapes") {

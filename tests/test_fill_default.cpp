@@ -10,6 +10,7 @@
 #include "ban/fill/method.hpp"
 #include "ban/fill/sr_l1.hpp"
 #include "ban/io/manifest.hpp"
+#include "ban/marker_tree.hpp"
 #include "ban/masking.hpp"
 
 #include "support/fill_expect.hpp"
@@ -85,6 +86,39 @@ TEST_CASE("a clip the model does not fit gets the classical ensemble, not an err
   CHECK(filler.classical().options().consensus_factor == 0.0);
   CHECK(m.members()[2].prior_metres_per_second_squared > 0.0);  // LRMC's fitted curve
   CHECK(filler.classical().members()[2].prior_metres_per_second_squared == 0.0);
+  // The marker ensemble's bone step: the clip's own steadiest pairs, held where a gap's expected
+  // error exceeds 4x the pair's spread (the joint ensembles hold the skeleton's bones everywhere).
+  CHECK(m.options().constrain_bones);
+  CHECK(m.options().bones_from_marker_tree);
+  CHECK(m.options().bones.min_error_over_spread == 4.0);
+  CHECK(filler.classical().options().bones.min_error_over_spread == 0.0);
+  ban::EnsembleOptions off = m.options();
+  off.constrain_bones = false;
+  const ban::EnsembleFiller without(m.members(), off);
+  const ban::Motion held = m.fill(markers), free = without.fill(markers);
+  require_contract(markers, held);
+  // These "markers" are ASF joints, so the tree's pairs are the skeleton's rigid bones: held, the
+  // filled pairs' lengths are the true ones; without the step, the weighted mean's are not.
+  const ban::Skeleton tree = ban::rigid_marker_tree({&markers});
+  auto length_error = [&](const ban::Motion& out) {
+    double sum = 0.0;
+    for (const auto& [p, c] : tree.bones()) {
+      const auto a = static_cast<std::size_t>(p), b = static_cast<std::size_t>(c);
+      for (std::size_t f = 0; f < truth.frames(); ++f) {
+        if (markers.is_observed(f, a) && markers.is_observed(f, b)) continue;
+        double lt = 0.0, lo = 0.0;
+        for (int k = 0; k < 3; ++k) {
+          lt += std::pow(truth.at(f, b, k) - truth.at(f, a, k), 2);
+          lo += std::pow(out.at(f, b, k) - out.at(f, a, k), 2);
+        }
+        sum += std::abs(std::sqrt(lo) - std::sqrt(lt));
+      }
+    }
+    return sum;
+  };
+  REQUIRE(!tree.bones().empty());
+  INFO("pair length error held " << length_error(held) << ", free " << length_error(free));
+  CHECK(length_error(held) < 0.5 * length_error(free));
 }
 
 TEST_CASE("the default fill names a missing model file") {

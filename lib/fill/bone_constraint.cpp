@@ -30,47 +30,63 @@ double relative_spread(const std::vector<double>& lengths, double median) {
   return std::sqrt(m2 / static_cast<double>(lengths.size() - 1)) / median;
 }
 
+struct BoneTarget {
+  double length = std::nan("");  // NaN: not constrained
+  double spread = 0.0;           // standard deviation of the observed length (clip units)
+};
+
 // Median observed length per bone (NaN where observed in fewer than min_frames frames, or where
-// the length varies by more than max_relative_spread: not a rigid bone).
-std::vector<double> target_lengths(const Motion& damaged, std::size_t min_frames, double max_relative_spread) {
-  std::vector<double> out;
+// the length varies by more than max_relative_spread: not a rigid bone), and its spread.
+std::vector<BoneTarget> target_lengths(const Motion& damaged, std::size_t min_frames, double max_relative_spread) {
+  std::vector<BoneTarget> out;
   for (const auto& [p, c] : damaged.skeleton.bones()) {
     std::vector<double> lengths;
     for (std::size_t f = 0; f < damaged.frames(); ++f) {
       const auto a = static_cast<std::size_t>(p), b = static_cast<std::size_t>(c);
       if (damaged.is_observed(f, a) && damaged.is_observed(f, b)) lengths.push_back(distance(damaged, f, a, b));
     }
-    if (lengths.size() < std::max<std::size_t>(min_frames, 1)) {
-      out.push_back(std::nan(""));
-      continue;
-    }
+    out.emplace_back();
+    if (lengths.size() < std::max<std::size_t>(min_frames, 1)) continue;
     std::vector<double> sorted = lengths;
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
     const double median = sorted[sorted.size() / 2];
-    out.push_back(relative_spread(lengths, median) > max_relative_spread ? std::nan("") : median);
+    const double spread = relative_spread(lengths, median);
+    if (spread > max_relative_spread) continue;
+    out.back() = {median, spread * median};
   }
   return out;
 }
 
 }  // namespace
 
-std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled, const BoneConstraintOptions& o) {
+std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled, const BoneConstraintOptions& o,
+                                   const std::vector<double>* expected) {
   if (filled.frames() != damaged.frames() || filled.joints() != damaged.joints()) {
     throw ArgumentError("bone constraint: the filled clip has another shape", damaged.source);
   }
-  const std::vector<double> target = target_lengths(damaged, o.min_frames, o.max_relative_spread);
+  const std::size_t J = damaged.joints();
+  const bool per_gap = o.min_error_over_spread > 0.0;
+  if (per_gap && (!expected || expected->size() != damaged.frames() * J))
+    throw ArgumentError("bone constraint: the per-gap rule needs an expected error per sample", damaged.source);
+  const std::vector<BoneTarget> target = target_lengths(damaged, o.min_frames, o.max_relative_spread);
   const auto& bones = damaged.skeleton.bones();
+  // Whether the sample (f, j) of a bone with this spread may move.
+  auto movable = [&](std::size_t f, std::size_t j, double spread) {
+    if (damaged.is_observed(f, j)) return false;
+    return !per_gap || (*expected)[f * J + j] > o.min_error_over_spread * spread;
+  };
   std::size_t corrections = 0;
   for (std::size_t f = 0; f < damaged.frames(); ++f) {
     for (std::size_t it = 0; it < o.iterations; ++it) {
       for (std::size_t b = 0; b < bones.size(); ++b) {
         const auto p = static_cast<std::size_t>(bones[b].first), c = static_cast<std::size_t>(bones[b].second);
-        const bool mp = !damaged.is_observed(f, p), mc = !damaged.is_observed(f, c);
-        if ((!mp && !mc) || std::isnan(target[b])) continue;
+        if (std::isnan(target[b].length)) continue;
+        const bool mp = movable(f, p, target[b].spread), mc = movable(f, c, target[b].spread);
+        if (!mp && !mc) continue;
         const double d = distance(filled, f, p, c);
         if (!(d > 1e-12)) continue;
         // Move the filled end(s) along the bone so its length becomes the target.
-        const double excess = o.stiffness * (d - target[b]) / d;
+        const double excess = o.stiffness * (d - target[b].length) / d;
         const double share_p = mp && mc ? 0.5 : (mp ? 1.0 : 0.0), share_c = 1.0 - share_p;
         for (int k = 0; k < 3; ++k) {
           const double v = filled.at(f, c, k) - filled.at(f, p, k);
@@ -89,6 +105,8 @@ BoneConstraintFiller::BoneConstraintFiller(std::shared_ptr<const GapFiller> inne
   BAN_CHECK(inner_, ArgumentError, "bone constraint: no filler");
   BAN_CHECK(options_.stiffness > 0.0 && options_.stiffness <= 1.0, ArgumentError,
             "bone constraint: stiffness must be in (0, 1], got {}", options_.stiffness);
+  BAN_CHECK(options_.min_error_over_spread == 0.0, ArgumentError,
+            "bone constraint: a filler has no expected errors for the per-gap rule (min_error_over_spread)");
 }
 
 Motion BoneConstraintFiller::fill(const Motion& damaged) const {

@@ -124,9 +124,13 @@ EnsembleOptions marker_ensemble_options(const DefaultFillOptions& options) {
   o.consensus_factor = options.marker_consensus_factor;
   o.own_probe_power = options.marker_own_probe_power;
   // A marker set's "bones" are its steadiest marker pairs (ban/marker_tree.hpp), whose lengths
-  // still vary by up to 15 mm: held at their median they moved 0.1 s fills of the held-out OpenCap
-  // trials from 0.3 to 3.3 mm (docs/markers.md), so the bone step is off for markers.
-  o.constrain_bones = false;
+  // still vary by up to 15 mm: held at their median everywhere they moved 0.1 s fills of the
+  // held-out OpenCap trials from 0.3 to 3.3 mm, so they are held only in gaps expected to err by
+  // more than marker_bone_error_over_spread times the pair's spread (docs/markers.md).
+  o.constrain_bones = options.marker_bone_error_over_spread > 0.0;
+  o.bones_from_marker_tree = true;
+  o.bones.min_error_over_spread = options.marker_bone_error_over_spread;
+  o.bones.max_relative_spread = 0.2;  // the tree already keeps pairs within 15 mm (MarkerTreeOptions)
   return o;
 }
 

@@ -13,6 +13,7 @@
 #include "ban/fill/gap_policy.hpp"
 #include "ban/fill/interpolate.hpp"
 #include "ban/fill/rigid_body.hpp"
+#include "ban/marker_tree.hpp"
 #include "../util/check.hpp"
 
 namespace ban {
@@ -439,6 +440,15 @@ void copy_gap(const Interval& gap, const Motion& from, Motion& out) {
   }
 }
 
+// The gap's expected error (its members' expected errors, weighted by their weights) into the
+// gap's samples of `expected` (frames x joints).
+void set_expected(const Interval& gap, const EnsembleGap& g, std::size_t joints, std::vector<double>& expected) {
+  double e = 0.0;
+  for (std::size_t k = 0; k < g.weights.size() && k < g.expected_rmse.size(); ++k)
+    if (g.weights[k] > 0.0) e += g.weights[k] * g.expected_rmse[k];
+  for (std::size_t f = gap.first; f < gap.first + gap.length; ++f) expected[f * joints + gap.joint] = e;
+}
+
 }  // namespace ensemble_detail
 
 using namespace ensemble_detail;
@@ -702,6 +712,20 @@ EnsembleFiller::Evidence EnsembleFiller::score_probes(const Motion& damaged, con
   return ev;
 }
 
+void EnsembleFiller::constrain_bones(const Motion& damaged, const std::vector<double>& expected, Motion& out) const {
+  if (!damaged.skeleton.bones().empty() || !options_.bones_from_marker_tree) {
+    (void)constrain_bone_lengths(damaged, out, options_.bones, &expected);
+    return;
+  }
+  Motion tree = damaged;  // the clip with its steadiest marker pairs as bones
+  tree.skeleton = rigid_marker_tree({&damaged});
+  Motion filled = std::move(out);
+  filled.skeleton = tree.skeleton;
+  (void)constrain_bone_lengths(tree, filled, options_.bones, &expected);
+  filled.skeleton = damaged.skeleton;
+  out = std::move(filled);
+}
+
 Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,
                             std::vector<double>* member_seconds) const {
   damaged.validate();
@@ -722,6 +746,7 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
       std::any_of(gaps.begin(), gaps.end(), [&](const Interval& g) { return std::isfinite(still[g.joint]); });
   const Motion linear = any_still ? LinearFiller().fill(damaged) : Motion{};  // a static joint's gaps
   Motion out = damaged;
+  std::vector<double> expected(damaged.observed.size(), std::nan(""));  // per filled sample, clip units
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     if (std::isfinite(still[gaps[i].joint])) {
       copy_gap(gaps[i], linear, out);
@@ -744,9 +769,10 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
     }
     g.weights = blend_gap(
         g, used, bad, [&](const std::vector<double>& e) { return weigh(e, metres, g.source); }, out);
+    set_expected(gaps[i], g, damaged.joints(), expected);
     if (report) report->push_back(std::move(g));
   }
-  if (options_.constrain_bones) (void)constrain_bone_lengths(damaged, out, options_.bones);
+  if (options_.constrain_bones) constrain_bones(damaged, expected, out);
   for (double v : out.positions) {
     if (!std::isfinite(v)) throw InternalError("ensemble produced a non-finite value", damaged.source);
   }

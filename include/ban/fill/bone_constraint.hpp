@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ban/fill/gap_filler.hpp"
 
@@ -26,6 +27,11 @@ struct BAN_API BoneConstraintOptions {
   double max_relative_spread = 0.05;
   // Each sweep moves a filled end this share of the way to the target length (1 = all the way).
   double stiffness = 1.0;
+  // Per-gap rule, for pairs that are only nearly rigid (a marker set's steadiest pairs vary by
+  // millimetres): a filled end moves only where its expected error (constrain_bone_lengths'
+  // `expected`, clip units) exceeds this many times the pair's own spread (the standard deviation
+  // of its observed length). 0 = every filled end moves (the joint default: ASF bones vary by 0).
+  double min_error_over_spread = 0.0;
 };
 
 class BAN_API BoneConstraintFiller : public GapFiller {
@@ -41,8 +47,11 @@ class BAN_API BoneConstraintFiller : public GapFiller {
 };
 
 // The constraint alone: `filled` is `damaged` after some fill (same shape); moves the samples
-// missing in `damaged`. Returns the number of (frame, bone) corrections made.
+// missing in `damaged`. `expected` (frames x joints, clip units; may be null) is each filled
+// sample's expected error, for options.min_error_over_spread (a sample without one, NaN, does not
+// move under that rule). Returns the number of (frame, bone) corrections made.
 BAN_API std::size_t constrain_bone_lengths(const Motion& damaged, Motion& filled,
-                                           const BoneConstraintOptions& options = {});
+                                           const BoneConstraintOptions& options = {},
+                                           const std::vector<double>* expected = nullptr);
 
 }  // namespace ban

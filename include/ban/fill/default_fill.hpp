@@ -56,11 +56,18 @@ struct BAN_API DefaultFillOptions {
   // over the six protocols 69.1 mm at 2 (inverse squares), 66.5 at 4, 66.0 at 6. The joint model
   // sets keep 2 (4 on the CMU val split: 8.46 -> 8.48 cm).
   double marker_own_probe_power = 6.0;
+  // The same ensembles' bone step: the clip's own steadiest marker pairs (rigid_marker_tree) held
+  // at their median length, but only in gaps whose expected error exceeds this many times the
+  // pair's spread (BoneConstraintOptions::min_error_over_spread; 0 = no bone step for markers).
+  // Default 4, chosen on the fit trials (pooled sum 65.8 -> 65.3 mm; 1 and 2: 65.6 and 65.8, 8:
+  // 65.6); held out it lowered the OpenCap 2 s and random rows 59.2 -> 56.3 and 24.6 -> 21.8 mm
+  // (docs/markers.md, "Session 15").
+  double marker_bone_error_over_spread = 4.0;
 };
 
 // `options.ensemble` with the marker ensembles' consensus check (marker_consensus_factor), their
-// weight exponent (marker_own_probe_power) and
-// without the bone-length step (a marker set's steadiest pairs are not bones; docs/markers.md).
+// weight exponent (marker_own_probe_power) and their bone step (marker_bone_error_over_spread:
+// the marker tree's pairs, held only where a gap's expected error exceeds their spread).
 BAN_API EnsembleOptions marker_ensemble_options(const DefaultFillOptions& options);
 
 // Which priors the classical ensemble's members get: Markers, fitted on OpenCap marker trials

@@ -107,6 +107,10 @@ struct BAN_API EnsembleOptions {
   // (ban/fill/bone_constraint.hpp). Off = the weighted mean as it is.
   bool constrain_bones = false;
   BoneConstraintOptions bones;
+  // A clip without bones (a marker set) gets them for the bone step from its own steadiest marker
+  // pairs (ban::rigid_marker_tree of the clip), each filled sample carrying its gap's expected
+  // error for bones.min_error_over_spread. false: such a clip has no bone step.
+  bool bones_from_marker_tree = false;
   // Members fill at the same time on up to this many threads (0 = one per core; 1 = one after
   // the other), the costliest (EnsembleMember::cost) first. The result does not depend on it.
   std::size_t threads = 0;
@@ -200,6 +204,8 @@ class BAN_API EnsembleFiller : public GapFiller {
   struct Evidence;
   Fills fill_members(const Motion& damaged, const ensemble_detail::ProbePlan& plan) const;
   Evidence score_probes(const Motion& damaged, const ensemble_detail::ProbePlan& plan, const Fills& fills) const;
+  // The bone step on `out` (options_.bones; a clip without bones: bones_from_marker_tree).
+  void constrain_bones(const Motion& damaged, const std::vector<double>& expected, Motion& out) const;
   std::pair<ProbeScore, std::string> evidence(const Interval& gap, const ProbeScore& own, const ProbeScore& borrowed,
                                               const ProbePool& joint, const ProbePool& clip) const;
   // A gap's expected error per member (probes shrunk towards priors) and its weights.
