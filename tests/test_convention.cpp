@@ -57,22 +57,19 @@ TEST_CASE("a convention file's optional joints and alternative rows; malformed r
   CHECK(c.optional == std::vector<std::string>{"Toe_end"});
   REQUIRE(c.to_cmu31.size() == 4);
   CHECK(c.to_cmu31[1].joint == "Toe_end");  // file order: the End Site first, the stand-in after it
-  write("Hips\troot\tsame\nToe\tltoes\tnear\toptionel\n");
-  try {
-    ban::read_convention(path);
-    FAIL("no error");
-  } catch (const ban::ParseError& e) {
-    CHECK(e.line() == 4);
-    CHECK(std::string(e.what()).find("'optional'") != std::string::npos);
-  }
-  write("Hips\troot\tsame\nToe\tltoes\tnear\nToe\tltoes\tsame\n");
-  try {
-    ban::read_convention(path);
-    FAIL("no error");
-  } catch (const ban::ParseError& e) {
-    CHECK(e.line() == 5);
-    CHECK(std::string(e.what()).find("given twice") != std::string::npos);
-  }
+  // A malformed file: a ParseError at the row's line (two header lines first), saying what is wrong.
+  auto refused = [&](const std::string& rows, std::size_t line, const std::string& what) {
+    write(rows);
+    try {
+      ban::read_convention(path);
+      FAIL("no error");
+    } catch (const ban::ParseError& e) {
+      CHECK(e.line() == line);
+      CHECK(std::string(e.what()).find(what) != std::string::npos);
+    }
+  };
+  refused("Hips\troot\tsame\nToe\tltoes\tnear\toptionel\n", 4, "'optional'");
+  refused("Hips\troot\tsame\nToe\tltoes\tnear\nToe\tltoes\tsame\n", 5, "given twice");
   const std::vector<std::string> ends = ban::convention_end_sites();
   for (const char* tip : {"LeftToeBase_end", "Head_end", "LThumb_end", "LFingers_end", "LeftToe_end"})
     CHECK(std::count(ends.begin(), ends.end(), tip) == 1);
