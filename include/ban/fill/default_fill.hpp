@@ -59,8 +59,8 @@ struct BAN_API DefaultFillOptions {
   // The same ensembles' bone step: the clip's own steadiest marker pairs (rigid_marker_tree) held
   // at their median length, but only in gaps whose expected error exceeds this many times the
   // pair's spread (BoneConstraintOptions::min_error_over_spread; 0 = no bone step for markers).
-  // Default 4, chosen on the fit trials (pooled sum 65.8 -> 65.3 mm; 1 and 2: 65.6 and 65.8, 8:
-  // 65.6); held out it lowered the OpenCap 2 s and random rows 59.2 -> 56.3 and 24.6 -> 21.8 mm
+  // Default 4, chosen on the fit trials (pooled sum 65.95 -> 65.47 mm; 1, 2 and 8: 65.60, 65.84,
+  // 65.76); held out it lowered the OpenCap 2 s and random rows 59.2 -> 56.3 and 24.6 -> 21.8 mm
   // (docs/markers.md, "Session 15").
   double marker_bone_error_over_spread = 4.0;
 };
