@@ -1,7 +1,8 @@
-// libFuzzer harness: BVH files, with and without End Sites as joints (all, or those named as the
-// seed corpus and the CMU conventions name them), and with and without a strict frame count (chosen by the input's length, so a given input always takes the same
-// path). Any input must parse or raise a ban::Error; a parsed clip must have finite positions of
-// the right size; at most one warning, naming the file and a line.
+// libFuzzer harness: BVH files, with and without End Sites as joints (all, or those named as
+// the seed corpus and the CMU conventions name them), and with and without a strict frame count
+// (chosen by the input's length, so a given input always takes the same path). Any input must
+// parse or raise a ban::Error; a parsed clip must have finite positions of the right size; at
+// most one warning, naming the file and a line.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
