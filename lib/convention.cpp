@@ -173,7 +173,8 @@ NamingConvention read_convention(const std::string& path) {
   c.path = path;
   c.name = fs::path(path).stem().string();
   const std::vector<std::string> lines = read_lines(path);
-  std::set<std::string> required, optional;
+  std::set<std::string> required;
+  std::vector<std::string> order;  // the joints in file order, each once
   std::set<std::pair<std::string, std::string>> rows;
   for (std::size_t n = 0; n < lines.size(); ++n) {
     const std::string& line = lines[n];
@@ -186,7 +187,8 @@ NamingConvention read_convention(const std::string& path) {
     const bool is_optional = cells.size() == 4;
     if (is_optional && cells[3] != "optional")
       throw ParseError("fourth column must be 'optional' or absent, got '" + cells[3] + "'", path, n + 1);
-    (is_optional ? optional : required).insert(cells[0]);
+    if (!is_optional) required.insert(cells[0]);
+    if (std::find(order.begin(), order.end(), cells[0]) == order.end()) order.push_back(cells[0]);
     if (cells[1] == "-") {
       if (cells[2] != "-") throw ParseError("a joint with no CMU-31 point takes '-' in the third column", path, n + 1);
       continue;
@@ -197,13 +199,7 @@ NamingConvention read_convention(const std::string& path) {
       throw ParseError("the row " + cells[0] + " -> " + cells[1] + " is given twice", path, n + 1);
     c.to_cmu31.push_back({cells[0], cells[1], cells[2] == "same"});
   }
-  std::set<std::string> listed;
-  for (std::size_t n = 0; n < lines.size(); ++n) {  // joints in file order, each once
-    if (lines[n].empty() || lines[n][0] == '#') continue;
-    const std::string j = split_tabs(lines[n])[0];
-    if (!listed.insert(j).second) continue;
-    (required.count(j) ? c.joints : c.optional).push_back(j);
-  }
+  for (const std::string& j : order) (required.count(j) ? c.joints : c.optional).push_back(j);
   if (c.joints.empty()) throw ParseError("no joints", path);
   return c;
 }

@@ -440,12 +440,9 @@ void copy_gap(const Interval& gap, const Motion& from, Motion& out) {
   }
 }
 
-// The gap's expected error (its members' expected errors, weighted by their weights) into the
-// gap's samples of `expected` (frames x joints).
+// The gap's expected error (EnsembleGap::expected) into the gap's samples of `expected` (frames x joints).
 void set_expected(const Interval& gap, const EnsembleGap& g, std::size_t joints, std::vector<double>& expected) {
-  double e = 0.0;
-  for (std::size_t k = 0; k < g.weights.size() && k < g.expected_rmse.size(); ++k)
-    if (g.weights[k] > 0.0) e += g.weights[k] * g.expected_rmse[k];
+  const double e = g.expected();
   for (std::size_t f = gap.first; f < gap.first + gap.length; ++f) expected[f * joints + gap.joint] = e;
 }
 
@@ -717,13 +714,9 @@ void EnsembleFiller::constrain_bones(const Motion& damaged, const std::vector<do
     (void)constrain_bone_lengths(damaged, out, options_.bones, &expected);
     return;
   }
-  Motion tree = damaged;  // the clip with its steadiest marker pairs as bones
+  Motion tree = damaged;  // the clip with its steadiest marker pairs as bones (only `damaged` gives them)
   tree.skeleton = rigid_marker_tree({&damaged});
-  Motion filled = std::move(out);
-  filled.skeleton = tree.skeleton;
-  (void)constrain_bone_lengths(tree, filled, options_.bones, &expected);
-  filled.skeleton = damaged.skeleton;
-  out = std::move(filled);
+  (void)constrain_bone_lengths(tree, out, options_.bones, &expected);
 }
 
 Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,
@@ -746,7 +739,8 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
       std::any_of(gaps.begin(), gaps.end(), [&](const Interval& g) { return std::isfinite(still[g.joint]); });
   const Motion linear = any_still ? LinearFiller().fill(damaged) : Motion{};  // a static joint's gaps
   Motion out = damaged;
-  std::vector<double> expected(damaged.observed.size(), std::nan(""));  // per filled sample, clip units
+  std::vector<double> expected;  // per filled sample, clip units: for the bone step's per-gap rule
+  if (options_.constrain_bones) expected.assign(damaged.observed.size(), std::nan(""));
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     if (std::isfinite(still[gaps[i].joint])) {
       copy_gap(gaps[i], linear, out);
@@ -769,7 +763,7 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
     }
     g.weights = blend_gap(
         g, used, bad, [&](const std::vector<double>& e) { return weigh(e, metres, g.source); }, out);
-    set_expected(gaps[i], g, damaged.joints(), expected);
+    if (!expected.empty()) set_expected(gaps[i], g, damaged.joints(), expected);
     if (report) report->push_back(std::move(g));
   }
   if (options_.constrain_bones) constrain_bones(damaged, expected, out);

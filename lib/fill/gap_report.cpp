@@ -28,12 +28,9 @@ std::map<std::pair<std::size_t, std::size_t>, const EnsembleGap*> ensemble_gaps(
 }
 
 void describe_weights(const EnsembleGap& g, const std::vector<std::string>& names, GapReportRow& row) {
-  double expected = 0.0;
-  for (std::size_t k = 0; k < g.weights.size() && k < names.size(); ++k) {
+  for (std::size_t k = 0; k < g.weights.size() && k < names.size(); ++k)
     row.weights.emplace_back(names[k], g.weights[k]);
-    if (k < g.expected_rmse.size() && g.weights[k] > 0.0) expected += g.weights[k] * g.expected_rmse[k];
-  }
-  row.expected_rmse = expected;
+  row.expected_rmse = g.expected();
 }
 
 std::string csv_cell(const std::string& s) {

@@ -158,6 +158,13 @@ struct BAN_API EnsembleGap {
   // Source "static": the RMS distance of the joint's observed positions from their mean (clip
   // units), the gap's expected error; NaN otherwise.
   double static_rms = std::numeric_limits<double>::quiet_NaN();
+  // The gap's expected RMSE (clip units): its members' expected errors weighted by their weights.
+  double expected() const noexcept {
+    double e = 0.0;
+    for (std::size_t k = 0; k < weights.size() && k < expected_rmse.size(); ++k)
+      if (weights[k] > 0.0) e += weights[k] * expected_rmse[k];
+    return e;
+  }
   // The member with the largest weight (under pick_best, the one that filled the gap).
   std::size_t top_member() const noexcept {
     std::size_t best = 0;
