@@ -10,10 +10,12 @@ damage of the C3D and TRC files in $BAN_DATA_DIR/markers, pooled RMSE per protoc
             the classical members' priors on (scripts/fit_priors.py)
         --set=heldout: every dynamic trial of the OpenCap subjects held out of the marker model's
             training (C and F: scripts/marker_split.py) and the CMU 41-marker files, one table each
-        --model=DIR: a folder holding a marker model (ban-<tag>.pt, from scripts/train_markers.sh).
-            Adds the columns `ban` (the model alone) and `classical` (the default fill without
-            it), and the default (`ensemble`) and `auto` run with it installed (BAN_MODEL_PATH=DIR),
-            so they use it on the files whose markers it knows.
+        --model=DIR: a folder holding a marker model (ban-<tag>.pt, from scripts/train_markers.sh;
+            the shipped one is models/markers). Adds the columns `ban` (the model alone) and
+            `classical` (the default fill without any model: `ban recover --no-model`), and the
+            default (`ensemble`) and `auto` run with DIR on BAN_MODEL_PATH too. The shipped
+            models/markers is searched first, so a candidate of the same tag (opencap51) is
+            measured by the `ban` column only, unless it replaces the shipped file.
         --redo: rerun these methods even where OUT_DIR/files has their rows (after a change to them)
         --protocols: only these of the protocols below (a quick look; the tables show only them)
         --methods: only these methods (default: the set's columns above)
@@ -74,7 +76,7 @@ def recover_command(method, model_dir):
     env = dict(os.environ)
     env.pop("BAN_MODEL_PATH", None)
     if method == "classical":
-        return ["--method", "ensemble"], env
+        return ["--method", "ensemble", "--no-model"], env
     if method == "ban":
         model = sorted(Path(model_dir).glob("ban-*.pt"))[0]
         return ["--method", "ban", "--model", str(model)], env

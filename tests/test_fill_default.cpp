@@ -266,3 +266,31 @@ TEST_CASE("a model set whose card asks for them gets SR-L1, PCA and LRMC over th
   CHECK(more.size() == plain.size() + 3);
   for (const char* n : {"sr-l1", "sr-l1-clip", "pca", "lrmc"}) CHECK(std::count(more.begin(), more.end(), n) == 1);
 }
+
+TEST_CASE("an OpenCap trial gets the shipped marker model by itself; use_models false keeps the classical members") {
+  const ban::Motion truth =
+      ban::io::read_motion(ban::test::data_dir() + "/markers/opencap51/subjA_AddBio_Expert1/walking1.trc");
+  const ban::Motion damaged =
+      ban::apply_mask(truth, ban::make_mask(ban::parse_mask_protocol("long-gap:0.5"), truth, 4));
+  const ban::MethodFill with = ban::fill_with(damaged, ban::MethodSpec{});
+  require_contract(damaged, with.motion);
+  CHECK(with.used == "ensemble");
+  CHECK_THAT(with.model, Catch::Contains("opencap51"));
+  CHECK(std::count(with.member_names.begin(), with.member_names.end(), "ban") == 1);
+  ban::MethodSpec spec;
+  spec.use_models = false;
+  const ban::MethodFill without = ban::fill_with(damaged, spec);
+  require_contract(damaged, without.motion);
+  CHECK(without.used == "the classical ensemble");
+  CHECK_THAT(without.model, Catch::Contains("no model"));
+  CHECK(std::count(without.member_names.begin(), without.member_names.end(), "ban") == 0);
+  CHECK(without.motion.positions == ban::classical_ensemble_for(damaged, {})->fill(damaged).positions);
+  CHECK(without.motion.positions != with.motion.positions);
+  spec.method = ban::FillMethod::Auto;
+  CHECK(ban::fill_with(damaged, spec).used == "auto (classical)");
+  spec.method = ban::FillMethod::Ban;  // a network needs a model
+  CHECK_THROWS_AS(ban::fill_with(damaged, spec), ban::ArgumentError);
+  spec.method = ban::FillMethod::Ensemble;
+  spec.recover.model_path = ban::Recoverer::default_model_path();
+  CHECK_THROWS_AS(ban::fill_with(damaged, spec), ban::ArgumentError);
+}

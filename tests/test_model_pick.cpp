@@ -100,10 +100,10 @@ TEST_CASE("pick_model: same joints first, then the naming convention, else none 
   CHECK(pick.model->tag == "cmu31");
 }
 
-TEST_CASE("pick_model: OpenCap trials get the marker model from its folder, in either marker order") {
-  // Shipped in models/markers/, outside the folders searched by default (it does not beat the
-  // classical ensemble: docs/markers.md); BAN_MODEL_PATH or --model brings it in.
-  const std::vector<ban::InstalledModel> shipped = ban::installed_models({ban::test::source_dir() + "/models/markers"});
+TEST_CASE("pick_model: OpenCap trials get the shipped marker model, in either marker order") {
+  // Shipped in models/markers/, one of the folders searched by default.
+  const std::vector<ban::InstalledModel> shipped = ban::installed_models();
+  CHECK(std::count_if(shipped.begin(), shipped.end(), [](const auto& m) { return m.tag == "opencap51"; }) == 1);
   const std::string root = ban::test::data_dir() + "/markers/opencap51/";
   const ban::Motion a = ban::io::read_motion(root + "subjA_AddBio_Expert1/walking1.trc");
   const ban::Motion b = ban::io::read_motion(root + "subjB_nimble_Subject4/walking1.trc");

@@ -39,6 +39,10 @@ void check_spec(const MethodSpec& spec) {
   if (!spec.recover.model_path.empty() && !network && !ensemble) {
     throw ArgumentError(std::string("method '") + to_string(spec.method) + "' takes no model file");
   }
+  if (!spec.use_models && (network || !spec.recover.model_path.empty())) {
+    throw ArgumentError(std::string("no model (use_models false) does not go with ") +
+                        (network ? std::string("the network method ") + to_string(spec.method) : "a model file"));
+  }
 }
 
 // The map of a clip onto the model when its names are not the model's and it can be mapped
@@ -163,6 +167,10 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
   const Motion named = rename_joints(damaged, spec.recover.joint_map);
   MethodFill out;
   std::optional<InstalledModel> model;
+  if (!spec.use_models) {
+    out.model = "no model: the classical members only (asked for)";
+    return fill_classical_ensemble(named, damaged, o, std::move(out));
+  }
   if (spec.recover.model_path.empty()) {  // --model overrides the pick
     ModelPick pick = pick_model(named, installed_models());
     out.model = pick.message;
@@ -205,7 +213,7 @@ std::optional<InstalledModel> dictionary_set(const Motion& clip) {
 // skeleton) gets its own complete frames as the dictionary.
 Motion fill_sr_l1(const Motion& damaged, const MethodSpec& spec) {
   Motion named = rename_joints(damaged, spec.recover.joint_map);
-  const std::optional<InstalledModel> set = dictionary_set(named);
+  const std::optional<InstalledModel> set = spec.use_models ? dictionary_set(named) : std::nullopt;
   if (!set) return SrL1Filler().fill(damaged);
   if (named.skeleton.bones().empty()) named.skeleton = set->skeleton;
   SrL1Options sr;

@@ -21,8 +21,12 @@ namespace {
 std::vector<std::string> default_dirs() {
   std::vector<std::string> dirs;
   if (const std::string lib = detail::library_dir(); !lib.empty()) {
-    dirs.push_back((fs::path(lib) / BAN_DATA_RELATIVE / "models").lexically_normal().string());
-    dirs.push_back((fs::path(lib) / ".." / "share" / "ban" / "models").lexically_normal().string());
+    // The shipped joint models, then the shipped marker models (models/markers).
+    for (const fs::path& root :
+         {fs::path(lib) / BAN_DATA_RELATIVE / "models", fs::path(lib) / ".." / "share" / "ban" / "models"}) {
+      dirs.push_back(root.lexically_normal().string());
+      dirs.push_back((root / "markers").lexically_normal().string());
+    }
   }
   if (const char* env = std::getenv("BAN_MODEL_PATH"); env && *env) {
     std::string list = env;

@@ -19,6 +19,7 @@ ban::MethodFill fill_with(const ban::Motion& damaged, const MethodOptions& optio
   spec.recover.allow_unmatched_joints = options.allow_unmatched_joints;
   if (options.blend_seconds >= 0.0) spec.recover.boundary_blend_seconds = options.blend_seconds;
   if (!options.up.empty()) spec.up = ban::parse_up_axis(options.up);
+  spec.use_models = options.use_models;
   return ban::fill_with(damaged, spec);
 }
 

@@ -21,6 +21,7 @@ struct MethodOptions {
   bool allow_unmatched_joints = false;           // ban / lstm / fcnn only
   double blend_seconds = -1.0;                   // < 0: RecoverOptions' default
   std::string up;                                // "+z", "y", ...; empty = as the clip states it (MethodSpec::up)
+  bool use_models = true;                        // false: no installed model (MethodSpec::use_models)
 };
 
 // The method names, in the CLI's order.

@@ -36,6 +36,7 @@ struct Recovery {
   py::list gaps;      // one dict per gap of the damaged clip
   std::string method;
   std::string mapping;
+  std::string model;
 };
 
 ban::Motion read_clip(const std::string& path, const std::optional<std::string>& asf, const std::optional<double>& fps,
@@ -100,8 +101,9 @@ py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcom
 Recovery recover(const ban::Motion& damaged, const std::string& method, const std::optional<std::string>& model,
                  const py::object& max_gap, const std::map<std::string, std::string>& joint_map,
                  bool allow_unmatched_joints, const std::optional<double>& blend_seconds,
-                 const std::optional<std::string>& up) {
+                 const std::optional<std::string>& up, bool use_models) {
   MethodOptions options;
+  options.use_models = use_models;
   if (up) options.up = *up;
   options.method = method;
   if (model) options.model = *model;
@@ -132,6 +134,7 @@ Recovery recover(const ban::Motion& damaged, const std::string& method, const st
   r.filled = bool_array(filled, damaged.frames(), damaged.joints());
   r.method = fill.used;
   r.mapping = fill.mapping;
+  r.model = fill.model;
   r.motion = py::cast(std::move(fill.motion));
   return r;
 }
@@ -159,6 +162,9 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("mapping", &Recovery::mapping,
                     "for a clip whose joints are not the model's: its naming convention and which joints went "
                     "through the model, or why it could not be mapped ('' when the names are the model's)")
+      .def_readonly("model", &Recovery::model,
+                    "the installed model set picked for the clip and why, or why none fits ('' when a model "
+                    "file was given or the method uses none)")
       .def("__repr__", [](const Recovery& r) {
         std::size_t filled = 0;
         for (const auto& g : r.gaps) filled += g["filled"].cast<bool>();
@@ -202,8 +208,11 @@ PYBIND11_MODULE(_core, m) {
   m.def("recover", &banpy::recover, py::arg("motion"), py::arg("method") = "ensemble", py::arg("model") = py::none(),
         py::arg("max_gap") = py::none(), py::kw_only(), py::arg("joint_map") = std::map<std::string, std::string>{},
         py::arg("allow_unmatched_joints") = false, py::arg("blend_seconds") = py::none(), py::arg("up") = py::none(),
+        py::arg("use_models") = true,
         "Fills the gaps of `motion` with `method` (one of ban.methods; the default is the ensemble, as "
         "`ban recover`). max_gap: seconds; longer gaps stay missing and are reported as left open. up: the clip's "
         "up axis ('+z', 'y', ...; default: as the file states it, else +y for a known skeleton, else detected). "
+        "use_models=False: no installed model (`ban recover --no-model`): ensemble and auto use their classical "
+        "members only. "
         "The GIL is released while filling.");
 }

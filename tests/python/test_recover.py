@@ -56,6 +56,25 @@ def test_recover_matches_the_command_on_markers_with_real_gaps(cli, data_dir, tm
     assert diff <= 1e-9
 
 
+def test_an_opencap_trial_gets_the_marker_model_unless_told_not_to(cli, data_dir, tmp_path):
+    """The shipped marker model (models/markers) is picked by itself; use_models=False is --no-model."""
+    trc = data_dir / "markers" / "opencap51" / "subjA_AddBio_Expert1" / "walking1.trc"
+    damaged = ban.corrupt(ban.read(str(trc)), "long-gap:0.5", seed=4)
+    src, out = tmp_path / "damaged.csv", tmp_path / "classical.csv"
+    ban.write(damaged, str(src))
+    with_model = ban.recover(ban.read(str(src)))
+    assert with_model.method == "ensemble" and "opencap51" in with_model.model
+    run = subprocess.run([cli, "recover", str(src), "--no-model", "-o", str(out)], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert "no model, as asked" in run.stdout
+    without = ban.recover(ban.read(str(src)), use_models=False)
+    assert without.method == "the classical ensemble"
+    assert np.abs(without.motion.positions - ban.read(str(out)).positions).max() <= 1e-9
+    assert np.abs(without.motion.positions - with_model.motion.positions).max() > 0
+    with pytest.raises(ban.ArgumentError, match="network method ban"):
+        ban.recover(damaged, method="ban", use_models=False)
+
+
 def test_recovery_report(damaged):
     r = ban.recover(damaged, method="linear")
     assert r.method == "linear"

@@ -20,11 +20,15 @@ grep -q "^model: *cmu31 (ban-cmu31.pt)" "$work/info.txt" || { cat "$work/info.tx
 for method in spline linear sr-l1 pca lrmc; do
   "$BAN_CLI" recover "$work/damaged.csv" --method "$method" -o "$work/$method.csv" >/dev/null
 done
+# --no-model: the default's classical members, with no network to load (a CMU clip the shipped model fits).
+"$BAN_CLI" recover "$work/damaged.csv" --no-model -o "$work/classical.csv" >"$work/classical.txt"
+grep -q "with the classical ensemble (no model, as asked" "$work/classical.txt" || { cat "$work/classical.txt"; exit 1; }
 "$BAN_CLI" models >"$work/models.txt"  # to a file: grep -q stops reading early (SIGPIPE under pipefail)
 grep -q "^ban-cmu31.pt" "$work/models.txt"
 grep -q "licence:   CMU" "$work/models.txt"
 grep -q "^ban-bn22.pt" "$work/models.txt"
 grep -q "licence:   CC BY-NC 4.0" "$work/models.txt"
+grep -q "^markers/ban-opencap51.pt" "$work/models.txt"  # the marker model
 "$BAN_CLI" score "$work/clip.csv" "$work/spline.csv" --mask "$work/damaged.csv" | grep -q -i rmse
 if "$BAN_CLI" recover "$work/damaged.csv" --method ban -o "$work/ban.csv" 2>"$work/err"; then
   echo "recover --method ban ran without its backend"; exit 1

@@ -60,7 +60,8 @@ std::string pick_summary(const MethodFill& r) {
 }
 
 // " (...)" after the method's name in the report line.
-std::string detail(const MethodFill& r, FillMethod method) {
+std::string detail(const MethodFill& r, const MethodSpec& spec) {
+  const FillMethod method = spec.method;
   if (r.network) {
     const RecoveryStats& st = *r.network;
     std::string d = fmt::format(" ({} windows, {:.2f} s, {:.0f} frames/s)", st.windows, st.seconds,
@@ -75,6 +76,7 @@ std::string detail(const MethodFill& r, FillMethod method) {
   if (method != FillMethod::Ensemble && method != FillMethod::Auto) return {};
   const std::string summary = r.picked ? pick_summary(r) : weight_summary(r);
   if (r.used == "ensemble" || r.used == "auto") return " (" + summary + ")";
+  if (!spec.use_models) return " (no model, as asked: " + summary + ")";
   return " (the clip's joints are not the model's, so no network: " + summary + ")";
 }
 
@@ -108,6 +110,7 @@ void print_open(const Motion& damaged, const std::vector<GapOutcome>& outcomes) 
 struct RecoverArgs {
   std::string in, out, method = to_string(MethodSpec{}.method), joint_map, asf, report, mask_out, up;
   double fps = 0.0, max_gap = 0.0;
+  bool no_model = false;
   std::vector<std::string> only, exclude;
   MethodSpec spec;
 };
@@ -115,6 +118,7 @@ struct RecoverArgs {
 // a.spec with --method and --up parsed (an ArgumentError naming the flag for a bad value).
 MethodSpec parsed_spec(const RecoverArgs& a) {
   MethodSpec spec = a.spec;
+  spec.use_models = !a.no_model;
   try {
     spec.method = parse_fill_method(a.method);
   } catch (const ArgumentError& e) {
@@ -152,8 +156,8 @@ void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI:
   r.motion.source = damaged.source;   // a C3D source is rewritten (header, analog data, observed samples kept)
   io::write_motion(r.motion, a.out);  // by the extension of `out`: .csv, .trc or .c3d
   const std::size_t filled = r.motion.observed_count() - damaged.observed_count();  // missing, unless left open
-  fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", a.in, filled, total, r.used,
-             detail(r, spec.method), a.out);
+  fmt::print("{}: filled {} of {} joint samples with {}{}; wrote {}\n", a.in, filled, total, r.used, detail(r, spec),
+             a.out);
   if (!r.model.empty()) fmt::print("model: {}\n", r.model);
   if (!r.mapping.empty()) fmt::print("joints: {}\n", r.mapping);
   if (!r.up.empty()) fmt::print("up axis: {}\n", r.up);
@@ -193,6 +197,9 @@ void add_recover_command(CLI::App& app) {
   cmd->add_option("--joint-map", a->joint_map, "file of 'clip_joint model_joint' lines to rename joints");
   cmd->add_flag("--allow-unmatched-joints", a->spec.recover.allow_unmatched_joints,
                 "interpolate clip joints the model does not know instead of failing");
+  cmd->add_flag("--no-model", a->no_model,
+                "use no installed model: ensemble and auto fill with their classical members only (LibTorch is not "
+                "loaded), sr-l1 over the clip's own frames");
   cmd->add_option("--asf", a->asf, "ASF skeleton when DAMAGED is an AMC file");
   cmd->add_option("--up", a->up,
                   "the clip's up axis (+x, -x, +y, -y, +z, -z); default: as the file states it (C3D POINT:Y_SCREEN, "

@@ -54,6 +54,11 @@ struct BAN_API MethodSpec {
   // turned to Y-up and back (exactly: observed values are untouched); other methods do not
   // depend on it.
   UpAxis up = UpAxis::Unknown;
+  // false: no installed model set is used (`ban recover --no-model`): the ensemble and auto fill
+  // with their classical members only, as for a clip no model fits, and LibTorch never loads;
+  // SR-L1 takes the clip's own complete frames as its dictionary. ArgumentError with a network
+  // method or a model file.
+  bool use_models = true;
 };
 
 struct BAN_API MethodFill {
