@@ -9,8 +9,9 @@
 #
 # Budget (minutes, one core, as shipped): LSTM 55 + 25 + 15 at lr 1e-3, 3e-4, 1e-4; BAN fine-tuned
 # from its base run's weights (models/training/ban-cmu31-base.pt, trained on the same split without
-# the extra takes: docs/model-card.md) for 45 + 30 + 35 + 75 at 3e-4, 1e-4, 1e-4, 1e-4, with the
-# LSTM's augmentation. About 4.7 h of training in all, then 20 min of evaluation, on a 2-core machine.
+# the extra takes: docs/model-card.md) for 45 + 30 + 35 + 75 + 60 at 3e-4, 1e-4, 1e-4, 1e-4, 3e-5,
+# with the LSTM's augmentation. About 5.7 h of training in all, then 20 min of evaluation, on a
+# 2-core machine.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 work=${1:?usage: reproduce_heldout.sh WORK_DIR}
@@ -33,6 +34,7 @@ stage "$banm" 1 3e-4 45 --init "$root/models/training/ban-cmu31-base.pt" "${aug[
 stage "$banm" 2 1e-4 30 "${aug[@]}"
 stage "$banm" 3 1e-4 35 "${aug[@]}"
 stage "$banm" 4 1e-4 75 "${aug[@]}"
+stage "$banm" 5 3e-5 60 "${aug[@]}"
 [[ -e "$work/sr-l1-cmu31.json" ]] || "$ban" dictionary --data "$work/split/test" --out "$work/sr-l1-cmu31.json"
 mkdir -p "$work/baselines"
 cp "$lstm" "$work/baselines/lstm-cmu31.pt"
