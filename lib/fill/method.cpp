@@ -40,7 +40,7 @@ void check_spec(const MethodSpec& spec) {
     throw ArgumentError(std::string("method '") + to_string(spec.method) + "' takes no model file");
   }
   if (!spec.use_models && (network || !spec.recover.model_path.empty())) {
-    throw ArgumentError(std::string("no model (use_models false) does not go with ") +
+    throw ArgumentError(std::string("no model (--no-model, use_models = false) does not go with ") +
                         (network ? std::string("the network method ") + to_string(spec.method) : "a model file"));
   }
 }
