@@ -137,12 +137,14 @@ install(TARGETS ban_torch ban EXPORT banTorchTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/ban DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-# The Bandai Namco model set inherits its data's CC BY-NC 4.0 licence (non-commercial; docs/model-card.md):
-# -DBAN_INSTALL_NONCOMMERCIAL_MODELS=OFF leaves it out of the installed tree.
-option(BAN_INSTALL_NONCOMMERCIAL_MODELS "install the non-commercial (CC BY-NC) Bandai Namco model set" ON)
+# The Bandai Namco model set inherits its data's CC BY-NC 4.0 licence (non-commercial), and the OpenCap
+# marker model was trained on data published without a licence (research and testing; docs/model-card.md):
+# -DBAN_INSTALL_NONCOMMERCIAL_MODELS=OFF leaves both out of the installed tree.
+option(BAN_INSTALL_NONCOMMERCIAL_MODELS
+  "install the models not cleared for commercial use (Bandai Namco CC BY-NC, OpenCap research-only)" ON)
 set(ban_model_excludes)
 if(NOT BAN_INSTALL_NONCOMMERCIAL_MODELS)
-  set(ban_model_excludes REGEX "-bn22[.]" EXCLUDE)
+  set(ban_model_excludes REGEX "-(bn22|opencap51)[.]" EXCLUDE)
 endif()
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ban/models FILES_MATCHING PATTERN "*.pt" PATTERN "sr-l1-*.json"
   PATTERN "*.tsv" PATTERN "*.card.json" ${ban_model_excludes})
