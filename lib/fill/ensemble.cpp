@@ -710,13 +710,14 @@ EnsembleFiller::Evidence EnsembleFiller::score_probes(const Motion& damaged, con
 }
 
 void EnsembleFiller::constrain_bones(const Motion& damaged, const std::vector<double>& expected, Motion& out) const {
+  const std::vector<double>* per_sample = expected.empty() ? nullptr : &expected;
   if (!damaged.skeleton.bones().empty() || !options_.bones_from_marker_tree) {
-    (void)constrain_bone_lengths(damaged, out, options_.bones, &expected);
+    (void)constrain_bone_lengths(damaged, out, options_.bones, per_sample);
     return;
   }
   Motion tree = damaged;  // the clip with its steadiest marker pairs as bones (only `damaged` gives them)
   tree.skeleton = rigid_marker_tree({&damaged});
-  (void)constrain_bone_lengths(tree, out, options_.bones, &expected);
+  (void)constrain_bone_lengths(tree, out, options_.bones, per_sample);
 }
 
 Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* report,
@@ -739,8 +740,9 @@ Motion EnsembleFiller::fill(const Motion& damaged, std::vector<EnsembleGap>* rep
       std::any_of(gaps.begin(), gaps.end(), [&](const Interval& g) { return std::isfinite(still[g.joint]); });
   const Motion linear = any_still ? LinearFiller().fill(damaged) : Motion{};  // a static joint's gaps
   Motion out = damaged;
-  std::vector<double> expected;  // per filled sample, clip units: for the bone step's per-gap rule
-  if (options_.constrain_bones) expected.assign(damaged.observed.size(), std::nan(""));
+  std::vector<double> expected;  // per filled sample, clip units: only the bone step's per-gap rule reads it
+  if (options_.constrain_bones && options_.bones.min_error_over_spread > 0.0)
+    expected.assign(damaged.observed.size(), std::nan(""));
   for (std::size_t i = 0; i < gaps.size(); ++i) {
     if (std::isfinite(still[gaps[i].joint])) {
       copy_gap(gaps[i], linear, out);

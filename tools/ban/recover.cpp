@@ -110,7 +110,6 @@ void print_open(const Motion& damaged, const std::vector<GapOutcome>& outcomes) 
 struct RecoverArgs {
   std::string in, out, method = to_string(MethodSpec{}.method), joint_map, asf, report, mask_out, up;
   double fps = 0.0, max_gap = 0.0;
-  bool no_model = false;
   std::vector<std::string> only, exclude;
   MethodSpec spec;
 };
@@ -118,7 +117,6 @@ struct RecoverArgs {
 // a.spec with --method and --up parsed (an ArgumentError naming the flag for a bad value).
 MethodSpec parsed_spec(const RecoverArgs& a) {
   MethodSpec spec = a.spec;
-  spec.use_models = !a.no_model;
   try {
     spec.method = parse_fill_method(a.method);
   } catch (const ArgumentError& e) {
@@ -197,9 +195,10 @@ void add_recover_command(CLI::App& app) {
   cmd->add_option("--joint-map", a->joint_map, "file of 'clip_joint model_joint' lines to rename joints");
   cmd->add_flag("--allow-unmatched-joints", a->spec.recover.allow_unmatched_joints,
                 "interpolate clip joints the model does not know instead of failing");
-  cmd->add_flag("--no-model", a->no_model,
-                "use no installed model: ensemble and auto fill with their classical members only (LibTorch is not "
-                "loaded), sr-l1 over the clip's own frames");
+  cmd->add_flag_callback(
+      "--no-model", [a] { a->spec.use_models = false; },
+      "use no installed model: ensemble and auto fill with their classical members only (LibTorch is not "
+      "loaded), sr-l1 over the clip's own frames");
   cmd->add_option("--asf", a->asf, "ASF skeleton when DAMAGED is an AMC file");
   cmd->add_option("--up", a->up,
                   "the clip's up axis (+x, -x, +y, -y, +z, -z); default: as the file states it (C3D POINT:Y_SCREEN, "

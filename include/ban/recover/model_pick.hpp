@@ -50,8 +50,8 @@ BAN_API std::string model_tag(const std::string& path);
 
 // The model sets in `dirs` (each a models folder, searched in order; a tag found twice keeps the
 // first); no dirs = the shipped folder (share/ban/models next to libban_core) and its markers/
-// subfolder (the marker models), then every folder of $BAN_MODEL_PATH (':'-separated). A missing folder is skipped; an
-// unreadable model file is a CheckpointError or IoError naming it.
+// subfolder (the marker models), then every folder of $BAN_MODEL_PATH (':'-separated). A missing
+// folder is skipped; an unreadable model file is a CheckpointError or IoError naming it.
 BAN_API std::vector<InstalledModel> installed_models(const std::vector<std::string>& dirs = {});
 
 struct BAN_API ModelPick {
