@@ -18,7 +18,7 @@ target_link_libraries(ban_cli PRIVATE ban::core fmt::fmt CLI11::CLI11 nlohmann_j
 install(TARGETS ban_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 add_library(ban_torch_commands MODULE ${BAN_TOOL_TORCH_SOURCES}
-  "${BAN_TOOL_DIR}/common.cpp" "${BAN_TOOL_DIR}/torch_commands.cpp")
+  "${BAN_TOOL_DIR}/common.cpp" "${BAN_TOOL_DIR}/torch_commands.cpp" "${BAN_TOOL_DIR}/huge_pages.cpp")
 set_target_properties(ban_torch_commands PROPERTIES
   OUTPUT_NAME ban-torch-commands
   PREFIX ""

@@ -9,6 +9,7 @@
 #include "ban/error.hpp"
 #include "ban/version.hpp"
 #include "commands.hpp"
+#include "huge_pages.hpp"
 #include "torch_commands.hpp"
 
 namespace {
@@ -41,6 +42,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  ban::cli::reexec_with_huge_pages(argv);
   try {
     return run(argc, argv);
   } catch (const ban::Error& e) {

@@ -14,6 +14,7 @@
 #include "ban/runtime.hpp"
 #include "ban/version.hpp"
 #include "../commands.hpp"
+#include "../huge_pages.hpp"
 #include "../torch_commands.hpp"
 
 namespace ban::cli {
@@ -81,6 +82,7 @@ void add_doctor_command(CLI::App& app) {
                info.blas_threads < 0 ? std::string("(not reported)") : std::to_string(info.blas_threads));
     fmt::print("torch threads:       {} intra-op, {} inter-op\n", info.torch_threads, info.torch_interop_threads);
     fmt::print("thread policy:       {}\n", info.policy);
+    fmt::print("heap huge pages:     {}\n", huge_pages_status());
     const bool reference = info.blas_library.find("/blas/") != std::string::npos;
     const bool pthread = info.blas_library.find("openblas-pthread") != std::string::npos;
     if (reference) {
