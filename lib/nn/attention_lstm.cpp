@@ -290,20 +290,24 @@ void lstm_pointwise_backward(const scalar_t* gates, const scalar_t* tanh_c, cons
   }
 }
 
+// Without keep_steps (inference) gates, tanh_c, q2 and eq hold one step ([1, ...]), overwritten
+// by the next: only the backward pass reads them later, and at 4H gates per direction they were
+// most of the memory of a batch (about 4 MB per 128-frame window, all of it page-faulted in).
 struct Recurrence {
   Tensor rows;    // [S+1, D, B, M + 2H]  row k = [m~_k, h_{k-1}, c_{k-1}]
-  Tensor gates;   // [S, D, B, G]         activated i, f, g, o
-  Tensor tanh_c;  // [S, D, B, H]         tanh(c_k), reused by the backward pass
-  Tensor q2;      // [S, D, B, A]         2 W [h_{k-1}; c_{k-1}]
-  Tensor eq;      // [S, D, B, A]         exp(-q2)
+  Tensor gates;   // [S or 1, D, B, G]    activated i, f, g, o
+  Tensor tanh_c;  // [S or 1, D, B, H]    tanh(c_k), reused by the backward pass
+  Tensor q2;      // [S or 1, D, B, A]    2 W [h_{k-1}; c_{k-1}]
+  Tensor eq;      // [S or 1, D, B, A]    exp(-q2)
   Tensor ek;      // [D, B, T, A]         exp(-keys2)
   Tensor exact;   // [D, B] bool          rows with |keys2| > kExpLimit
   Tensor alpha;   // [S, D, B, T]
 };
 
 Recurrence run_recurrence(const Tensor& memory, const Tensor& keys2, const Tensor& current, const Tensor& w_rows_t,
-                          const Tensor& w_query2_t, const Tensor& v2, bool learned) {
+                          const Tensor& w_query2_t, const Tensor& v2, bool learned, bool keep_steps) {
   const int64_t S = current.size(0), D = current.size(1), B = current.size(2), G = current.size(3);
+  const int64_t kept = keep_steps ? S : 1;
   const int64_t H = G / 4;
   const int64_t M = learned ? memory.size(2) : 0;
   const int64_t T = learned ? memory.size(1) : 0, A = learned ? keys2.size(3) : 0;
@@ -311,21 +315,22 @@ Recurrence run_recurrence(const Tensor& memory, const Tensor& keys2, const Tenso
   const auto opts = current.options();
   Recurrence r;
   r.rows = torch::zeros({S + 1, D, B, W}, opts);
-  r.gates = torch::empty({S, D, B, G}, opts);
-  r.tanh_c = torch::empty({S, D, B, H}, opts);
+  r.gates = torch::empty({kept, D, B, G}, opts);
+  r.tanh_c = torch::empty({kept, D, B, H}, opts);
   if (learned) {
     r.alpha = torch::empty({S, D, B, T}, opts);
-    r.q2 = torch::empty({S, D, B, A}, opts);
-    r.eq = torch::empty({S, D, B, A}, opts);
+    r.q2 = torch::empty({kept, D, B, A}, opts);
+    r.eq = torch::empty({kept, D, B, A}, opts);
     r.ek = torch::exp(-keys2);
     const double limit = opts.dtype() == torch::kFloat ? kExpLimit<float> : kExpLimit<double>;
     r.exact = keys2.abs().amax({2, 3}).gt(limit).contiguous();
   }
   for (int64_t k = 0; k < S; ++k) {
     const Tensor row = r.rows[k];
-    Tensor g = r.gates[k];
+    const int64_t slot = keep_steps ? k : 0;
+    Tensor g = r.gates[slot];
     if (learned) {
-      Tensor q = r.q2[k], eq = r.eq[k];
+      Tensor q = r.q2[slot], eq = r.eq[slot];
       at::bmm_out(q, row.narrow(2, M, 2 * H), w_query2_t);
       at::neg_out(eq, q).exp_();
       Tensor alpha = r.alpha[k];
@@ -357,7 +362,7 @@ Recurrence run_recurrence(const Tensor& memory, const Tensor& keys2, const Tenso
     Tensor h_new = next.narrow(2, M, H), c_new = next.narrow(2, M + H, H);
     at::mul_out(c_new, g.narrow(2, H, H), c);
     c_new.addcmul_(g.narrow(2, 0, H), g.narrow(2, 2 * H, H));
-    Tensor tc = r.tanh_c[k];
+    Tensor tc = r.tanh_c[slot];
     at::tanh_out(tc, c_new);
     at::mul_out(h_new, tc, g.narrow(2, 3 * H, H));
   }
@@ -369,7 +374,7 @@ class FusedAttentionLSTM : public torch::autograd::Function<FusedAttentionLSTM> 
   // Returns {h per step [S, D, B, H], alpha per step [S, D, B, T] (empty without attention)}.
   static variable_list forward(AutogradContext* ctx, Tensor memory, Tensor keys2, Tensor current, Tensor w_rows_t,
                                Tensor w_query2_t, Tensor v2, bool learned) {
-    Recurrence r = run_recurrence(memory, keys2, current, w_rows_t, w_query2_t, v2, learned);
+    Recurrence r = run_recurrence(memory, keys2, current, w_rows_t, w_query2_t, v2, learned, /*keep_steps=*/true);
     const int64_t H = w_rows_t.size(2) / 4;
     const int64_t M = learned ? memory.size(2) : 0;
     Tensor h_steps = r.rows.slice(0, 1).narrow(3, M, H).contiguous();
@@ -686,7 +691,7 @@ AttentionLSTMOutput BidirectionalAttentionLSTMImpl::forward(const Tensor& memory
     torch::NoGradGuard no_grad;
     Recurrence r =
         run_recurrence(memory, keys2, current, w_rows_t.contiguous(), learned ? w_query2_t.contiguous() : Tensor(),
-                       learned ? v2.contiguous() : Tensor(), learned);
+                       learned ? v2.contiguous() : Tensor(), learned, /*keep_steps=*/false);
     h_steps = r.rows.slice(0, 1).narrow(3, M, H);
     alpha_steps = r.alpha;
   }
