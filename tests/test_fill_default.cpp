@@ -62,6 +62,21 @@ TEST_CASE("the default fill beats interpolation on a held-out clip and reports e
   CHECK(ours < spline);
 }
 
+TEST_CASE("the default fill gives the same bytes on one thread and on two, where idle threads run network batches") {
+  // One window per batch, so the thread that runs out of members first takes some of BAN's
+  // batches (lib/util/work_sharing.hpp); who ran which batch must not show in the result.
+  const ban::Motion truth = held_out_clip();
+  const ban::Motion damaged = ban::apply_mask(truth, ban::make_mask(ban::parse_mask_protocol("random:0.4"), truth, 3));
+  ban::DefaultFillOptions options;
+  options.ban.batch_size = 1;
+  options.ensemble.threads = 1;
+  const ban::Motion serial = ban::DefaultFiller(options).fill(damaged);
+  options.ensemble.threads = 2;
+  const ban::DefaultFiller parallel(options);
+  for (int run = 0; run < 3; ++run) CHECK(parallel.fill(damaged).positions == serial.positions);
+  require_contract(damaged, serial);
+}
+
 TEST_CASE("a clip the model does not fit gets the classical ensemble, not an error") {
   ban::Motion truth = held_out_clip();
   std::vector<std::string> names = truth.skeleton.names();

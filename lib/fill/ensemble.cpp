@@ -632,7 +632,9 @@ std::vector<double> EnsembleFiller::weigh(const std::vector<double>& expected, d
 }
 
 // Every member's fill of the probed copy, of the borrowed-probe copy (when there is one) and of
-// the clip itself (unless single_pass), costliest members first, on options_.threads threads.
+// the clip itself (unless single_pass), costliest members first, on options_.threads threads;
+// a thread with no member left lends itself to a member that shares its work (the network's
+// batches of windows: lib/util/work_sharing.hpp).
 EnsembleFiller::Fills EnsembleFiller::fill_members(const Motion& damaged, const ProbePlan& plan) const {
   const std::size_t K = members_.size();
   auto any = [](const std::vector<std::vector<Interval>>& lists) {
@@ -650,14 +652,17 @@ EnsembleFiller::Fills EnsembleFiller::fill_members(const Motion& damaged, const 
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return members_[a].cost > members_[b].cost; });
-  detail::parallel_for(K, options_.threads, [&](std::size_t i) {
-    const std::size_t k = order[i];
-    const auto started = std::chrono::steady_clock::now();
-    if (any_probe) out.probed[k] = checked_fill(members_[k], probed, damaged);
-    if (any_borrowed) out.borrowed[k] = checked_fill(members_[k], borrowed, damaged);
-    if (!out.clip.empty()) out.clip[k] = checked_fill(members_[k], damaged, damaged);
-    out.seconds[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  });
+  detail::parallel_for(
+      K, options_.threads,
+      [&](std::size_t i) {
+        const std::size_t k = order[i];
+        const auto started = std::chrono::steady_clock::now();
+        if (any_probe) out.probed[k] = checked_fill(members_[k], probed, damaged);
+        if (any_borrowed) out.borrowed[k] = checked_fill(members_[k], borrowed, damaged);
+        if (!out.clip.empty()) out.clip[k] = checked_fill(members_[k], damaged, damaged);
+        out.seconds[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      },
+      /*lend=*/true);  // a thread out of members helps the network member with its windows
   return out;
 }
 

@@ -3,12 +3,14 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <atomic>
 
 #include "ban/preprocess.hpp"
 #include "ban/motion_tensor.hpp"
 #include "ban/recover/backend.hpp"
 #include "ban/runtime.hpp"
 #include "ban/train/checkpoint.hpp"
+#include "../util/work_sharing.hpp"
 
 namespace ban {
 
@@ -38,6 +40,24 @@ class TorchModel final : public NetworkModel {
 
   const NetworkInfo& info() const override { return info_; }
 
+  // The network's estimate of the windows starts[b, b + count) (fewer at the end): [n, T, D].
+  Tensor run_batch(const Tensor& data, const Tensor& mask, const std::vector<std::size_t>& starts, std::size_t b,
+                   std::size_t count) const {
+    const int64_t Fm = data.size(0), T = static_cast<int64_t>(info_.window), D = data.size(1);
+    const std::size_t e = std::min(starts.size(), b + count);
+    std::vector<Tensor> xs, ms;
+    for (std::size_t k = b; k < e; ++k) {
+      const auto s = static_cast<int64_t>(starts[k]);
+      const int64_t len = std::min(T, Fm - s);
+      Tensor x = torch::zeros({T, D}), m = torch::zeros({T, D});
+      x.slice(0, 0, len).copy_(data.slice(0, s, s + len));
+      m.slice(0, 0, len).copy_(mask.slice(0, s, s + len));
+      xs.push_back(x);
+      ms.push_back(m);
+    }
+    return loaded_.network.forward(torch::stack(xs), torch::stack(ms));
+  }
+
   std::vector<double> predict(const Motion& clip, const std::vector<std::size_t>& starts, int batch) const override {
     const int64_t Fm = static_cast<int64_t>(clip.frames()), J = static_cast<int64_t>(info_.skeleton.size());
     const int64_t T = static_cast<int64_t>(info_.window), D = J * 3;
@@ -48,25 +68,24 @@ class TorchModel final : public NetworkModel {
     const Tensor weights = crossfade_weights(T);
     Tensor sum = torch::zeros({std::max(Fm, T), D});
     Tensor norm = torch::zeros({std::max(Fm, T), 1});
+    // Batches are independent: any thread lent to this call (an ensemble thread out of members)
+    // takes the next one. Each writes only its own output, and the cross-fade below adds them
+    // in order, so the result does not depend on who ran which.
+    const std::size_t step = static_cast<std::size_t>(std::max(1, batch));
+    const std::size_t batches = (starts.size() + step - 1) / step;
+    std::vector<Tensor> outs(batches);
+    std::atomic<std::size_t> next{0};
+    detail::share([&] {
+      torch::InferenceMode guard;
+      for (std::size_t i; (i = next.fetch_add(1)) < batches;) outs[i] = run_batch(data, mask, starts, i * step, step);
+    });
     {
       torch::InferenceMode guard;
-      const std::size_t step = static_cast<std::size_t>(std::max(1, batch));
-      for (std::size_t b = 0; b < starts.size(); b += step) {
-        const std::size_t e = std::min(starts.size(), b + step);
-        std::vector<Tensor> xs, ms;
+      for (std::size_t i = 0; i < batches; ++i) {
+        const std::size_t b = i * step, e = std::min(starts.size(), b + step);
         for (std::size_t k = b; k < e; ++k) {
           const auto s = static_cast<int64_t>(starts[k]);
-          const int64_t len = std::min(T, Fm - s);
-          Tensor x = torch::zeros({T, D}), m = torch::zeros({T, D});
-          x.slice(0, 0, len).copy_(data.slice(0, s, s + len));
-          m.slice(0, 0, len).copy_(mask.slice(0, s, s + len));
-          xs.push_back(x);
-          ms.push_back(m);
-        }
-        const Tensor y = loaded_.network.forward(torch::stack(xs), torch::stack(ms));
-        for (std::size_t k = b; k < e; ++k) {
-          const auto s = static_cast<int64_t>(starts[k]);
-          sum.slice(0, s, s + T).add_(y[static_cast<int64_t>(k - b)] * weights);
+          sum.slice(0, s, s + T).add_(outs[i][static_cast<int64_t>(k - b)] * weights);
           norm.slice(0, s, s + T).add_(weights);
         }
       }

@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include "work_sharing.hpp"
+
 namespace ban::detail {
 
 inline std::size_t thread_count(std::size_t wanted, std::size_t n) {
@@ -19,8 +21,10 @@ inline std::size_t thread_count(std::size_t wanted, std::size_t n) {
   return std::max<std::size_t>(1, std::min(t, n));
 }
 
+// With lend = true, a thread that finds no index left lends itself (work_sharing.hpp) to any
+// job shared by the fn(i) still running, until every fn(i) has returned.
 template <typename Fn>
-void parallel_for(std::size_t n, std::size_t threads, Fn&& fn) {
+void parallel_for(std::size_t n, std::size_t threads, Fn&& fn, bool lend = false) {
   const std::size_t T = thread_count(threads, n);
   if (T <= 1) {
     for (std::size_t i = 0; i < n; ++i) fn(i);
@@ -28,6 +32,7 @@ void parallel_for(std::size_t n, std::size_t threads, Fn&& fn) {
   }
   std::atomic<std::size_t> next{0};
   std::atomic<bool> failed{false};
+  std::atomic<std::size_t> finished{0};
   std::exception_ptr error;
   std::mutex error_mutex;
   auto work = [&] {
@@ -39,7 +44,9 @@ void parallel_for(std::size_t n, std::size_t threads, Fn&& fn) {
         if (!error) error = std::current_exception();
         failed = true;
       }
+      if (lend && (++finished == n || failed.load())) wake_lenders();
     }
+    if (lend) lend_until([&] { return finished.load() == n || failed.load(); });
   };
   std::vector<std::thread> pool;
   for (std::size_t t = 1; t < T; ++t) pool.emplace_back(work);
