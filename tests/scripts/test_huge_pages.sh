@@ -15,6 +15,9 @@ case "$mode" in
     status GLIBC_TUNABLES=glibc.malloc.arena_max=4 | grep -q "^on (glibc.malloc.hugetlb=1;"
     status BAN_HUGE_PAGES=0 | grep -q "^off (BAN_HUGE_PAGES=0;"
     status GLIBC_TUNABLES=glibc.malloc.hugetlb=0 | grep -q "^off (GLIBC_TUNABLES sets glibc.malloc.hugetlb=0;"
+    # A re-executed process whose GLIBC_TUNABLES glibc dropped (set-user-ID) must not try again.
+    timeout 60 env BAN_HUGE_PAGES_REEXECUTED=1 "$BAN_CLI" doctor >"$work/again.txt"
+    grep -q "^heap huge pages: *off (" "$work/again.txt"
     ;;
   always) status | grep -q "^on (kernel transparent huge pages: always)$" ;;
   *) status | grep -q "^off (kernel transparent huge pages: " ;;

@@ -12,6 +12,7 @@ namespace ban::cli {
 namespace {
 
 constexpr const char* kTunable = "glibc.malloc.hugetlb";
+constexpr const char* kMarker = "BAN_HUGE_PAGES_REEXECUTED";
 
 // The kernel's mode, the bracketed word of /sys/kernel/mm/transparent_hugepage/enabled
 // ("always [madvise] never"); empty when the file is missing or unreadable.
@@ -46,15 +47,22 @@ std::string tunable_value(const std::string& tunables) {
 }  // namespace
 
 void reexec_with_huge_pages(char** argv) {
+  // Set for the re-executed process only: where glibc drops GLIBC_TUNABLES (a set-user-ID
+  // install), the tunable would never be seen and the executable would re-execute forever.
+  if (std::getenv(kMarker)) {
+    unsetenv(kMarker);
+    return;
+  }
   if (env("BAN_HUGE_PAGES") == "0") return;
   const char* old = std::getenv("GLIBC_TUNABLES");
   const std::string before = old ? old : "";
   if (before.find(kTunable) != std::string::npos) return;
   if (huge_page_mode() != "madvise") return;
   const std::string tunables = (before.empty() ? "" : before + ":") + kTunable + "=1";
-  if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0) return;
+  if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0 || setenv(kMarker, "1", 1) != 0) return;
   execv("/proc/self/exe", argv);
   // Still here: the exec failed (no /proc, say). Go on as we are, with the caller's environment.
+  unsetenv(kMarker);
   if (old) {
     setenv("GLIBC_TUNABLES", before.c_str(), 1);
   } else {

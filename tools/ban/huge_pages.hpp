@@ -13,7 +13,8 @@
 namespace ban::cli {
 
 // Re-executes /proc/self/exe with `argv` and glibc.malloc.hugetlb=1 appended to GLIBC_TUNABLES,
-// once, before anything else runs. Returns (doing nothing) when BAN_HUGE_PAGES=0, when
+// once, before anything else runs (the re-executed process, told by a marker variable it removes
+// at once, never tries again). Returns (doing nothing) when BAN_HUGE_PAGES=0, when
 // GLIBC_TUNABLES already names glibc.malloc.hugetlb (the re-executed process, or the caller's
 // own choice), when the kernel's transparent huge pages are not "madvise" ("always" needs no
 // advice, "never" ignores it), or when the exec fails (the environment is then restored).
