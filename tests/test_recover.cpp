@@ -127,6 +127,28 @@ TEST_CASE("clips shorter than the window and long clips work") {
   REQUIRE(rec.stats.windows > 3);
 }
 
+TEST_CASE("a Recoverer on its own runs its batches on several threads with the same result") {
+  ban::RecoverOptions o;
+  o.model_path = model_path();
+  o.batch_size = 1;  // one window per batch: many pieces for the helper thread to take
+  ban::Motion longer = real_clip();
+  const ban::Motion clip = longer;
+  for (int k = 0; k < 3; ++k) {
+    longer.positions.insert(longer.positions.end(), clip.positions.begin(), clip.positions.end());
+    longer.observed.insert(longer.observed.end(), clip.observed.begin(), clip.observed.end());
+  }
+  hide(longer, 7, 100, 400);
+  hide(longer, 12, 50, 300);
+  o.threads = 1;
+  const ban::Recovery one = ban::Recoverer(o).recover(longer);
+  REQUIRE(one.stats.windows > 3);
+  o.threads = 3;
+  const ban::Recoverer several(o);
+  for (int run = 0; run < 3; ++run) REQUIRE(several.fill(longer).positions == one.motion.positions);
+  o.threads = -1;
+  REQUIRE_THROWS_AS(ban::Recoverer(o), ban::ArgumentError);
+}
+
 TEST_CASE("joints are matched by name: unknown and absent joints are listed, mapped or interpolated") {
   ban::RecoverOptions o;
   o.model_path = model_path();

@@ -34,6 +34,11 @@ struct BAN_API RecoverOptions {
   double overlap = 0.5;
   // Windows per forward pass.
   int batch_size = 64;
+  // Threads that run the batches when the Recoverer fills on its own (0 = one per core, 1 = the
+  // calling thread only; negative is an ArgumentError). As a member of the default ensemble it
+  // starts none: the ensemble's threads take its batches when they run out of members. Results
+  // do not depend on it.
+  int threads = 0;
   // Near a gap's edge the observed samples beside it say more than the network does, so a
   // missing sample d seconds from the nearest observed sample of its joint is
   //   w * spline + (1 - w) * network,  w = exp(-d / boundary_blend_seconds)

@@ -18,6 +18,7 @@
 #include "ban/recover/boundary_blend.hpp"
 #include "ban/recover/joint_match.hpp"
 #include "ban/recover/window_schedule.hpp"
+#include "../util/parallel.hpp"
 
 #ifndef BAN_DATA_RELATIVE
 #error "BAN_DATA_RELATIVE (share/ban relative to the library folder) must be defined by the build"
@@ -102,6 +103,7 @@ std::string joined(const std::vector<std::string>& items) {
 void check_options(const RecoverOptions& options) {
   if (!(options.overlap >= 0.0 && options.overlap < 1.0)) throw ArgumentError("recover: overlap must be in [0, 1)");
   if (options.batch_size <= 0) throw ArgumentError("recover: batch size must be positive");
+  if (options.threads < 0) throw ArgumentError("recover: threads must be 0 (one per core) or more");
   if (!(options.boundary_blend_seconds >= 0.0 && std::isfinite(options.boundary_blend_seconds))) {
     throw ArgumentError("recover: the boundary blend time must be a finite number >= 0 (0 = off)");
   }
@@ -193,7 +195,12 @@ Recovery Recoverer::recover(const Motion& damaged) const {
   for (std::size_t f = 0; f < F && resampled; ++f) at.push_back(static_cast<double>(f) * info.fps / damaged.fps);
   const std::vector<std::size_t> starts = windows_holding(window_starts(Fm, info.window, impl_->options.overlap),
                                                           info.window, model_frames_read(damaged, match, at, Fm));
-  std::vector<double> rec = impl_->model->predict(at_model, starts, impl_->options.batch_size);
+  std::vector<double> rec;
+  const std::size_t batches = (starts.size() + static_cast<std::size_t>(impl_->options.batch_size) - 1) /
+                              static_cast<std::size_t>(impl_->options.batch_size);
+  const std::size_t threads = detail::thread_count(static_cast<std::size_t>(impl_->options.threads), batches);
+  detail::run_with_helpers(threads - 1,
+                           [&] { rec = impl_->model->predict(at_model, starts, impl_->options.batch_size); });
   if (resampled) rec = sample_frames(rec, Fm, Jm, at);
 
   // Observed values pass through; missing ones get the network, blended with the local spline

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -27,6 +28,8 @@ template <typename Fn>
 void parallel_for(std::size_t n, std::size_t threads, Fn&& fn, bool lend = false) {
   const std::size_t T = thread_count(threads, n);
   if (T <= 1) {
+    std::optional<LendingWorker> mark;  // one thread asked for: no job here starts helpers
+    if (lend) mark.emplace();
     for (std::size_t i = 0; i < n; ++i) fn(i);
     return;
   }
@@ -36,6 +39,8 @@ void parallel_for(std::size_t n, std::size_t threads, Fn&& fn, bool lend = false
   std::exception_ptr error;
   std::mutex error_mutex;
   auto work = [&] {
+    std::optional<LendingWorker> mark;
+    if (lend) mark.emplace();
     for (std::size_t i; !failed.load() && (i = next.fetch_add(1)) < n;) {
       try {
         fn(i);

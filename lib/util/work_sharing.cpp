@@ -1,10 +1,13 @@
 #include "work_sharing.hpp"
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <thread>
+#include <vector>
 
 namespace ban::detail {
 
@@ -89,6 +92,40 @@ void lend_until(const std::function<bool()>& done) {
     }
     r.changed.notify_all();
   }
+}
+
+namespace {
+thread_local bool t_in_pool = false;
+}  // namespace
+
+bool in_lending_pool() { return t_in_pool; }
+LendingWorker::LendingWorker() : before_(t_in_pool) { t_in_pool = true; }
+LendingWorker::~LendingWorker() { t_in_pool = before_; }
+
+void run_with_helpers(std::size_t helpers, const std::function<void()>& job) {
+  if (helpers == 0 || in_lending_pool()) {
+    job();
+    return;
+  }
+  std::atomic<bool> done{false};
+  std::vector<std::thread> pool;
+  auto finish = [&] {
+    done = true;
+    wake_lenders();
+    for (std::thread& t : pool) t.join();
+  };
+  try {
+    for (std::size_t i = 0; i < helpers; ++i)
+      pool.emplace_back([&] {
+        LendingWorker mark;
+        lend_until([&] { return done.load(); });
+      });
+    job();
+  } catch (...) {
+    finish();
+    throw;
+  }
+  finish();
 }
 
 void wake_lenders() {

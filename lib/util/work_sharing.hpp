@@ -25,4 +25,22 @@ BAN_API void share(const std::function<void()>& loop);
 BAN_API void lend_until(const std::function<bool()>& done);
 BAN_API void wake_lenders();
 
+// True on a thread of a parallel_for(..., lend = true) (marked by LendingWorker): a job there
+// gets its helpers from the pool and must not start threads of its own.
+BAN_API bool in_lending_pool();
+class BAN_API LendingWorker {
+ public:
+  LendingWorker();
+  ~LendingWorker();
+  LendingWorker(const LendingWorker&) = delete;
+  LendingWorker& operator=(const LendingWorker&) = delete;
+
+ private:
+  bool before_;
+};
+
+// Runs `job` (which shares its work) with up to `helpers` extra threads lending themselves until
+// it returns; none where the caller is already a pool thread. Rethrows what `job` throws.
+BAN_API void run_with_helpers(std::size_t helpers, const std::function<void()>& job);
+
 }  // namespace ban::detail
