@@ -33,6 +33,7 @@ endforeach()
 
 # The lasso kernels are private to lib/ and take Eigen matrices.
 target_link_libraries(test_fill_lasso PRIVATE Eigen3::Eigen)
+target_link_libraries(test_fill_lasso_path PRIVATE Eigen3::Eigen)
 
 # Shell-level tests (CLI behaviour, install + find_package consumer).
 file(GLOB BAN_SCRIPT_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_*.sh")

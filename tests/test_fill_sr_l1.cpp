@@ -50,14 +50,20 @@ TEST_CASE("SR-L1 recovers frames that are sparse combinations of dictionary pose
   o.max_iterations = 20000;
   o.tolerance = 1e-10;
   o.debias = true;
-  const ban::SrL1Filler filler(dict, J, o);
-  REQUIRE(filler.atoms() == N);
-  const ban::Motion out = filler.fill(damaged);
-  require_contract(damaged, out);
-  CHECK(max_missing_error(truth, damaged, out) < 1e-8);
+  // The exact path, and FISTA run long enough to converge: both find the combination.
+  for (const ban::SrL1Solver solver : {ban::SrL1Solver::path, ban::SrL1Solver::fista}) {
+    o.solver = solver;
+    const ban::SrL1Filler filler(dict, J, o);
+    REQUIRE(filler.atoms() == N);
+    const ban::Motion out = filler.fill(damaged);
+    require_contract(damaged, out);
+    CAPTURE(static_cast<int>(solver));
+    CHECK(max_missing_error(truth, damaged, out) < 1e-8);
+  }
 
   // Without the least-squares refit the l1 shrinkage leaves a small bias, but the combination
   // is still found.
+  o.solver = ban::SrL1Solver::path;
   o.debias = false;
   const ban::Motion biased = ban::SrL1Filler(dict, J, o).fill(damaged);
   require_contract(damaged, biased);

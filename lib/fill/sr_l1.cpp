@@ -9,6 +9,7 @@
 #include "../util/parallel.hpp"
 #include "baseline_support.hpp"
 #include "lasso.hpp"
+#include "lasso_path.hpp"
 #include "../util/check.hpp"
 
 #include <nlohmann/json.hpp>
@@ -43,7 +44,9 @@ void centre_axes(MatrixXd& A) {
 MatrixXd lasso(const MatrixXd& D_in, const MatrixXd& Y_in, const SrL1Options& o) {
   const fill_detail::LassoSettings settings{o.lambda, o.tolerance, o.max_iterations};
   const Index N = D_in.cols(), B = Y_in.cols();
-  MatrixXd codes = fill_detail::lasso_codes(D_in.cast<float>(), Y_in.cast<float>(), settings).cast<double>();
+  MatrixXd codes = o.solver == SrL1Solver::path
+                       ? fill_detail::lasso_path_codes(D_in, Y_in, o.lambda)
+                       : fill_detail::lasso_codes(D_in.cast<float>(), Y_in.cast<float>(), settings).cast<double>();
   if (o.debias) {
     for (Index b = 0; b < B; ++b) {
       std::vector<Index> support;

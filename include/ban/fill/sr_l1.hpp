@@ -17,12 +17,19 @@
 
 namespace ban {
 
+// How the lasso codes are found.
+enum class SrL1Solver {
+  path,   // exactly, by the lasso's regularisation path (LARS with the lasso modification), double
+  fista,  // FISTA (Beck & Teboulle 2009, single precision) for max_iterations, an approximation
+};
+
 struct BAN_API SrL1Options {
   // The l1 weight, relative to the smallest weight that gives the all-zero code
   // (||D_o^T y_o||_inf of the frame): the code minimises 1/2 ||D_o a - y_o||^2 + lambda ||a||_1.
   double lambda = 0.001;
-  // FISTA (Beck & Teboulle 2009, in single precision) iterations per frame, and the stop when no code changes by
-  // more than tolerance (relative to its largest coefficient).
+  SrL1Solver solver = SrL1Solver::path;
+  // fista only: iterations per frame, and the stop when no code changes by more than tolerance
+  // (relative to its largest coefficient).
   std::size_t max_iterations = 200;
   double tolerance = 1e-4;
   // Refit the atoms FISTA selected by least squares (removes the l1 shrinkage bias; skipped
