@@ -91,7 +91,11 @@ Breakpoint next_breakpoint(const VectorXd& a, const VectorXd& c, const VectorXd&
     for (const double s : {1.0, -1.0}) {
       const double denom = 1.0 - s * g(j);
       if (!(denom > 1e-12)) continue;
-      const double t = (lambda - s * c(j)) / denom;
+      // t = num / denom < gamma is tested without the division first (denom > 0; the slack keeps
+      // every atom the exact test below would take, so the result is the same, faster).
+      const double num = lambda - s * c(j);
+      if (num > b.gamma * denom * (1.0 + 1e-9)) continue;
+      const double t = num / denom;
       if (t >= 0.0 && t < b.gamma) b = {t, j, -1};
     }
   }
