@@ -15,10 +15,17 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
 // The active atoms with their signs, the Cholesky factor L of their Gram block G_AA, and their
-// columns of G side by side (for G[:, A] w in one product).
+// columns of G side by side (for G[:, A] w in one product). Its buffers are allocated once and
+// reused by every column (clear() between them).
 class ActiveSet {
  public:
-  ActiveSet(const MatrixXd& G, Index capacity) : G_(G), L_(capacity, capacity), GA_(G.rows(), capacity) {}
+  ActiveSet(const MatrixXd& G, Index capacity)
+      : G_(G), L_(capacity, capacity), GA_(G.rows(), capacity), w_(capacity), g_(G.rows()) {}
+
+  void clear() {
+    atoms_.clear();
+    signs_.clear();
+  }
 
   Index size() const { return static_cast<Index>(atoms_.size()); }
   Index atom(Index i) const { return atoms_[static_cast<std::size_t>(i)]; }
@@ -54,22 +61,24 @@ class ActiveSet {
     L_.topLeftCorner(k - 1, k - 1) = Eigen::LLT<MatrixXd>(block).matrixL();
   }
 
-  // The equiangular direction: w with G_AA w = signs.
-  VectorXd direction() const {
+  // The equiangular direction w (G_AA w = signs, one entry per active atom) and G[:, A] w, in
+  // the set's buffers (valid until the next call).
+  void solve_direction() {
     const Index k = size();
-    VectorXd w = Eigen::Map<const VectorXd>(signs_.data(), k);
+    auto w = w_.head(k);
+    w = Eigen::Map<const VectorXd>(signs_.data(), k);
     const auto L = L_.topLeftCorner(k, k).triangularView<Eigen::Lower>();
     L.solveInPlace(w);
     L.transpose().solveInPlace(w);
-    return w;
+    g_.noalias() = GA_.leftCols(k) * w;
   }
-
-  // G[:, A] w.
-  VectorXd gram_times(const VectorXd& w) const { return GA_.leftCols(size()) * w; }
+  double w(Index i) const { return w_(i); }
+  const VectorXd& g() const { return g_; }
 
  private:
   const MatrixXd& G_;
   MatrixXd L_, GA_;
+  VectorXd w_, g_;
   std::vector<Index> atoms_;
   std::vector<double> signs_;
 };
@@ -81,9 +90,9 @@ struct Breakpoint {
   Index join = -1, drop = -1;
 };
 
-Breakpoint next_breakpoint(const VectorXd& a, const VectorXd& c, const VectorXd& g, const VectorXd& w,
-                           const ActiveSet& set, const std::vector<char>& inactive, Index skip, double lambda,
-                           double target) {
+Breakpoint next_breakpoint(const VectorXd& a, const VectorXd& c, const ActiveSet& set,
+                           const std::vector<char>& inactive, Index skip, double lambda, double target) {
+  const VectorXd& g = set.g();
   Breakpoint b{lambda - target};
   for (Index j = 0; j < c.size(); ++j) {
     if (!inactive[static_cast<std::size_t>(j)] || j == skip) continue;
@@ -100,33 +109,33 @@ Breakpoint next_breakpoint(const VectorXd& a, const VectorXd& c, const VectorXd&
     }
   }
   for (Index i = 0; i < set.size(); ++i) {
-    if (w(i) == 0.0) continue;
-    const double t = -a(set.atom(i)) / w(i);  // the code crosses zero
+    if (set.w(i) == 0.0) continue;
+    const double t = -a(set.atom(i)) / set.w(i);  // the code crosses zero
     if (t > 0.0 && t < b.gamma) b = {t, -1, i};
   }
   return b;
 }
 
 // One column's codes: the lasso path from the largest correlation down to lambda_rel of it.
-VectorXd path_column(const MatrixXd& G, const VectorXd& c0, double lambda_rel, Index capacity) {
-  const Index N = G.rows();
+// `set` is the workspace over the column's Gram matrix (cleared here).
+VectorXd path_column(ActiveSet& set, const VectorXd& c0, double lambda_rel, Index capacity) {
+  const Index N = c0.size();
   VectorXd a = VectorXd::Zero(N), c = c0;
   Index first = 0;
   double lambda = c0.cwiseAbs().maxCoeff(&first);
   const double target = lambda_rel * lambda;
-  ActiveSet set(G, capacity);
+  set.clear();
   std::vector<char> inactive(static_cast<std::size_t>(N), 1);
   if (!(lambda > 0.0) || !set.add(first, c0(first) > 0.0 ? 1.0 : -1.0)) return a;
   inactive[static_cast<std::size_t>(first)] = 0;
   const Index max_steps = 8 * capacity + 64;  // the path has at most a few breakpoints per atom
   Index just_left = -1;  // an atom that has just left sits at the boundary: it may not rejoin at once
   for (Index step = 0; step < max_steps && lambda > target && set.size() > 0; ++step) {
-    const VectorXd w = set.direction();
-    const VectorXd g = set.gram_times(w);
-    const Breakpoint b = next_breakpoint(a, c, g, w, set, inactive, just_left, lambda, target);
+    set.solve_direction();
+    const Breakpoint b = next_breakpoint(a, c, set, inactive, just_left, lambda, target);
     just_left = -1;
-    for (Index i = 0; i < set.size(); ++i) a(set.atom(i)) += b.gamma * w(i);
-    c.noalias() -= b.gamma * g;
+    for (Index i = 0; i < set.size(); ++i) a(set.atom(i)) += b.gamma * set.w(i);
+    c.noalias() -= b.gamma * set.g();
     lambda -= b.gamma;
     if (b.drop >= 0) {
       const Index j = set.atom(b.drop);
@@ -154,8 +163,9 @@ MatrixXd lasso_path_codes(const MatrixXd& D, const MatrixXd& Y, double lambda) {
   G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
   const MatrixXd C0 = D.transpose() * Y;
   const Index capacity = std::min(D.rows(), D.cols());
+  ActiveSet set(G, capacity);
   MatrixXd A(D.cols(), Y.cols());
-  for (Index b = 0; b < Y.cols(); ++b) A.col(b) = path_column(G, C0.col(b), lambda, capacity);
+  for (Index b = 0; b < Y.cols(); ++b) A.col(b) = path_column(set, C0.col(b), lambda, capacity);
   return A;
 }
 

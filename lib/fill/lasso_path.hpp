@@ -5,7 +5,7 @@
 // ||D^T y||_inf (lasso.hpp's scaling): the path starts at a = 0, where lambda_b / lambda is the
 // largest correlation, and follows the piecewise-linear solution down to lambda_b, one atom
 // joining or leaving at each breakpoint. Double precision, in covariance form over D^T D.
-// Private to lib/ (not installed); BAN_API so that tests/test_fill_lasso.cpp can call it.
+// Private to lib/ (not installed); BAN_API so that tests/test_fill_lasso_path.cpp can call it.
 #pragma once
 
 #include <Eigen/Dense>
@@ -15,9 +15,10 @@
 namespace ban::fill_detail {
 
 // N x B codes for dictionary D (n x N) and observations Y (n x B), both already centred.
-// lambda > 0 (1 or more: all-zero codes). An atom that is (to 1e-9 of its squared norm) a combination of the active
-// ones is not added (the path stays on the atoms that span the observations); zero atoms never
-// join. ArgumentError when the row counts differ or lambda is out of range.
+// lambda > 0 (1 or more gives all-zero codes). An atom that is (to 1e-9 of its squared norm) a
+// combination of the active ones is not added (the path stays on the atoms that span the
+// observations); zero atoms never join. ArgumentError when the row counts differ or lambda is
+// not positive.
 BAN_API Eigen::MatrixXd lasso_path_codes(const Eigen::MatrixXd& D, const Eigen::MatrixXd& Y, double lambda);
 
 }  // namespace ban::fill_detail

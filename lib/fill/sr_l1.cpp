@@ -42,11 +42,11 @@ void centre_axes(MatrixXd& A) {
 // (twice the SIMD width of double; the codes are refitted or used as they are, and the fill error
 // is centimetres against float rounding of 1e-7 relative): lasso.hpp.
 MatrixXd lasso(const MatrixXd& D_in, const MatrixXd& Y_in, const SrL1Options& o) {
-  const fill_detail::LassoSettings settings{o.lambda, o.tolerance, o.max_iterations};
   const Index N = D_in.cols(), B = Y_in.cols();
-  MatrixXd codes = o.solver == SrL1Solver::path
-                       ? fill_detail::lasso_path_codes(D_in, Y_in, o.lambda)
-                       : fill_detail::lasso_codes(D_in.cast<float>(), Y_in.cast<float>(), settings).cast<double>();
+  MatrixXd codes = o.solver == SrL1Solver::path ? fill_detail::lasso_path_codes(D_in, Y_in, o.lambda)
+                                                : fill_detail::lasso_codes(D_in.cast<float>(), Y_in.cast<float>(),
+                                                                           {o.lambda, o.tolerance, o.max_iterations})
+                                                      .cast<double>();
   if (o.debias) {
     for (Index b = 0; b < B; ++b) {
       std::vector<Index> support;
