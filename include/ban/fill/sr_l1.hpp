@@ -32,7 +32,7 @@ struct BAN_API SrL1Options {
   // (relative to its largest coefficient).
   std::size_t max_iterations = 200;
   double tolerance = 1e-4;
-  // Refit the atoms FISTA selected by least squares (removes the l1 shrinkage bias; skipped
+  // Refit the atoms the lasso selected by least squares (removes the l1 shrinkage bias; skipped
   // for a frame whose support is larger than its observed coordinates).
   bool debias = false;
   // Dictionaries larger than this are subsampled evenly (cost is linear in the atom count).
