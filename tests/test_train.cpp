@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ban/error.hpp"
+#include "ban/nn/pose_prior.hpp"
 #include "ban/train/checkpoint.hpp"
 #include "ban/train/trainer.hpp"
 #include "support/test_data.hpp"
@@ -173,6 +174,56 @@ TEST_CASE("--init fine-tunes from a model file: its weights and options, a fresh
       ban::ArgumentError);
   CHECK_THROWS_AS(ban::train(tiny(dir, "bad2").max_steps(1).init(dir + "/base.pt.train").window(48)),
                   ban::ArgumentError);
+}
+
+TEST_CASE("--pose-prior: fitted on the training frames, logged, and --init widens a model without changing it") {
+  const std::string dir = ban::test::scratch_dir("train_pose_prior");
+  ban::train(tiny(dir, "base").max_steps(3));
+  auto base = ban::load_checkpoint(dir + "/base.pt.train");
+  REQUIRE_FALSE(base.info.options.pose_prior());
+  // One step at lr 1e-12 from the base model, widened: the new channels start at 0, so the
+  // widened model computes the base model's output.
+  ban::train(tiny(dir, "wide")
+                 .max_steps(1)
+                 .init(dir + "/base.pt.train")
+                 .learning_rate(1e-12)
+                 .pose_prior(true)
+                 .log_path(dir + "/wide.jsonl"));
+  auto wide = ban::load_checkpoint(dir + "/wide.pt.train");
+  REQUIRE(wide.info.options.pose_prior());
+  const ban::nn::PosePrior prior = wide.model->pose_prior();
+  REQUIRE(prior.cov.size(0) == 93);
+  // The root is the local frame's origin (no variance); every other coordinate varies.
+  REQUIRE(prior.cov.diagonal().slice(0, 0, 3).abs().max().item<double>() < 1e-12);
+  REQUIRE(prior.cov.diagonal().slice(0, 3).gt(0).all().item<bool>());
+  REQUIRE_FALSE(torch::allclose(prior.cov, torch::eye(93, torch::kDouble)));  // fitted, not the default
+  REQUIRE(ban::nn::pose_prior_positive_definite(prior));
+  const auto w_ih = wide.model->encoder->forward_layer->cell->weight_ih;
+  REQUIRE(w_ih.size(1) == 3 * 93);
+  REQUIRE(w_ih.slice(1, 2 * 93).abs().max().item<double>() < 1e-9);
+  base.model->eval();
+  wide.model->eval();
+  torch::manual_seed(1);
+  const auto x = torch::randn({2, 32, 93}) * 0.3;
+  auto m = torch::ones({2, 32, 93});
+  m.index_put_({torch::indexing::Slice(), torch::indexing::Slice(8, 24), torch::indexing::Slice(30, 36)}, 0);
+  REQUIRE(torch::allclose(base.model->forward(x, m), wide.model->forward(x, m), 1e-5, 1e-6));
+  // The log has the prior's own validation scores beside the linear fill's.
+  std::ifstream log(dir + "/wide.jsonl");
+  std::string line;
+  int priors = 0;
+  while (std::getline(log, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.value("method", "") == "pose prior (per frame)") {
+      ++priors;
+      REQUIRE(std::isfinite(j["rmse_cm"]["random:0.4"].get<double>()));
+    }
+  }
+  REQUIRE(priors == 1);
+  // A fresh model with the prior trains; a resume cannot drop it.
+  const ban::TrainResult r = ban::train(tiny(dir, "fresh").max_steps(4).pose_prior(true));
+  REQUIRE(std::isfinite(r.last_loss));
+  CHECK_THROWS_AS(ban::train(tiny(dir, "fresh").max_steps(6).resume(true)), ban::ArgumentError);
 }
 
 TEST_CASE("rotation and extremity augmentation train, are stored, and cannot change on resume") {

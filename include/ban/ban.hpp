@@ -22,6 +22,7 @@
 #include "ban/motion_tensor.hpp"
 #include "ban/nn/attention_lstm.hpp"
 #include "ban/nn/input_fill.hpp"
+#include "ban/nn/pose_prior.hpp"
 #include "ban/nn/loss.hpp"
 #include "ban/nn/model.hpp"
 #include "ban/plot/svg.hpp"

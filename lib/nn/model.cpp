@@ -3,6 +3,7 @@
 #include <torch/nn/functional/dropout.h>
 
 #include <string>
+#include <vector>
 
 #include "ban/error.hpp"
 
@@ -28,7 +29,7 @@ void BanModelImpl::reset() {
                         std::to_string(o.attention_size()) + ")");
   if (!(o.dropout() >= 0.0 && o.dropout() < 1.0))
     throw ArgumentError("ban::BanModel: dropout must be in [0, 1), got " + std::to_string(o.dropout()));
-  const int64_t encoder_in = o.mask_as_input() ? 2 * o.input_size() : o.input_size();
+  const int64_t encoder_in = o.input_size() * (1 + (o.mask_as_input() ? 1 : 0) + (o.pose_prior() ? 1 : 0));
   auto lstm = [&](int64_t in) {
     return nn::AttentionLSTMOptions(in, o.hidden_size(), o.attention_size())
         .input_feeding(o.input_feeding())
@@ -39,6 +40,10 @@ void BanModelImpl::reset() {
   decoder = register_module("decoder", nn::BidirectionalAttentionLSTM(lstm(2 * o.hidden_size())));
   decoder_dropout = register_module("decoder_dropout", torch::nn::Dropout(o.dropout()));
   output = register_module("output", torch::nn::Linear(2 * o.hidden_size(), o.input_size()));
+  if (o.pose_prior()) {
+    pose_mean = register_buffer("pose_mean", torch::zeros({o.input_size()}, torch::kFloat64));
+    pose_cov = register_buffer("pose_cov", torch::eye(o.input_size(), torch::kFloat64));
+  }
   if (o.residual()) {
     // Start close to the filled input: a small correction, no offset.
     torch::NoGradGuard no_grad;
@@ -53,13 +58,31 @@ void BanModelImpl::pretty_print(std::ostream& stream) const {
          << ", hidden_size=" << o.hidden_size() << ", attention_size=" << o.attention_size()
          << ", dropout=" << o.dropout() << ", mask_as_input=" << (o.mask_as_input() ? "true" : "false")
          << ", input_feeding=" << nn::to_string(o.input_feeding()) << ", input_fill=" << nn::to_string(o.input_fill())
-         << ", residual=" << (o.residual() ? "true" : "false") << ", attention=" << nn::to_string(o.attention()) << ")";
+         << ", residual=" << (o.residual() ? "true" : "false") << ", pose_prior=" << (o.pose_prior() ? "true" : "false")
+         << ", attention=" << nn::to_string(o.attention()) << ")";
 }
 
 void BanModelImpl::set_attention_mode(nn::AttentionMode mode) {
   options.attention(mode);
   encoder->set_attention_mode(mode);
   decoder->set_attention_mode(mode);
+}
+
+void BanModelImpl::set_pose_prior(const nn::PosePrior& prior) {
+  if (!options.pose_prior()) throw ArgumentError("ban::BanModel: set_pose_prior on a model without pose_prior");
+  const int64_t D = options.input_size();
+  if (!prior.mean.defined() || !prior.cov.defined() || prior.mean.sizes() != torch::IntArrayRef{D} ||
+      prior.cov.sizes() != torch::IntArrayRef{D, D})
+    throw ArgumentError("ban::BanModel: the pose prior must have mean [" + std::to_string(D) + "] and cov [" +
+                        std::to_string(D) + ", " + std::to_string(D) + "]");
+  torch::NoGradGuard no_grad;
+  pose_mean.copy_(prior.mean);
+  pose_cov.copy_(prior.cov);
+}
+
+nn::PosePrior BanModelImpl::pose_prior() const {
+  if (!options.pose_prior()) throw ArgumentError("ban::BanModel: the model has no pose prior");
+  return {pose_mean, pose_cov};
 }
 
 Tensor BanModelImpl::forward(const Tensor& x_cor, const Tensor& mask) {
@@ -90,7 +113,10 @@ ModelOutput BanModelImpl::run(const Tensor& x_cor, const Tensor& mask, bool with
   // Missing entries enter as 0 (X_cor = X * M) or as the linear fill, whatever the caller
   // stored there.
   const Tensor x_in = nn::fill_input(x_cor, observed, options.input_fill());
-  const Tensor encoder_in = options.mask_as_input() ? torch::cat({x_in, mask_values}, 2) : x_in;
+  std::vector<Tensor> channels{x_in};
+  if (options.mask_as_input()) channels.push_back(mask_values);
+  if (options.pose_prior()) channels.push_back(nn::pose_prior_fill(x_cor, observed, {pose_mean, pose_cov}));
+  const Tensor encoder_in = channels.size() == 1 ? x_in : torch::cat(channels, 2);
 
   auto run_layer = [&](nn::BidirectionalAttentionLSTM& layer, const Tensor& in) {
     return reference ? layer->forward_reference(in, with_attention) : layer->forward(in, with_attention);

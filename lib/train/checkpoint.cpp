@@ -35,6 +35,7 @@ json options_json(const BanModelOptions& o) {
               {"input_feeding", nn::to_string(o.input_feeding())},
               {"input_fill", nn::to_string(o.input_fill())},
               {"residual", o.residual()},
+              {"pose_prior", o.pose_prior()},
               {"attention", nn::to_string(o.attention())}};
 }
 
@@ -95,6 +96,8 @@ BanModelOptions options_from(const json& j, const std::string& source) {
     o.attention(nn::parse_attention_mode(field<std::string>(j, "attention", source)));
     o.input_fill(nn::parse_input_fill(field<std::string>(j, "input_fill", source)));
     o.residual(field<bool>(j, "residual", source));
+    // Files before the pose prior (session 19) have no such key.
+    if (j.contains("pose_prior")) o.pose_prior(field<bool>(j, "pose_prior", source));
   } catch (const ArgumentError& e) {
     throw CheckpointError(e.message(), source);
   }
@@ -443,7 +446,18 @@ Network construct_network(const ModelInfo& info, const std::string& weights, con
   }
 }
 
-// The weights section into `network`, every parameter's shape kept.
+// A BAN model's pose prior must be usable: finite, symmetric, a non-negative diagonal.
+void check_pose_prior(const Network& network, const std::string& source) {
+  if (network.architecture() != Architecture::Ban || !network.ban()->options.pose_prior()) return;
+  const nn::PosePrior p = network.ban()->pose_prior();
+  const bool ok = p.mean.scalar_type() == torch::kFloat64 && p.cov.scalar_type() == torch::kFloat64 &&
+                  torch::isfinite(p.mean).all().item<bool>() && torch::isfinite(p.cov).all().item<bool>() &&
+                  torch::allclose(p.cov, p.cov.t()) && p.cov.diagonal().ge(0).all().item<bool>() &&
+                  nn::pose_prior_positive_definite(p);
+  if (!ok) throw CheckpointError("model file has an invalid pose prior (pose_mean, pose_cov)", source);
+}
+
+// The weights section into `network`, every parameter's and buffer's shape kept.
 void load_weights(Network& network, const std::string& weights, const std::string& source) {
   try {
     torch::serialize::InputArchive archive;
@@ -452,13 +466,18 @@ void load_weights(Network& network, const std::string& weights, const std::strin
     std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
     torch::nn::Module& module = network.module();
     for (const auto& p : module.named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
+    for (const auto& b : module.named_buffers()) shapes.emplace_back(b.key(), b.value().sizes().vec());
     module.load(archive);
     auto params = module.named_parameters();
+    auto buffers = module.named_buffers();
     for (const auto& [name, shape] : shapes) {
-      if (params[name].sizes().vec() != shape) {
+      const torch::Tensor* t = params.find(name);
+      if (!t) t = buffers.find(name);
+      if (!t || t->sizes().vec() != shape) {
         throw CheckpointError("model weights do not match the model options (parameter '" + name + "')", source);
       }
     }
+    check_pose_prior(network, source);
   } catch (const Error&) {
     throw;
   } catch (const c10::Error& e) {

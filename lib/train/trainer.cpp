@@ -21,6 +21,7 @@
 #include "ban/nn/loss.hpp"
 #include "ban/nn/model.hpp"
 #include "ban/nn/network.hpp"
+#include "ban/nn/pose_prior.hpp"
 #include "ban/runtime.hpp"
 #include "ban/train/checkpoint.hpp"
 #include "ban/train/distributed.hpp"
@@ -73,6 +74,7 @@ void preset_options(const TrainerOptions& o, int64_t inputs, ModelInfo& info) {
     m.mask_as_input(o.mask_as_input());
     m.input_fill(fill);
     m.residual(o.residual());
+    m.pose_prior(o.pose_prior());
   }
   info.options = m;
 }
@@ -94,6 +96,7 @@ json options_to_json(const TrainerOptions& o) {
               {"mask_as_input", o.mask_as_input()},
               {"input_fill", nn::to_string(o.input_fill())},
               {"residual", o.residual()},
+              {"pose_prior", o.pose_prior()},
               {"mirror", o.mirror()},
               {"bone_weight", o.bone_weight()},
               {"rotate_probability", o.rotate_probability()},
@@ -108,10 +111,13 @@ json options_to_json(const TrainerOptions& o) {
 // The options that must not change when a run is resumed.
 void check_resume_compatible(const json& stored, const json& now, const std::string& source) {
   // Keys absent from an older checkpoint's config (architecture, frames, dropout) are not compared.
-  for (const char* key : {"architecture",   "preset",        "seed",        "batch_size", "fps",
-                          "window",         "stride",        "hidden_size", "frames",     "dropout",
-                          "input_feeding",  "mask_as_input", "input_fill",  "residual",   "mirror",
-                          "bone_weight",    "val_protocols", "val_seed",    "max_clips",  "rotate_probability",
+  for (const char* key : {"architecture",   "preset",        "seed",
+                          "batch_size",     "fps",           "window",
+                          "stride",         "hidden_size",   "frames",
+                          "dropout",        "input_feeding", "mask_as_input",
+                          "input_fill",     "residual",      "mirror",
+                          "pose_prior",     "bone_weight",   "val_protocols",
+                          "val_seed",       "max_clips",     "rotate_probability",
                           "extremity_share"}) {
     if (stored.contains(key) && stored[key] != now[key]) {
       throw ArgumentError(std::string("--resume with a different '") + key + "' (checkpoint: " + stored[key].dump() +
@@ -230,6 +236,32 @@ Start resume_start(const std::string& state_path, const Skeleton& skeleton, cons
   return {loaded.info, loaded.network, *loaded.state};
 }
 
+// The init model with the pose prior's input channels added: every parameter copied, the ones
+// whose last (input) dimension grew padded with zeros, so the widened model computes what the
+// init model did until training moves the new weights.
+Start widened_with_pose_prior(const LoadedModel& loaded) {
+  ModelInfo info = loaded.info;
+  info.options.pose_prior(true);
+  Network wide = make_network(info);
+  auto old_params = loaded.network.module().named_parameters();
+  torch::NoGradGuard no_grad;
+  for (auto& p : wide.module().named_parameters()) {
+    const Tensor* from = old_params.find(p.key());
+    Tensor& to = p.value();
+    if (!from || from->dim() != to.dim()) throw ArgumentError("--pose-prior: cannot widen parameter " + p.key());
+    if (from->sizes() == to.sizes()) {
+      to.copy_(*from);
+      continue;
+    }
+    const int64_t last = to.dim() - 1;
+    if (from->sizes().slice(0, last) != to.sizes().slice(0, last) || from->size(last) > to.size(last))
+      throw ArgumentError("--pose-prior: cannot widen parameter " + p.key());
+    to.zero_();
+    to.narrow(last, 0, from->size(last)).copy_(*from);
+  }
+  return {info, wide, {}};
+}
+
 Start init_start(const TrainerOptions& o, const Skeleton& skeleton) {
   LoadedModel loaded = load_checkpoint(o.init(), &skeleton);
   if (loaded.info.architecture != o.architecture()) {
@@ -243,6 +275,8 @@ Start init_start(const TrainerOptions& o, const Skeleton& skeleton) {
                             std::to_string(o.window()),
                         o.init());
   }
+  if (o.pose_prior() && o.architecture() == Architecture::Ban && !loaded.info.options.pose_prior())
+    return widened_with_pose_prior(loaded);
   return {loaded.info, loaded.network, {}};
 }
 
@@ -281,6 +315,17 @@ void restore_optimizer(torch::optim::Adam& optimizer, const TrainingState& state
   for (auto& group : optimizer.param_groups()) {
     static_cast<torch::optim::AdamOptions&>(group.options()).lr(learning_rate);
   }
+}
+
+// The pose prior fitted on the training windows' complete frames (every T / stride-th window,
+// so each frame counts about once). One process only: each rank holds other clips.
+void set_pose_prior(Start& start, const MotionWindows& windows, int64_t stride, const DataParallel& dp) {
+  if (dp.world_size() != 1) throw ArgumentError("--pose-prior is not supported with data-parallel training yet");
+  const int64_t N = windows.data().size(0), every = std::max<int64_t>(1, windows.window() / stride);
+  const Tensor idx = torch::arange(0, N, every, torch::kLong);
+  const Tensor x = windows.data().index_select(0, idx).reshape({-1, windows.data().size(2)});
+  const Tensor full = windows.observed().index_select(0, idx).reshape({x.size(0), -1}).all(1);
+  start.model.ban()->set_pose_prior(nn::fit_pose_prior(x.index({full})));
 }
 
 // ---- validation -------------------------------------------------------------------------------
@@ -351,7 +396,17 @@ class Validator {
     return out;
   }
 
+  // The scores of a fill without training: per-window linear interpolation, or the pose prior.
   std::map<std::string, double> linear() const {
+    return fill_scores([](const Tensor& x, const Tensor& m) { return nn::linear_fill(x, m); });
+  }
+  std::map<std::string, double> prior(const nn::PosePrior& prior) const {
+    return fill_scores([&](const Tensor& x, const Tensor& m) { return nn::pose_prior_fill(x, m, prior); });
+  }
+
+ private:
+  template <class Fill>
+  std::map<std::string, double> fill_scores(const Fill& fill) const {
     std::map<std::string, double> out;
     for (std::size_t p = 0; p < val_.names.size(); ++p) {
       const Tensor x = windows_.data().index_select(0, val_.index[p]);
@@ -359,13 +414,12 @@ class Validator {
       const Tensor keep = val_.masks[p] & obs;
       const Tensor cm = cm_.index_select(0, val_.index[p]).view({-1, 1, 1});
       MetricsAccumulator acc(skeleton_);
-      add(acc, cm_positions(x, cm), cm_positions(nn::linear_fill(x, expand3(keep, J_)), cm), keep, {}, obs);
+      add(acc, cm_positions(x, cm), cm_positions(fill(x, expand3(keep, J_)), cm), keep, {}, obs);
       out[val_.names[p]] = acc.total().rmse;
     }
     return out;
   }
 
- private:
   // Protocol p's windows [begin, end) recovered by the model, into acc.
   void add_part(MetricsAccumulator& acc, Network& model, std::size_t p, int64_t begin, int64_t end) const {
     const Tensor idx = val_.index[p].slice(0, begin, end);
@@ -785,10 +839,18 @@ TrainResult train(const TrainerOptions& o) {
                                     "train");
   const MotionWindows val_windows(data.clips, start.info.normaliser, WindowOptions().window(T).stride(T), "val");
   if (train_windows.windows().empty()) throw DataError("no training windows", data.dopt.root());
+  if (start.info.options.pose_prior() && !o.resume()) set_pose_prior(start, train_windows, o.stride(), dp);
   const Validator validator(o, val_windows, data.clips, start.info.normaliser, data.clips.front().motion.skeleton);
   const std::map<std::string, double> linear_val = validator.linear();
 
   JsonlLog log = start_log(o, dp, start.state, linear_val);
+  if (start.info.options.pose_prior() && !validator.empty()) {
+    log.write(json{{"type", "baseline"},
+                   {"method", "pose prior (per frame)"},
+                   {"step", start.state.step},
+                   {"rmse_cm", validator.prior(start.model.ban()->pose_prior())}}
+                  .dump());
+  }
   install_stop_handlers();
   return TrainingLoop(o, dp, config, data, start, optimizer, train_windows, validator, std::move(log), shards).run();
 }

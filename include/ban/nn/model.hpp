@@ -27,6 +27,7 @@
 
 #include "ban/nn/attention_lstm.hpp"
 #include "ban/nn/input_fill.hpp"
+#include "ban/nn/pose_prior.hpp"
 
 namespace ban {
 
@@ -62,6 +63,11 @@ struct BAN_API BanModelOptions {
   // output alone: with the linear input fill, an untrained model already equals linear
   // interpolation, and training learns the correction (see docs/model.md).
   TORCH_ARG(bool, residual) = false;
+  // Feed the Gaussian pose prior's per-frame estimate (ban/nn/pose_prior.hpp: observed entries
+  // as they are, missing ones from the frame's observed joints) as input_size extra encoder
+  // channels, after the input and the mask. The prior is a buffer of the model (set_pose_prior),
+  // saved with its weights; without one it is N(0, I), which estimates every missing entry as 0.
+  TORCH_ARG(bool, pose_prior) = false;
   // Learned (BAN); Uniform / CurrentFrame pin the attention (tests, ablations).
   TORCH_ARG(nn::AttentionMode, attention) = nn::AttentionMode::Learned;
 };
@@ -90,6 +96,10 @@ class BAN_API BanModelImpl : public torch::nn::Cloneable<BanModelImpl> {
 
   // Switches the attention mode of encoder and decoder (tests, ablations).
   void set_attention_mode(nn::AttentionMode mode);
+  // The pose prior (options.pose_prior only: ArgumentError otherwise, or when its size is not
+  // input_size). Copied into the model's buffers pose_mean [D] and pose_cov [D, D] (kFloat64).
+  void set_pose_prior(const nn::PosePrior& prior);
+  nn::PosePrior pose_prior() const;
 
   BanModelOptions options;
   nn::BidirectionalAttentionLSTM encoder{nullptr};
@@ -97,6 +107,7 @@ class BAN_API BanModelImpl : public torch::nn::Cloneable<BanModelImpl> {
   torch::nn::Dropout encoder_dropout{nullptr};
   torch::nn::Dropout decoder_dropout{nullptr};
   torch::nn::Linear output{nullptr};
+  torch::Tensor pose_mean, pose_cov;  // options.pose_prior only
 
  private:
   ModelOutput run(const torch::Tensor& x_cor, const torch::Tensor& mask, bool with_attention, bool reference);

@@ -84,6 +84,10 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::Range(-1.0, 1.0))
       ->capture_default_str();
   cmd->add_flag_callback(
+      "--pose-prior", [o] { o->pose_prior(true); },
+      "BAN: also feed the per-frame Gaussian pose prior's estimate of the missing joints (fitted on the training "
+      "frames; with --init, widens the model, new weights at 0)");
+  cmd->add_flag_callback(
       "--no-mirror", [o] { o->mirror(false); }, "no left/right mirroring augmentation");
   cmd->add_flag_callback(
       "--no-mask-input", [o] { o->mask_as_input(false); }, "do not feed the mask as input channels");
