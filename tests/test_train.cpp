@@ -181,8 +181,8 @@ TEST_CASE("--pose-prior: fitted on the training frames, logged, and --init widen
   ban::train(tiny(dir, "base").max_steps(3));
   auto base = ban::load_checkpoint(dir + "/base.pt.train");
   REQUIRE_FALSE(base.info.options.pose_prior());
-  // One step at lr 1e-12 from the base model, widened: the new channels start at 0, so the
-  // widened model computes the base model's output.
+  // One step at lr 1e-12 from the base model, widened: the new channels and the output layer
+  // start at 0, so the widened model's output is the prior's estimate.
   ban::train(tiny(dir, "wide")
                  .max_steps(1)
                  .init(dir + "/base.pt.train")
@@ -207,7 +207,11 @@ TEST_CASE("--pose-prior: fitted on the training frames, logged, and --init widen
   const auto x = torch::randn({2, 32, 93}) * 0.3;
   auto m = torch::ones({2, 32, 93});
   m.index_put_({torch::indexing::Slice(), torch::indexing::Slice(8, 24), torch::indexing::Slice(30, 36)}, 0);
-  REQUIRE(torch::allclose(base.model->forward(x, m), wide.model->forward(x, m), 1e-5, 1e-6));
+  const auto y = wide.model->forward(x, m);
+  REQUIRE(torch::allclose(y, ban::nn::pose_prior_fill(x, m, prior), 1e-5, 1e-6));
+  REQUIRE_FALSE(torch::allclose(y, base.model->forward(x, m), 1e-3, 1e-3));
+  const auto& hh = wide.model->encoder->forward_layer->cell->weight_hh;
+  REQUIRE((hh - base.model->encoder->forward_layer->cell->weight_hh).abs().max().item<double>() < 1e-9);
   // The log has the prior's own validation scores beside the linear fill's.
   std::ifstream log(dir + "/wide.jsonl");
   std::string line;

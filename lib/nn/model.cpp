@@ -115,7 +115,8 @@ ModelOutput BanModelImpl::run(const Tensor& x_cor, const Tensor& mask, bool with
   const Tensor x_in = nn::fill_input(x_cor, observed, options.input_fill());
   std::vector<Tensor> channels{x_in};
   if (options.mask_as_input()) channels.push_back(mask_values);
-  if (options.pose_prior()) channels.push_back(nn::pose_prior_fill(x_cor, observed, {pose_mean, pose_cov}));
+  const Tensor prior = options.pose_prior() ? nn::pose_prior_fill(x_cor, observed, {pose_mean, pose_cov}) : Tensor();
+  if (prior.defined()) channels.push_back(prior);
   const Tensor encoder_in = channels.size() == 1 ? x_in : torch::cat(channels, 2);
 
   auto run_layer = [&](nn::BidirectionalAttentionLSTM& layer, const Tensor& in) {
@@ -125,7 +126,7 @@ ModelOutput BanModelImpl::run(const Tensor& x_cor, const Tensor& mask, bool with
   nn::AttentionLSTMOutput dec = run_layer(decoder, encoder_dropout(enc.output));
   ModelOutput out;
   out.reconstruction = output(decoder_dropout(dec.output));
-  if (options.residual()) out.reconstruction = out.reconstruction + x_in;
+  if (options.residual()) out.reconstruction = out.reconstruction + (prior.defined() ? prior : x_in);
   // torch::where, not arithmetic: observed entries are the input's bits exactly.
   out.composed = torch::where(observed, x_cor, out.reconstruction);
   out.encoder_attention = enc.attention;

@@ -237,8 +237,9 @@ Start resume_start(const std::string& state_path, const Skeleton& skeleton, cons
 }
 
 // The init model with the pose prior's input channels added: every parameter copied, the ones
-// whose last (input) dimension grew padded with zeros, so the widened model computes what the
-// init model did until training moves the new weights.
+// whose last (input) dimension grew padded with zeros; the output layer starts at 0, so the
+// widened (residual) model starts as the prior's estimate itself and training learns the
+// correction to it from the init model's features.
 Start widened_with_pose_prior(const LoadedModel& loaded) {
   ModelInfo info = loaded.info;
   info.options.pose_prior(true);
@@ -258,6 +259,10 @@ Start widened_with_pose_prior(const LoadedModel& loaded) {
       throw ArgumentError("--pose-prior: cannot widen parameter " + p.key());
     to.zero_();
     to.narrow(last, 0, from->size(last)).copy_(*from);
+  }
+  if (info.options.residual()) {
+    wide.ban()->output->weight.zero_();
+    wide.ban()->output->bias.zero_();
   }
   return {info, wide, {}};
 }

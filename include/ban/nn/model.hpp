@@ -61,12 +61,15 @@ struct BAN_API BanModelOptions {
   TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::Zeros;
   // Reconstruct the missing entries as (filled input + network output) instead of the network
   // output alone: with the linear input fill, an untrained model already equals linear
-  // interpolation, and training learns the correction (see docs/model.md).
+  // interpolation, and training learns the correction (see docs/model.md). With pose_prior the
+  // base is the prior's estimate instead.
   TORCH_ARG(bool, residual) = false;
   // Feed the Gaussian pose prior's per-frame estimate (ban/nn/pose_prior.hpp: observed entries
   // as they are, missing ones from the frame's observed joints) as input_size extra encoder
-  // channels, after the input and the mask. The prior is a buffer of the model (set_pose_prior),
-  // saved with its weights; without one it is N(0, I), which estimates every missing entry as 0.
+  // channels, after the input and the mask; with residual, the network's output is then a
+  // correction to that estimate instead of to the filled input. The prior is a buffer of the
+  // model (set_pose_prior), saved with its weights; unset it is N(0, I), which estimates every
+  // missing entry as 0.
   TORCH_ARG(bool, pose_prior) = false;
   // Learned (BAN); Uniform / CurrentFrame pin the attention (tests, ablations).
   TORCH_ARG(nn::AttentionMode, attention) = nn::AttentionMode::Learned;

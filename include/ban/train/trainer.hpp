@@ -68,9 +68,10 @@ struct BAN_API TrainerOptions {
   TORCH_ARG(nn::InputFill, input_fill) = nn::InputFill::Linear;  // zeros: the paper
   TORCH_ARG(bool, residual) = true;                              // missing entries = filled input + network output
   // BAN: feed the Gaussian pose prior's per-frame estimate as extra input channels
-  // (BanModelOptions::pose_prior), the prior fitted on the training frames. With --init from a
-  // model without one, the model is widened: the new channels' weights start at 0, so training
-  // starts from the init model's function exactly.
+  // (BanModelOptions::pose_prior), the prior fitted on the training frames; with residual, the
+  // output is a correction to the prior's estimate. With --init from a model without one, the
+  // model is widened: the new channels' weights and the output layer start at 0, so training
+  // starts from the prior's estimate and the init model's features.
   TORCH_ARG(bool, pose_prior) = false;
   TORCH_ARG(bool, mirror) = true;  // left/right mirrored copies as augmentation
   // Probability that a training window is turned by one random rotation (uniform on SO(3), so

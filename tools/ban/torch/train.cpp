@@ -86,7 +86,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_flag_callback(
       "--pose-prior", [o] { o->pose_prior(true); },
       "BAN: also feed the per-frame Gaussian pose prior's estimate of the missing joints (fitted on the training "
-      "frames; with --init, widens the model, new weights at 0)");
+      "frames) and correct it; with --init, widens the model (new weights and the output layer at 0)");
   cmd->add_flag_callback(
       "--no-mirror", [o] { o->mirror(false); }, "no left/right mirroring augmentation");
   cmd->add_flag_callback(
