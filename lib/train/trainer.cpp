@@ -322,12 +322,15 @@ void restore_optimizer(torch::optim::Adam& optimizer, const TrainingState& state
   }
 }
 
-// The pose prior fitted on the training windows' complete frames (every T / stride-th window,
-// so each frame counts about once). One process only: each rank holds other clips.
-void set_pose_prior(Start& start, const MotionWindows& windows, int64_t stride, const DataParallel& dp) {
+// The pose prior fitted on the complete frames of the training windows that start at a multiple
+// of T (each frame counts about once, every clip is in). One process only: each rank holds other
+// clips.
+void set_pose_prior(Start& start, const MotionWindows& windows, const DataParallel& dp) {
   if (dp.world_size() != 1) throw ArgumentError("--pose-prior is not supported with data-parallel training yet");
-  const int64_t N = windows.data().size(0), every = std::max<int64_t>(1, windows.window() / stride);
-  const Tensor idx = torch::arange(0, N, every, torch::kLong);
+  std::vector<int64_t> starts_at_multiples;  // non-overlapping windows: each frame about once, every clip
+  for (std::size_t i = 0; i < windows.windows().size(); ++i)
+    if (windows.windows()[i].start % windows.window() == 0) starts_at_multiples.push_back(static_cast<int64_t>(i));
+  const Tensor idx = torch::tensor(starts_at_multiples, torch::kLong);
   const Tensor x = windows.data().index_select(0, idx).reshape({-1, windows.data().size(2)});
   const Tensor full = windows.observed().index_select(0, idx).reshape({x.size(0), -1}).all(1);
   start.model.ban()->set_pose_prior(nn::fit_pose_prior(x.index({full})));
@@ -844,7 +847,7 @@ TrainResult train(const TrainerOptions& o) {
                                     "train");
   const MotionWindows val_windows(data.clips, start.info.normaliser, WindowOptions().window(T).stride(T), "val");
   if (train_windows.windows().empty()) throw DataError("no training windows", data.dopt.root());
-  if (start.info.options.pose_prior() && !o.resume()) set_pose_prior(start, train_windows, o.stride(), dp);
+  if (start.info.options.pose_prior() && !o.resume()) set_pose_prior(start, train_windows, dp);
   const Validator validator(o, val_windows, data.clips, start.info.normaliser, data.clips.front().motion.skeleton);
   const std::map<std::string, double> linear_val = validator.linear();
 
