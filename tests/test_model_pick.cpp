@@ -149,7 +149,16 @@ TEST_CASE("describe_model_file: the card beside a model says whether the clip's 
   CHECK(ban::describe_model_file(card(R"({"name": "x", "clip_fills": true})")).card.clip_fills);
   CHECK_FALSE(ban::describe_model_file(card(R"({"name": "x"})")).card.clip_fills);
   CHECK_FALSE(ban::describe_model_file(card(R"({"clip_fills": false})")).card.clip_fills);
-  for (const char* bad : {R"({"clip_fills": "yes"})", R"({"clip_fills": tru})"}) {
+  // The BAN member's prior: the card's, else the CMU-31 BAN's before the pose prior.
+  const ban::ModelCard none = ban::describe_model_file(card(R"({"name": "x"})")).card;
+  CHECK(none.ban_prior_metres == 0.034);
+  CHECK(none.ban_prior_metres_per_second == 0.023);
+  const ban::ModelCard fitted = ban::describe_model_file(card(R"({"ban_prior": [0.02, 0.001]})")).card;
+  CHECK(fitted.ban_prior_metres == 0.02);
+  CHECK(fitted.ban_prior_metres_per_second == 0.001);
+  for (const char* bad :
+       {R"({"clip_fills": "yes"})", R"({"clip_fills": tru})", R"({"ban_prior": [0.02]})", R"({"ban_prior": [0, 0.01]})",
+        R"({"ban_prior": [0.02, -1]})", R"({"ban_prior": "0.02"})", R"({"ban_prior": [0.02, "x"]})"}) {
     try {
       (void)ban::describe_model_file(card(bad));
       FAIL("no error for " << bad);

@@ -164,7 +164,8 @@ DefaultFiller::DefaultFiller(const InstalledModel& model, const DefaultFillOptio
   RecoverOptions ban = options.ban;
   ban.model_path = model.ban;
   ban.overlap = options.network_overlap;
-  members.emplace_back(std::make_shared<LazyRecoverer>(ban), 0.034, 0.023, "ban");
+  members.emplace_back(std::make_shared<LazyRecoverer>(ban), model.card.ban_prior_metres,
+                       model.card.ban_prior_metres_per_second, "ban");
   members.back().cost = 2.0;
   if (options.lstm_member && !model.lstm.empty()) {
     RecoverOptions lstm = ban;

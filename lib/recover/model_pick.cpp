@@ -1,6 +1,7 @@
 #include "ban/recover/model_pick.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -68,6 +69,16 @@ ModelCard read_model_card(const std::string& model_path) {
     card.licence = c.value("licence", "");
     card.held_out = c.value("held_out", "");
     card.clip_fills = c.value("clip_fills", false);
+    if (c.contains("ban_prior")) {
+      const auto& p = c.at("ban_prior");
+      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+        throw ParseError("model card: \"ban_prior\" must be [metres, metres per second]", card.file);
+      const double a = p[0].get<double>(), b = p[1].get<double>();
+      if (!(std::isfinite(a) && std::isfinite(b) && a > 0 && b >= 0))
+        throw ParseError("model card: \"ban_prior\" must be finite, metres > 0, metres per second >= 0", card.file);
+      card.ban_prior_metres = a;
+      card.ban_prior_metres_per_second = b;
+    }
   } catch (const nlohmann::json::exception& e) {
     throw ParseError(std::string("model card: ") + e.what(), card.file);
   }

@@ -24,11 +24,17 @@ struct BAN_API ModelCard {
   // frames (DefaultFiller), chosen on the set's own validation split: on for the Bandai Namco set
   // (val sum 27.9 -> 20.3 cm), off for CMU-31 (its val sum 8.58 -> 8.9-9.5).
   bool clip_fills = false;
+  // The BAN member's prior in the set's default fill (EnsembleMember: expected RMSE in metres =
+  // ban_prior_metres + ban_prior_metres_per_second * gap seconds), fitted on the set's own
+  // validation split; card field "ban_prior": [metres, metres per second]. Absent: 0.034 and
+  // 0.023, the CMU-31 BAN's before the pose prior (session 10).
+  double ban_prior_metres = 0.034, ban_prior_metres_per_second = 0.023;
 };
 
 // The card of model file `model_path` (its extension replaced by .card.json); an empty card when
 // there is none. ParseError naming the card when it is not a JSON object, a text field is not a
-// string or "clip_fills" is not true or false.
+// string, "clip_fills" is not true or false, or "ban_prior" is not two finite numbers >= 0 (the
+// first > 0).
 BAN_API ModelCard read_model_card(const std::string& model_path);
 
 struct BAN_API InstalledModel {
