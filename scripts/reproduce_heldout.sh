@@ -10,7 +10,7 @@
 # Budget (minutes, one core, as shipped): LSTM 55 + 25 + 15 at lr 1e-3, 3e-4, 1e-4; BAN fine-tuned
 # from its base run's weights (models/training/ban-cmu31-base.pt, trained on the same split without
 # the extra takes: docs/model-card.md) for 45 + 30 + 35 + 75 + 60 at 3e-4, 1e-4, 1e-4, 1e-4, 3e-5,
-# with the LSTM's augmentation, then 85 min at 1e-4 with the pose prior (--init --pose-prior). About
+# with the LSTM's augmentation, then 25 + 55 at 1e-4, 3e-5 with the pose prior (--init --pose-prior). About
 # 7.1 h of training in all, then 20 min of evaluation, on a 2-core machine.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -35,10 +35,11 @@ stage "$banm" 2 1e-4 30 "${aug[@]}"
 stage "$banm" 3 1e-4 35 "${aug[@]}"
 stage "$banm" 4 1e-4 75 "${aug[@]}"
 stage "$banm" 5 3e-5 60 "${aug[@]}"
-# Session 19: the pose prior's channels added to that model (new weights and the output layer at 0)
-# and trained on at 1e-4 (the shipped file: 85 min).
+# Session 19: the pose prior's channels added to that model (new weights and the output layer at 0),
+# trained on at 1e-4 for 25 min, then at 3e-5 for 55.
 banp=$work/ban-cmu31-prior.pt
-stage "$banp" 6 1e-4 85 --init "$banm" --pose-prior "${aug[@]}"
+stage "$banp" 6 1e-4 25 --init "$banm" --pose-prior "${aug[@]}"
+stage "$banp" 7 3e-5 55 --pose-prior "${aug[@]}"
 [[ -e "$work/sr-l1-cmu31.json" ]] || "$ban" dictionary --data "$work/split/test" --out "$work/sr-l1-cmu31.json"
 mkdir -p "$work/baselines"
 cp "$lstm" "$work/baselines/lstm-cmu31.pt"
