@@ -69,6 +69,40 @@ TEST_CASE("pose_prior_fill keeps observed entries bit for bit, in any leading sh
   }
 }
 
+TEST_CASE(
+    "decouple_unbounded_joints: a joint that does not move with the body informs nothing and takes the fallback") {
+  // Three joints move together (x of joint 1 and 2 follow joint 0's); joint 3 wanders 20x as far.
+  torch::manual_seed(9);
+  const auto z = torch::randn({3000, 1}, torch::kDouble);
+  auto f = torch::randn({3000, 12}, torch::kDouble) * 0.05;
+  f.slice(1, 0, 9) += z.expand({3000, 9});
+  f.slice(1, 9, 12) += torch::randn({3000, 3}, torch::kDouble) * 20 + z * 5;
+  PosePrior p = ban::nn::fit_pose_prior(f);
+  REQUIRE(ban::nn::decouple_unbounded_joints(p) == std::vector<int64_t>{3});
+  REQUIRE(p.cov.slice(0, 9, 12).slice(1, 0, 9).abs().max().item<double>() == 0.0);
+  REQUIRE(p.cov.slice(0, 0, 9).slice(1, 9, 12).abs().max().item<double>() == 0.0);
+  REQUIRE(p.cov[9][9].item<double>() > 100);  // its own block is kept
+  REQUIRE(p.cov[0][3].item<double>() > 0.5);  // the rest untouched
+  // Joint 0 missing: estimated from joints 1 and 2 alone. Joint 3 missing: the fallback.
+  auto x = f.slice(0, 0, 4).clone();
+  auto m = torch::ones({4, 12}, torch::kBool);
+  m.slice(1, 0, 3).fill_(false);
+  m.slice(1, 9, 12).fill_(false);
+  const auto fallback = torch::full({4, 12}, 7.0, torch::kDouble);
+  const auto y = ban::nn::pose_prior_fill(x, m, p, fallback);
+  REQUIRE(torch::equal(y.slice(1, 9, 12), fallback.slice(1, 9, 12)));
+  REQUIRE((y.slice(1, 0, 3) - x.slice(1, 0, 3)).abs().max().item<double>() < 0.3);
+  REQUIRE(torch::equal(y.slice(1, 3, 9), x.slice(1, 3, 9)));
+  // Without a fallback the independent joint gets the prior's mean; nothing is decoupled in a
+  // prior whose joints all move alike.
+  const auto y0 = ban::nn::pose_prior_fill(x, m, p);
+  REQUIRE(torch::allclose(y0.slice(1, 9, 12), p.mean.slice(0, 9, 12).expand({4, 3})));
+  PosePrior q = ban::nn::fit_pose_prior(f.slice(1, 0, 9));
+  REQUIRE(ban::nn::decouple_unbounded_joints(q).empty());
+  REQUIRE_THROWS_AS(ban::nn::decouple_unbounded_joints(q, 0.0), ban::ArgumentError);
+  REQUIRE_THROWS_AS(ban::nn::pose_prior_fill(x, m, p, torch::zeros({4, 11}, torch::kDouble)), ban::ArgumentError);
+}
+
 TEST_CASE("fit_pose_prior is the sample mean and covariance; bad input is an ArgumentError") {
   torch::manual_seed(4);
   const auto f = torch::randn({200, 5}, torch::kDouble) * torch::tensor({1.0, 2.0, 3.0, 4.0, 5.0}, torch::kDouble);

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ban/error.hpp"
+#include "ban/nn/input_fill.hpp"
 #include "ban/nn/pose_prior.hpp"
 #include "ban/train/checkpoint.hpp"
 #include "ban/train/trainer.hpp"
@@ -208,7 +209,7 @@ TEST_CASE("--pose-prior: fitted on the training frames, logged, and --init widen
   auto m = torch::ones({2, 32, 93});
   m.index_put_({torch::indexing::Slice(), torch::indexing::Slice(8, 24), torch::indexing::Slice(30, 36)}, 0);
   const auto y = wide.model->forward(x, m);
-  REQUIRE(torch::allclose(y, ban::nn::pose_prior_fill(x, m, prior), 1e-5, 1e-6));
+  REQUIRE(torch::allclose(y, ban::nn::pose_prior_fill(x, m, prior, ban::nn::linear_fill(x, m)), 1e-5, 1e-6));
   REQUIRE_FALSE(torch::allclose(y, base.model->forward(x, m), 1e-3, 1e-3));
   const auto& hh = wide.model->encoder->forward_layer->cell->weight_hh;
   REQUIRE((hh - base.model->encoder->forward_layer->cell->weight_hh).abs().max().item<double>() < 1e-9);

@@ -115,7 +115,8 @@ ModelOutput BanModelImpl::run(const Tensor& x_cor, const Tensor& mask, bool with
   const Tensor x_in = nn::fill_input(x_cor, observed, options.input_fill());
   std::vector<Tensor> channels{x_in};
   if (options.mask_as_input()) channels.push_back(mask_values);
-  const Tensor prior = options.pose_prior() ? nn::pose_prior_fill(x_cor, observed, {pose_mean, pose_cov}) : Tensor();
+  const Tensor prior =
+      options.pose_prior() ? nn::pose_prior_fill(x_cor, observed, {pose_mean, pose_cov}, x_in) : Tensor();
   if (prior.defined()) channels.push_back(prior);
   const Tensor encoder_in = channels.size() == 1 ? x_in : torch::cat(channels, 2);
 

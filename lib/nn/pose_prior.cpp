@@ -26,6 +26,27 @@ PosePrior fit_pose_prior(const Tensor& frames) {
   return p;
 }
 
+std::vector<int64_t> decouple_unbounded_joints(PosePrior& prior, double factor) {
+  if (!prior.cov.defined() || prior.cov.dim() != 2 || prior.cov.size(0) % 3 != 0 || !(factor > 0))
+    throw ArgumentError("decouple_unbounded_joints: the prior must have 3 x joints coordinates and factor > 0");
+  torch::NoGradGuard no_grad;
+  const int64_t J = prior.cov.size(0) / 3;
+  const Tensor spread = prior.cov.diagonal().view({J, 3}).sum(1).clamp_min(0).sqrt();
+  const double median = spread.median().item<double>();
+  std::vector<int64_t> out;
+  Tensor cov = prior.cov.clone();
+  for (int64_t j = 0; j < J; ++j) {
+    if (!(spread[j].item<double>() > factor * median)) continue;
+    const Tensor block = cov.slice(0, 3 * j, 3 * j + 3).slice(1, 3 * j, 3 * j + 3).clone();
+    cov.slice(0, 3 * j, 3 * j + 3).zero_();
+    cov.slice(1, 3 * j, 3 * j + 3).zero_();
+    cov.slice(0, 3 * j, 3 * j + 3).slice(1, 3 * j, 3 * j + 3).copy_(block);
+    out.push_back(j);
+  }
+  prior.cov = cov;
+  return out;
+}
+
 namespace {
 
 void check_prior(const Tensor& x, const Tensor& mask, const PosePrior& prior) {
@@ -68,7 +89,10 @@ bool pose_prior_positive_definite(const PosePrior& prior) {
   return std::get<1>(torch::linalg_cholesky_ex(a)).item<int64_t>() == 0;
 }
 
-Tensor pose_prior_fill(const Tensor& x, const Tensor& mask, const PosePrior& prior) {
+namespace {
+
+// The conditional mean at every missing entry.
+Tensor conditional_fill(const Tensor& x, const Tensor& mask, const PosePrior& prior) {
   check_prior(x, mask, prior);
   torch::NoGradGuard no_grad;
   const int64_t D = x.size(-1);
@@ -93,6 +117,27 @@ Tensor pose_prior_fill(const Tensor& x, const Tensor& mask, const PosePrior& pri
   const Tensor damaged = out.index_select(0, rows);
   out.index_copy_(0, rows, torch::where(observed.index_select(0, rows), damaged, (fill + mean).to(x.scalar_type())));
   return out.view(x.sizes());
+}
+
+// [D] kBool: the coordinates of joints with zero covariance with every coordinate outside the joint.
+Tensor independent_coordinates(const Tensor& cov) {
+  const int64_t D = cov.size(0);
+  if (D % 3 != 0) throw ArgumentError("pose_prior_fill: a fallback needs 3 x joints coordinates");
+  const Tensor joint = torch::arange(D, torch::kLong).div(3, "floor");
+  const Tensor other = joint.view({-1, 1}).ne(joint.view({1, -1}));
+  const Tensor coupled = cov.ne(0).logical_and(other).any(1).view({D / 3, 3}).any(1);  // per joint
+  return coupled.logical_not().repeat_interleave(3);
+}
+
+}  // namespace
+
+Tensor pose_prior_fill(const Tensor& x, const Tensor& mask, const PosePrior& prior, const Tensor& fallback) {
+  Tensor out = conditional_fill(x, mask, prior);
+  if (!fallback.defined()) return out;
+  if (fallback.sizes() != x.sizes()) throw ArgumentError("pose_prior_fill: the fallback must have x's shape");
+  torch::NoGradGuard no_grad;
+  const Tensor use = independent_coordinates(prior.cov).logical_and(mask.ne(0).logical_not());
+  return torch::where(use, fallback.to(out.scalar_type()), out);
 }
 
 }  // namespace ban::nn

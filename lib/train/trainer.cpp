@@ -323,8 +323,8 @@ void restore_optimizer(torch::optim::Adam& optimizer, const TrainingState& state
 }
 
 // The pose prior fitted on the complete frames of the training windows that start at a multiple
-// of T (each frame counts about once, every clip is in). One process only: each rank holds other
-// clips.
+// of T (each frame counts about once, every clip is in), joints that do not move with the body
+// decoupled. One process only: each rank holds other clips.
 void set_pose_prior(Start& start, const MotionWindows& windows, const DataParallel& dp) {
   if (dp.world_size() != 1) throw ArgumentError("--pose-prior is not supported with data-parallel training yet");
   std::vector<int64_t> starts_at_multiples;  // non-overlapping windows: each frame about once, every clip
@@ -333,7 +333,9 @@ void set_pose_prior(Start& start, const MotionWindows& windows, const DataParall
   const Tensor idx = torch::tensor(starts_at_multiples, torch::kLong);
   const Tensor x = windows.data().index_select(0, idx).reshape({-1, windows.data().size(2)});
   const Tensor full = windows.observed().index_select(0, idx).reshape({x.size(0), -1}).all(1);
-  start.model.ban()->set_pose_prior(nn::fit_pose_prior(x.index({full})));
+  nn::PosePrior prior = nn::fit_pose_prior(x.index({full}));
+  nn::decouple_unbounded_joints(prior);
+  start.model.ban()->set_pose_prior(prior);
 }
 
 // ---- validation -------------------------------------------------------------------------------
@@ -409,7 +411,8 @@ class Validator {
     return fill_scores([](const Tensor& x, const Tensor& m) { return nn::linear_fill(x, m); });
   }
   std::map<std::string, double> prior(const nn::PosePrior& prior) const {
-    return fill_scores([&](const Tensor& x, const Tensor& m) { return nn::pose_prior_fill(x, m, prior); });
+    return fill_scores(
+        [&](const Tensor& x, const Tensor& m) { return nn::pose_prior_fill(x, m, prior, nn::linear_fill(x, m)); });
   }
 
  private:
