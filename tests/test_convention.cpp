@@ -175,7 +175,12 @@ TEST_CASE("recovering the CMU BVH of a take with no map is like recovering its A
     p.joint = b;
     const ban::Motion bvh_damaged = ban::apply_mask(bvh, ban::make_mask(p, bvh, 5));
     ban::MethodSpec spec;
+    // The map is what this checks, so with a model whose fill depends on each point's own
+    // trajectory: the base run's BAN (linear input fill, no pose prior). The shipped model's pose
+    // prior also reads the BVH conversion's own geometry (02_01's left elbow here: 1.37 ASF units
+    // against the AMC's 0.13, session 19); scripts/bvh_vs_amc.py measures it (docs/formats.md).
     spec.method = ban::FillMethod::Ban;
+    spec.recover.model_path = ban::test::source_dir() + "/models/training/ban-cmu31-base.pt";
     const ban::MethodFill ra = ban::fill_with(amc_damaged, spec), rb = ban::fill_with(bvh_damaged, spec);
     CHECK(ra.mapping.empty());
     CHECK(rb.mapping.find("recognised as cmu-bvh") != std::string::npos);
@@ -185,7 +190,8 @@ TEST_CASE("recovering the CMU BVH of a take with no map is like recovering its A
   // The BVH is the AMC scaled by 1/0.9406 (its root positions say so) with the thorax folded.
   const double amc_rmse = std::sqrt(amc_sq / 3), bvh_rmse = 0.9406 * std::sqrt(bvh_sq / 3);
   INFO("AMC " << amc_rmse << ", BVH " << bvh_rmse << " (ASF units)");
-  // Measured (session 13, the fine-tuned BAN): AMC 0.623, BVH 0.573. The issue asks for 5 %; three
+  // Measured (session 13, the fine-tuned BAN): AMC 0.623, BVH 0.573; session 19, the base run's
+  // BAN: AMC 0.77, BVH 0.74. The issue asks for 5 %; three
   // gaps of one seed are too few to hold that, so the bound is 15 %. scripts/bvh_vs_amc.py measures
   // 80 gaps over two takes (docs/formats.md): within 5 % once the AMC loses the tips the BVH lacks.
   CHECK(bvh_rmse < 1.15 * amc_rmse);
