@@ -40,6 +40,9 @@ stage "$banm" 5 3e-5 60 "${aug[@]}"
 banp=$work/ban-cmu31-prior.pt
 stage "$banp" 6 1e-4 25 --init "$banm" --pose-prior "${aug[@]}"
 stage "$banp" 7 3e-5 55 --pose-prior "${aug[@]}"
+# The shipped card beside it: its "ban_prior" (the BAN member's expected error in the default) is
+# part of the shipped default; without a card the member gets the built-in 0.034 m + 0.023 m/s.
+cp "$root/models/ban-cmu31.card.json" "$work/ban-cmu31-prior.card.json"
 [[ -e "$work/sr-l1-cmu31.json" ]] || "$ban" dictionary --data "$work/split/test" --out "$work/sr-l1-cmu31.json"
 mkdir -p "$work/baselines"
 cp "$lstm" "$work/baselines/lstm-cmu31.pt"

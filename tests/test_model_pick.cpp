@@ -153,6 +153,14 @@ TEST_CASE("describe_model_file: the card beside a model says whether the clip's 
   const ban::ModelCard none = ban::describe_model_file(card(R"({"name": "x"})")).card;
   CHECK(none.ban_prior_metres == 0.034);
   CHECK(none.ban_prior_metres_per_second == 0.023);
+  // A model file of another name has no tag (no members beside it) but still its own card.
+  write_meta_only_model(dir + "/mine.pt", ban::cmu_skeleton());
+  std::ofstream(dir + "/mine.card.json") << R"({"name": "mine", "clip_fills": true, "ban_prior": [0.03, 0.002]})";
+  const ban::InstalledModel mine = ban::describe_model_file(dir + "/mine.pt");
+  CHECK(mine.tag.empty());
+  CHECK(mine.card.name == "mine");
+  CHECK(mine.card.clip_fills);
+  CHECK(mine.card.ban_prior_metres == 0.03);
   const ban::ModelCard fitted = ban::describe_model_file(card(R"({"ban_prior": [0.02, 0.001]})")).card;
   CHECK(fitted.ban_prior_metres == 0.02);
   CHECK(fitted.ban_prior_metres_per_second == 0.001);

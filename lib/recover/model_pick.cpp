@@ -105,11 +105,13 @@ InstalledModel describe_model_file(const std::string& path) {
   } catch (const ArgumentError& e) {
     throw CheckpointError(std::string("model skeleton: ") + e.message(), path);
   }
+  // The card is the file's own (MODEL.card.json), whatever its name; the members beside it are
+  // found by the set's tag, which only a ban-TAG.pt name has.
+  m.card = read_model_card(path);
   if (m.tag.empty()) return m;
   const fs::path dir = file.parent_path();
   if (const fs::path lstm = dir / "baselines" / ("lstm-" + m.tag + ".pt"); fs::exists(lstm)) m.lstm = lstm.string();
   if (const fs::path dict = dir / ("sr-l1-" + m.tag + ".json"); fs::exists(dict)) m.dictionary = dict.string();
-  m.card = read_model_card(path);
   return m;
 }
 

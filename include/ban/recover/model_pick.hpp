@@ -44,11 +44,12 @@ struct BAN_API InstalledModel {
   std::string dictionary;  // sr-l1-<tag>.json, or empty when not installed
   Skeleton skeleton;       // the model's joints and parents, in its order
   double fps = 0.0;
-  ModelCard card;  // ban-<tag>.card.json (read_model_card)
+  ModelCard card;  // the model file's card, <file stem>.card.json (read_model_card)
 };
 
 // The model set of one BAN model file `ban-<tag>.pt` (its members looked up beside it as above;
-// a file of another name has tag "" and no members beside it), with its card. CheckpointError /
+// a file of another name has tag "" and no members beside it), with its card (MODEL.card.json,
+// read whatever the file's name: before session 20 a file not named ban-<tag>.pt lost its card). CheckpointError /
 // IoError naming the file when it cannot be read; ParseError from read_model_card.
 BAN_API InstalledModel describe_model_file(const std::string& path);
 // The tag of a model file's name: "cmu31" for ".../ban-cmu31.pt", "" for any other name.
