@@ -1,5 +1,6 @@
 #include "ban/preprocess.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -7,6 +8,7 @@
 
 #include "ban/convention.hpp"
 #include "ban/error.hpp"
+#include "util/kabsch.hpp"
 
 namespace ban {
 
@@ -96,15 +98,112 @@ bool origin_from(const ClipView& clip, Source source, double* out) {
   return true;
 }
 
+// A frame-defining joint in every frame: where observed, and where not, carried rigidly from the
+// nearest frames where it is (carried_track).
+struct JointTrack {
+  std::vector<double> p;    // [F][3]
+  std::vector<char> valid;  // [F]
+  bool ever_seen = false;
+  const double* at(std::size_t t) const { return &p[t * 3]; }
+};
+
+// Partners a missing frame-defining joint is carried by.
+constexpr std::size_t kCarryPartners = 4;
+
+Eigen::Vector3d point_at(const ClipView& clip, std::size_t t, std::size_t j) {
+  const double* q = clip.at(t, j);
+  return {q[0], q[1], q[2]};
+}
+
+// Up to `count` joints whose distance to j varies least (standard deviation over the frames where
+// both are observed, at least two): on a body, the joints of j's own rigid segment first.
+std::vector<std::size_t> steady_partners(const ClipView& clip, std::size_t j, std::size_t count) {
+  std::vector<std::pair<double, std::size_t>> ranked;
+  for (std::size_t k = 0; k < clip.joints; ++k) {
+    if (k == j) continue;
+    double sum = 0.0, sum2 = 0.0;
+    std::size_t n = 0;
+    for (std::size_t t = 0; t < clip.frames; ++t) {
+      if (!clip.seen(t, j) || !clip.seen(t, k)) continue;
+      const double d = (point_at(clip, t, j) - point_at(clip, t, k)).norm();
+      sum += d, sum2 += d * d, ++n;
+    }
+    if (n < 2) continue;
+    const double mean = sum / static_cast<double>(n);
+    ranked.emplace_back(std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean)), k);
+  }
+  std::sort(ranked.begin(), ranked.end());
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < ranked.size() && i < count; ++i) out.push_back(ranked[i].second);
+  return out;
+}
+
+// j at frame t, moved from reference frame s (j observed there) with the partners observed in
+// both: their least-squares rigid motion (three or more, not collinear), else their mean shift;
+// none when no partner is observed in both frames.
+std::optional<Eigen::Vector3d> carried_from(const ClipView& clip, std::size_t j,
+                                            const std::vector<std::size_t>& partners, std::size_t s, std::size_t t) {
+  std::vector<Eigen::Vector3d> from, to;
+  for (std::size_t k : partners) {
+    if (!clip.seen(s, k) || !clip.seen(t, k)) continue;
+    from.push_back(point_at(clip, s, k));
+    to.push_back(point_at(clip, t, k));
+  }
+  if (from.empty()) return std::nullopt;
+  const Eigen::Vector3d at_s = point_at(clip, s, j);
+  if (from.size() >= 3)
+    if (const auto T = detail::kabsch(from, to)) return T->R * at_s + T->t;
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < from.size(); ++i) shift += to[i] - from[i];
+  return at_s + shift / static_cast<double>(from.size());
+}
+
+// j's track: observed frames as they are; each other frame carried from the nearest observed
+// frame before it and the nearest after (blended linearly in time where both carry, one side at
+// the clip's ends); frames neither side carries stay invalid (the caller interpolates in time).
+JointTrack carried_track(const ClipView& clip, std::size_t j) {
+  JointTrack track{std::vector<double>(clip.frames * 3, 0.0), std::vector<char>(clip.frames, 0)};
+  std::vector<std::size_t> seen_frames;
+  for (std::size_t t = 0; t < clip.frames; ++t) {
+    if (!clip.seen(t, j)) continue;
+    std::copy(clip.at(t, j), clip.at(t, j) + 3, &track.p[t * 3]);
+    track.valid[t] = 1;
+    seen_frames.push_back(t);
+  }
+  track.ever_seen = !seen_frames.empty();
+  if (!track.ever_seen || seen_frames.size() == clip.frames) return track;
+  const std::vector<std::size_t> partners = steady_partners(clip, j, kCarryPartners);
+  std::size_t next = 0;  // index in seen_frames of the first observed frame after t
+  for (std::size_t t = 0; t < clip.frames; ++t) {
+    if (next < seen_frames.size() && seen_frames[next] <= t) ++next;
+    if (track.valid[t]) continue;
+    std::optional<Eigen::Vector3d> before, after;
+    if (next > 0) before = carried_from(clip, j, partners, seen_frames[next - 1], t);
+    if (next < seen_frames.size()) after = carried_from(clip, j, partners, seen_frames[next], t);
+    if (!before && !after) continue;
+    Eigen::Vector3d q;
+    if (before && after) {
+      const double a = static_cast<double>(seen_frames[next - 1]), b = static_cast<double>(seen_frames[next]);
+      const double w = (static_cast<double>(t) - a) / (b - a);
+      q = (1.0 - w) * *before + w * *after;
+    } else {
+      q = before ? *before : *after;
+    }
+    for (int c = 0; c < 3; ++c) track.p[t * 3 + c] = q[c];
+    track.valid[t] = 1;
+  }
+  return track;
+}
+
 // Heading track from the horizontal direction left → right of a joint pair.
-bool heading_from(const ClipView& clip, std::size_t left, std::size_t right, double* out) {
+bool heading_from(const ClipView& clip, const JointTrack& left, const JointTrack& right, double* out) {
   std::vector<double> track(clip.frames, 0.0);
   std::vector<char> valid(clip.frames, 0);
   std::optional<double> last;
   for (std::size_t t = 0; t < clip.frames; ++t) {
-    if (!clip.seen(t, left) || !clip.seen(t, right)) continue;
-    const double* l = clip.at(t, left);
-    const double* r = clip.at(t, right);
+    if (!left.valid[t] || !right.valid[t]) continue;
+    const double* l = left.at(t);
+    const double* r = right.at(t);
     const double dx = r[0] - l[0], dy = r[1] - l[1], dz = r[2] - l[2];
     const double horizontal = std::hypot(dx, dz);
     // A (near) vertical shoulder line has no usable heading.
@@ -178,20 +277,26 @@ LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& o
     double* org = origin_data + c * frames * 3;
     double* head = heading_data + c * frames;
 
-    const bool got_origin = (root && origin_from(
-                                         clip,
-                                         [&](std::size_t t, double* out) {
-                                           if (!clip.seen(t, *root)) return false;
-                                           std::copy(clip.at(t, *root), clip.at(t, *root) + 3, out);
-                                           return true;
-                                         },
-                                         org)) ||
+    // The frame-defining joints, carried where missing (a root or hip missing for a second of a
+    // drop jump, interpolated in time, put the origin 20 cm off: docs/model.md, session 20).
+    const std::optional<JointTrack> root_track = root ? std::optional(carried_track(clip, *root)) : std::nullopt;
+    std::optional<JointTrack> lhip_track, rhip_track;
+    if (hips) lhip_track = carried_track(clip, *lhip), rhip_track = carried_track(clip, *rhip);
+    const bool got_origin = (root_track && root_track->ever_seen &&
+                             origin_from(
+                                 clip,
+                                 [&](std::size_t t, double* out) {
+                                   if (!root_track->valid[t]) return false;
+                                   std::copy(root_track->at(t), root_track->at(t) + 3, out);
+                                   return true;
+                                 },
+                                 org)) ||
                             (hips && origin_from(
                                          clip,
                                          [&](std::size_t t, double* out) {
-                                           if (!clip.seen(t, *lhip) || !clip.seen(t, *rhip)) return false;
+                                           if (!lhip_track->valid[t] || !rhip_track->valid[t]) return false;
                                            for (int a = 0; a < 3; ++a)
-                                             out[a] = 0.5 * (clip.at(t, *lhip)[a] + clip.at(t, *rhip)[a]);
+                                             out[a] = 0.5 * (lhip_track->at(t)[a] + rhip_track->at(t)[a]);
                                            return true;
                                          },
                                          org)) ||
@@ -211,7 +316,8 @@ LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& o
                                 org);
     (void)got_origin;  // nothing observed at all: origin stays 0
 
-    const bool got_heading = heading_from(clip, lsh, rsh, head) || (hips && heading_from(clip, *lhip, *rhip, head));
+    const bool got_heading = heading_from(clip, carried_track(clip, lsh), carried_track(clip, rsh), head) ||
+                             (hips && heading_from(clip, *lhip_track, *rhip_track, head));
     (void)got_heading;  // no usable pair: heading stays 0
   }
   return {origin, heading};

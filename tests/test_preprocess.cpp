@@ -42,7 +42,8 @@ at::Tensor cmu_local_pose() {
 struct Synthetic {
   at::Tensor world, local, root, heading;
 };
-Synthetic make_clip(int64_t frames, double heading0, double heading_rate, bool wiggle = false) {
+// curved: the root on a circle and the heading swinging (interpolation in time is then not exact).
+Synthetic make_clip(int64_t frames, double heading0, double heading_rate, bool wiggle = false, bool curved = false) {
   const at::Tensor base = cmu_local_pose();
   Synthetic c;
   c.local = base.unsqueeze(0).repeat({frames, 1, 1}).contiguous();
@@ -61,8 +62,10 @@ Synthetic make_clip(int64_t frames, double heading0, double heading_rate, bool w
   c.world = at::empty({frames, 31, 3}, at::kDouble);
   for (int64_t t = 0; t < frames; ++t) {
     const double tt = static_cast<double>(t);
-    const double h = heading0 + heading_rate * tt;
-    const double rx = 10.0 + 0.5 * tt, ry = 3.0 + 0.01 * tt, rz = -4.0 + 0.25 * tt;  // linear root path
+    const double h = heading0 + heading_rate * tt + (curved ? 0.6 * std::sin(0.3 * tt) : 0.0);
+    double rx = 10.0 + 0.5 * tt, ry = 3.0 + 0.01 * tt, rz = -4.0 + 0.25 * tt;  // linear root path
+    if (curved)
+      rx = 10.0 + 2.0 * std::cos(0.35 * tt), ry = 3.0 + 0.3 * std::sin(0.5 * tt), rz = -4.0 + 2.0 * std::sin(0.35 * tt);
     c.root[t][0] = rx;
     c.root[t][1] = ry;
     c.root[t][2] = rz;
@@ -120,18 +123,43 @@ TEST_CASE("the local frame puts the root at the origin and the shoulders along x
   REQUIRE(max_abs(ban::from_local(local, frame) - c.world) < 1e-12);
 }
 
-TEST_CASE("a missing root or shoulder is interpolated over time and held at the ends") {
-  const Synthetic c = make_clip(30, 0.2, 0.04, true);
+TEST_CASE("a missing root or shoulder is carried by its steadiest partners: exact on a rigid pelvis and torso") {
+  // The frame-defining joints (root, hips, clavicles) are rigid in this clip and the others
+  // wiggle, so each missing one is carried by the other four; the root moves on a circle and the
+  // heading swings, which interpolation in time would not follow.
+  const Synthetic c = make_clip(30, 0.2, 0.04, true, true);
   at::Tensor observed = at::ones({30, 31}, at::kBool);
-  // root missing in the first 3 frames, frames 10..14 and the last 2; shoulders missing in 5..19
-  for (int64_t t : {0, 1, 2, 10, 11, 12, 13, 14, 28, 29}) observed[t][idx("root")] = false;
-  for (int64_t t = 5; t < 20; ++t) observed[t][t % 2 ? idx("lclavicle") : idx("rclavicle")] = false;
+  // root missing in the first 3 frames, frames 8..12 and the last 2; one shoulder missing in
+  // each of the frames 14..24 (so that three partners are observed in both frames of each carry)
+  for (int64_t t : {0, 1, 2, 8, 9, 10, 11, 12, 28, 29}) observed[t][idx("root")] = false;
+  for (int64_t t = 14; t < 25; ++t) observed[t][t % 2 ? idx("lclavicle") : idx("rclavicle")] = false;
   at::Tensor world = c.world.clone();
   world.masked_fill_(observed.logical_not().unsqueeze(-1), std::nan(""));  // the estimate must not read these
   const ban::LocalFrame frame = ban::estimate_local_frame(world, observed, ban::cmu_skeleton());
+  REQUIRE(max_abs(frame.origin - c.root) < 1e-9);  // the clip's ends too: carried, not held
+  REQUIRE(max_abs(frame.heading - c.heading) < 1e-9);
+  // The root, a hip and both clavicles missing together: carried by the other observed joints of
+  // this (now wholly rigid) body, the heading too.
+  const Synthetic straight = make_clip(20, 0.5, 0.0, false, false);
+  at::Tensor few = at::ones({20, 31}, at::kBool);
+  for (int64_t t = 8; t < 14; ++t)
+    for (const char* n : {"root", "lhipjoint", "lclavicle", "rclavicle"}) few[t][idx(n)] = false;
+  const ban::LocalFrame f2 = ban::estimate_local_frame(straight.world, few, ban::cmu_skeleton());
+  REQUIRE(max_abs(f2.origin - straight.root) < 1e-9);
+  REQUIRE(max_abs(f2.heading - straight.heading) < 1e-9);
+}
+
+TEST_CASE("a missing root that no partner carries is interpolated over time and held at the ends") {
+  const Synthetic c = make_clip(30, 0.2, 0.04, true);
+  at::Tensor observed = at::ones({30, 31}, at::kBool);
+  // nothing observed in the first 3 frames, frames 10..14 and the last 2
+  for (int64_t t : {0, 1, 2, 10, 11, 12, 13, 14, 28, 29}) observed[t].fill_(false);
+  at::Tensor world = c.world.clone();
+  world.masked_fill_(observed.logical_not().unsqueeze(-1), std::nan(""));
+  const ban::LocalFrame frame = ban::estimate_local_frame(world, observed, ban::cmu_skeleton());
   // root path and heading are linear in time, so interpolation is exact inside...
   REQUIRE(max_abs(frame.origin.narrow(0, 3, 25) - c.root.narrow(0, 3, 25)) < 1e-9);
-  REQUIRE(max_abs(frame.heading - c.heading) < 1e-9);
+  REQUIRE(max_abs(frame.heading.narrow(0, 3, 25) - c.heading.narrow(0, 3, 25)) < 1e-9);
   // ...and the ends hold the nearest observed value
   for (int64_t t : {0, 1, 2}) REQUIRE(max_abs(frame.origin[t] - c.root[3]) < 1e-12);
   for (int64_t t : {28, 29}) REQUIRE(max_abs(frame.origin[t] - c.root[27]) < 1e-12);

@@ -56,15 +56,23 @@ struct BAN_API LocalFrame {
 };
 
 // Estimates the frame of every frame from observed joints only (never from missing values):
-//   origin: the root where observed; frames where it is missing get the root linearly
-//     interpolated in time between the nearest observed frames (held constant before the first
-//     and after the last). If the root is never observed in a clip, the same is done with the
-//     hip midpoint (frames with both hips observed), then with the centroid of each frame's
-//     observed joints; a clip with nothing observed gets origin 0.
+//   carried joints: a frame-defining joint (root, shoulders, hips) missing in a frame is carried
+//     there from the nearest frame before and the nearest after where it is observed, by the
+//     least-squares rigid motion (Kabsch) of its 4 steadiest partners (the joints whose distance
+//     to it varies least over the clip) observed in both frames, or their mean shift when fewer
+//     than three (or collinear) are; the two carries are blended linearly in time (one side at
+//     the clip's ends). Frames neither side carries (no partner observed in both) are left to:
+//   origin: the root (observed or carried); other frames get it linearly interpolated in time
+//     between the nearest such frames (held constant before the first and after the last). If
+//     the root is never observed in a clip, the same is done with the hip midpoint (frames with
+//     both hips observed or carried), then with the centroid of each frame's observed joints; a
+//     clip with nothing observed gets origin 0.
 //   heading: the angle of the horizontal right − left shoulder vector where both shoulders are
-//     observed and that vector is not (near) vertical; other frames interpolate the unwrapped
-//     angle linearly in time (held at the ends). If no frame of a clip has a usable shoulder
-//     pair, the hips (right − left hip) are used the same way; failing those, heading 0.
+//     observed or carried and that vector is not (near) vertical; other frames interpolate the
+//     unwrapped angle linearly in time (held at the ends). If no frame of a clip has a usable
+//     shoulder pair, the hips (right − left hip) are used the same way; failing those, heading 0.
+//   (Before session 20 missing frame joints were interpolated in time only: a marker set's hip
+//   marker missing for 1 s of a drop jump put the origin ~20 cm off and the filled marker 21 cm.)
 // Throws SkeletonError when a configured joint name is not in the skeleton.
 BAN_API LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& observed,
                                         const Skeleton& skeleton, const LocalFrameOptions& options = {});

@@ -10,12 +10,12 @@
 #include "ban/fill/interpolate.hpp"
 #include "baseline_support.hpp"
 #include "../util/check.hpp"
+#include "../util/kabsch.hpp"
 
 namespace ban {
 
 namespace {
 
-using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
 Vector3d point(const Motion& m, std::size_t f, std::size_t j) { return {m.at(f, j, 0), m.at(f, j, 1), m.at(f, j, 2)}; }
@@ -51,30 +51,7 @@ std::optional<std::size_t> reference(const Motion& m, const Gap& g, const std::v
   return std::nullopt;
 }
 
-struct Rigid {
-  Matrix3d R;
-  Vector3d t;  // p' = R p + t
-};
-
-// The least-squares rotation and translation taking `from` onto `to` (Kabsch); none when the
-// points are (nearly) collinear, so the rotation about their line is not determined.
-std::optional<Rigid> kabsch(const std::vector<Vector3d>& from, const std::vector<Vector3d>& to) {
-  Vector3d cf = Vector3d::Zero(), ct = Vector3d::Zero();
-  for (std::size_t i = 0; i < from.size(); ++i) cf += from[i], ct += to[i];
-  cf /= static_cast<double>(from.size());
-  ct /= static_cast<double>(to.size());
-  Matrix3d H = Matrix3d::Zero();
-  for (std::size_t i = 0; i < from.size(); ++i) H += (from[i] - cf) * (to[i] - ct).transpose();
-  const Eigen::JacobiSVD<Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vector3d s = svd.singularValues();
-  if (!(s(1) > 1e-9 * s(0))) return std::nullopt;
-  Matrix3d d = Matrix3d::Identity();
-  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  Rigid r;
-  r.R = svd.matrixV() * d * svd.matrixU().transpose();
-  r.t = ct - r.R * cf;
-  return r;
-}
+using detail::kabsch;
 
 // The gap's frames estimated from reference frame r (nullopt where the transform is undetermined).
 using Estimate = std::vector<std::optional<Vector3d>>;
