@@ -9,7 +9,8 @@
 #
 #   scripts/train_markers.sh WORK_DIR [BAN]      (BAN: the ban executable; default build/bin/ban)
 #
-# Writes WORK_DIR/split and WORK_DIR/ban-opencap51.pt with its JSONL log.
+# Writes WORK_DIR/split, WORK_DIR/ban-opencap51.pt and WORK_DIR/prior/ban-opencap51.pt (the shipped
+# model) with their JSONL logs.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 work=${1:?usage: train_markers.sh WORK_DIR [BAN]}
@@ -24,4 +25,11 @@ args=(--architecture ban --preset cpu --fps 50 --window 128 --stride 8 --no-mirr
 stage "$out" 1 1e-3 40 "${args[@]}"
 stage "$out" 2 3e-4 20 "${args[@]}"
 stage "$out" 3 1e-4 10 "${args[@]}"
-echo "model: $out"
+# Session 20: the pose prior's channels added to that model (new weights and the output layer at 0,
+# so training starts from the prior's own fill), then 20 min at 1e-4 and 20 at 3e-5. The model of
+# this stage is the shipped one (in its own folder: the file name is the set's tag).
+prior=$work/prior/ban-opencap51.pt
+mkdir -p "$work/prior"
+stage "$prior" 4 1e-4 20 --init "$out" --pose-prior "${args[@]}"
+stage "$prior" 5 3e-5 20 --pose-prior "${args[@]}"
+echo "model: $prior (before the pose prior: $out)"
