@@ -18,13 +18,14 @@ export BAN_DATA_DIR=${BAN_DATA_DIR:-$root/../shared/data}
 "$root/scripts/build.sh"
 ban=$root/build/bin/ban
 "$root/scripts/train_bandai.sh" "$work" "$ban"
-[[ -e "$work/sr-l1-bn22.json" ]] || "$ban" dictionary --data "$work/split/test" --out "$work/sr-l1-bn22.json"
+set_dir=$work/prior  # the shipped BAN (train_bandai.sh's last stages) and its set's files beside it
+[[ -e "$set_dir/sr-l1-bn22.json" ]] || "$ban" dictionary --data "$work/split/test" --out "$set_dir/sr-l1-bn22.json"
 # The set's card (its licence, and clip_fills: the clip's own SR-L1, PCA and LRMC join the members).
-cp "$root/models/ban-bn22.card.json" "$work/ban-bn22.card.json"
-mkdir -p "$work/baselines"
-cp "$work/lstm-bn22.pt" "$work/baselines/lstm-bn22.pt"
+cp "$root/models/ban-bn22.card.json" "$set_dir/ban-bn22.card.json"
+mkdir -p "$set_dir/baselines"
+cp "$work/lstm-bn22.pt" "$set_dir/baselines/lstm-bn22.pt"
 time "$ban" eval --data "$work/split/test" --split val --repeats 2 \
   --protocols long-gap,extremity,random:0.2,random:0.4,long-random:0.2,long-random:0.4 \
   --methods ensemble,auto,ban,lstm,sr-l1,lrmc,pca,rigid-body,pattern,spline,linear \
-  --model "$work/ban-bn22.pt" --baselines "$work/baselines" --out "$work/heldout"
+  --model "$set_dir/ban-bn22.pt" --baselines "$set_dir/baselines" --out "$work/heldout"
 echo "results: $work/heldout/results.md"

@@ -7,7 +7,8 @@
 #
 #   scripts/train_bandai.sh WORK_DIR [BAN]      (BAN: the ban executable; default build/bin/ban)
 #
-# Writes WORK_DIR/split, WORK_DIR/ban-bn22.pt and WORK_DIR/lstm-bn22.pt with their JSONL logs.
+# Writes WORK_DIR/split, WORK_DIR/ban-bn22.pt, WORK_DIR/prior/ban-bn22.pt (the shipped BAN) and
+# WORK_DIR/lstm-bn22.pt with their JSONL logs.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 work=${1:?usage: train_bandai.sh WORK_DIR [BAN]}
@@ -32,4 +33,11 @@ for arch in ban lstm; do
     stage "$out" 5 1e-4 15 "${extra[@]}"
   fi
 done
-echo "models: $work/ban-bn22.pt $work/lstm-bn22.pt"
+# Session 20: the pose prior's channels added to the BAN (new weights and the output layer at 0, so
+# training starts from the prior's own fill), then 25 min at 1e-4 and 45 at 3e-5, as for CMU. The
+# model of this stage is the shipped one (in its own folder: the file name is the set's tag).
+prior=$work/prior/ban-bn22.pt
+mkdir -p "$work/prior"
+stage "$prior" 6 1e-4 25 --init "$work/ban-bn22.pt" --pose-prior "${aug[@]}"
+stage "$prior" 7 3e-5 45 --pose-prior "${aug[@]}"
+echo "models: $prior $work/lstm-bn22.pt (BAN before the pose prior: $work/ban-bn22.pt)"
