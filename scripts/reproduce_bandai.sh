@@ -8,7 +8,8 @@
 #
 #   scripts/reproduce_bandai.sh WORK_DIR        (models and results under WORK_DIR)
 #
-# Wall time as shipped: about 5 h on 2 cores (BAN 140 min, LSTM 144 min, evaluation 5 min).
+# Wall time as shipped: about 6.2 h on 2 cores (BAN 140 min and, with the pose prior, 70 more;
+# LSTM 144 min; evaluation 5 min).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 work=${1:?usage: reproduce_bandai.sh WORK_DIR}
