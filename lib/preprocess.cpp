@@ -8,6 +8,7 @@
 
 #include "ban/convention.hpp"
 #include "ban/error.hpp"
+#include "util/donor_rank.hpp"
 #include "util/kabsch.hpp"
 
 namespace ban {
@@ -87,23 +88,11 @@ struct ClipView {
   bool seen(std::size_t t, std::size_t j) const { return o[t * joints + j]; }
 };
 
-// Origin track from a per-frame source; false when the source is never available.
-template <class Source>
-bool origin_from(const ClipView& clip, Source source, double* out) {
-  std::vector<double> track(clip.frames * 3, 0.0);
-  std::vector<char> valid(clip.frames, 0);
-  for (std::size_t t = 0; t < clip.frames; ++t) valid[t] = source(t, &track[t * 3]) ? 1 : 0;
-  if (!fill_track(track, valid, 3)) return false;
-  std::copy(track.begin(), track.end(), out);
-  return true;
-}
-
 // A frame-defining joint in every frame: where observed, and where not, carried rigidly from the
 // nearest frames where it is (carried_track).
 struct JointTrack {
   std::vector<double> p;    // [F][3]
   std::vector<char> valid;  // [F]
-  bool ever_seen = false;
   const double* at(std::size_t t) const { return &p[t * 3]; }
 };
 
@@ -118,24 +107,11 @@ Eigen::Vector3d point_at(const ClipView& clip, std::size_t t, std::size_t j) {
 // Up to `count` joints whose distance to j varies least (standard deviation over the frames where
 // both are observed, at least two): on a body, the joints of j's own rigid segment first.
 std::vector<std::size_t> steady_partners(const ClipView& clip, std::size_t j, std::size_t count) {
-  std::vector<std::pair<double, std::size_t>> ranked;
-  for (std::size_t k = 0; k < clip.joints; ++k) {
-    if (k == j) continue;
-    double sum = 0.0, sum2 = 0.0;
-    std::size_t n = 0;
-    for (std::size_t t = 0; t < clip.frames; ++t) {
-      if (!clip.seen(t, j) || !clip.seen(t, k)) continue;
-      const double d = (point_at(clip, t, j) - point_at(clip, t, k)).norm();
-      sum += d, sum2 += d * d, ++n;
-    }
-    if (n < 2) continue;
-    const double mean = sum / static_cast<double>(n);
-    ranked.emplace_back(std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean)), k);
-  }
-  std::sort(ranked.begin(), ranked.end());
-  std::vector<std::size_t> out;
-  for (std::size_t i = 0; i < ranked.size() && i < count; ++i) out.push_back(ranked[i].second);
-  return out;
+  std::vector<std::size_t> ranked = detail::rank_by_distance_spread(
+      clip.frames, clip.joints, j, [&](std::size_t t, std::size_t k) { return point_at(clip, t, k); },
+      [&](std::size_t t, std::size_t k) { return clip.seen(t, k); }, 2, std::numeric_limits<double>::infinity());
+  if (ranked.size() > count) ranked.resize(count);
+  return ranked;
 }
 
 // j at frame t, moved from reference frame s (j observed there) with the partners observed in
@@ -170,8 +146,7 @@ JointTrack carried_track(const ClipView& clip, std::size_t j) {
     track.valid[t] = 1;
     seen_frames.push_back(t);
   }
-  track.ever_seen = !seen_frames.empty();
-  if (!track.ever_seen || seen_frames.size() == clip.frames) return track;
+  if (seen_frames.empty() || seen_frames.size() == clip.frames) return track;
   const std::vector<std::size_t> partners = steady_partners(clip, j, kCarryPartners);
   std::size_t next = 0;  // index in seen_frames of the first observed frame after t
   for (std::size_t t = 0; t < clip.frames; ++t) {
@@ -193,6 +168,42 @@ JointTrack carried_track(const ClipView& clip, std::size_t j) {
     track.valid[t] = 1;
   }
   return track;
+}
+
+// The midpoint of two tracks, valid where both are.
+JointTrack midpoint(const JointTrack& a, const JointTrack& b) {
+  JointTrack m{std::vector<double>(a.p.size(), 0.0), std::vector<char>(a.valid.size(), 0)};
+  for (std::size_t t = 0; t < m.valid.size(); ++t) {
+    if (!a.valid[t] || !b.valid[t]) continue;
+    for (std::size_t c = 0; c < 3; ++c) m.p[t * 3 + c] = 0.5 * (a.p[t * 3 + c] + b.p[t * 3 + c]);
+    m.valid[t] = 1;
+  }
+  return m;
+}
+
+// The centroid of each frame's observed joints, valid where any is.
+JointTrack centroid(const ClipView& clip) {
+  JointTrack m{std::vector<double>(clip.frames * 3, 0.0), std::vector<char>(clip.frames, 0)};
+  for (std::size_t t = 0; t < clip.frames; ++t) {
+    std::size_t n = 0;
+    for (std::size_t j = 0; j < clip.joints; ++j) {
+      if (!clip.seen(t, j)) continue;
+      for (std::size_t c = 0; c < 3; ++c) m.p[t * 3 + c] += clip.at(t, j)[c];
+      ++n;
+    }
+    if (n == 0) continue;
+    for (std::size_t c = 0; c < 3; ++c) m.p[t * 3 + c] /= static_cast<double>(n);
+    m.valid[t] = 1;
+  }
+  return m;
+}
+
+// The origin track from `source`, interpolated in time where it is not valid; false (out
+// untouched) when it is valid nowhere.
+bool origin_from(JointTrack source, double* out) {
+  if (!fill_track(source.p, source.valid, 3)) return false;
+  std::copy(source.p.begin(), source.p.end(), out);
+  return true;
 }
 
 // Heading track from the horizontal direction left → right of a joint pair.
@@ -279,45 +290,15 @@ LocalFrame estimate_local_frame(const at::Tensor& positions, const at::Tensor& o
 
     // The frame-defining joints, carried where missing (a root or hip missing for a second of a
     // drop jump, interpolated in time, put the origin 20 cm off: docs/model.md, session 20).
-    const std::optional<JointTrack> root_track = root ? std::optional(carried_track(clip, *root)) : std::nullopt;
-    std::optional<JointTrack> lhip_track, rhip_track;
-    if (hips) lhip_track = carried_track(clip, *lhip), rhip_track = carried_track(clip, *rhip);
-    const bool got_origin = (root_track && root_track->ever_seen &&
-                             origin_from(
-                                 clip,
-                                 [&](std::size_t t, double* out) {
-                                   if (!root_track->valid[t]) return false;
-                                   std::copy(root_track->at(t), root_track->at(t) + 3, out);
-                                   return true;
-                                 },
-                                 org)) ||
-                            (hips && origin_from(
-                                         clip,
-                                         [&](std::size_t t, double* out) {
-                                           if (!lhip_track->valid[t] || !rhip_track->valid[t]) return false;
-                                           for (int a = 0; a < 3; ++a)
-                                             out[a] = 0.5 * (lhip_track->at(t)[a] + rhip_track->at(t)[a]);
-                                           return true;
-                                         },
-                                         org)) ||
-                            origin_from(
-                                clip,
-                                [&](std::size_t t, double* out) {
-                                  std::size_t n = 0;
-                                  for (std::size_t j = 0; j < clip.joints; ++j) {
-                                    if (!clip.seen(t, j)) continue;
-                                    for (int a = 0; a < 3; ++a) out[a] += clip.at(t, j)[a];
-                                    ++n;
-                                  }
-                                  if (n == 0) return false;
-                                  for (int a = 0; a < 3; ++a) out[a] /= static_cast<double>(n);
-                                  return true;
-                                },
-                                org);
+    // Each source is built only when the one before it is observed nowhere.
+    const bool got_origin =
+        (root && origin_from(carried_track(clip, *root), org)) ||
+        (hips && origin_from(midpoint(carried_track(clip, *lhip), carried_track(clip, *rhip)), org)) ||
+        origin_from(centroid(clip), org);
     (void)got_origin;  // nothing observed at all: origin stays 0
 
     const bool got_heading = heading_from(clip, carried_track(clip, lsh), carried_track(clip, rsh), head) ||
-                             (hips && heading_from(clip, *lhip_track, *rhip_track, head));
+                             (hips && heading_from(clip, carried_track(clip, *lhip), carried_track(clip, *rhip), head));
     (void)got_heading;  // no usable pair: heading stays 0
   }
   return {origin, heading};

@@ -10,6 +10,7 @@
 #include "ban/fill/interpolate.hpp"
 #include "baseline_support.hpp"
 #include "../util/check.hpp"
+#include "../util/donor_rank.hpp"
 #include "../util/kabsch.hpp"
 
 namespace ban {
@@ -120,25 +121,10 @@ Motion fill_from_donors(const Motion& damaged, const DonorOptions& options, std:
 
 std::vector<std::size_t> rank_donors(const Motion& clip, std::size_t joint, const DonorOptions& options) {
   BAN_CHECK_AT(joint < clip.joints(), ArgumentError, clip.source, 0, "rank_donors: no joint {}", joint);
-  std::vector<std::pair<double, std::size_t>> scored;
-  for (std::size_t k = 0; k < clip.joints(); ++k) {
-    if (k == joint) continue;
-    std::size_t n = 0;
-    double mean = 0.0, m2 = 0.0;  // Welford over the frames where both are observed
-    for (std::size_t f = 0; f < clip.frames(); ++f) {
-      if (!clip.is_observed(f, joint) || !clip.is_observed(f, k)) continue;
-      const double d = (point(clip, f, joint) - point(clip, f, k)).norm(), delta = d - mean;
-      mean += delta / static_cast<double>(++n);
-      m2 += delta * (d - mean);
-    }
-    if (n < std::max<std::size_t>(options.min_common_frames, 2) || !(mean > 0.0)) continue;
-    const double spread = std::sqrt(m2 / static_cast<double>(n - 1));
-    if (spread <= options.max_relative_spread * mean) scored.emplace_back(spread, k);
-  }
-  std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::vector<std::size_t> out;
-  for (const auto& s : scored) out.push_back(s.second);
-  return out;
+  return detail::rank_by_distance_spread(
+      clip.frames(), clip.joints(), joint, [&](std::size_t f, std::size_t j) { return point(clip, f, j); },
+      [&](std::size_t f, std::size_t j) { return clip.is_observed(f, j); }, options.min_common_frames,
+      options.max_relative_spread);
 }
 
 RigidBodyFiller::RigidBodyFiller(const RigidBodyOptions& options) : options_(options) {

@@ -26,25 +26,28 @@ PosePrior fit_pose_prior(const Tensor& frames) {
   return p;
 }
 
+namespace {
+
+// [D, D] kBool: the coordinate pairs that belong to different joints (coordinates in threes).
+Tensor across_joints(int64_t D) {
+  const Tensor joint = torch::arange(D, torch::kLong).div(3, "floor");
+  return joint.view({-1, 1}).ne(joint.view({1, -1}));
+}
+
+}  // namespace
+
 std::vector<int64_t> decouple_unbounded_joints(PosePrior& prior, double factor) {
   if (!prior.cov.defined() || prior.cov.dim() != 2 || prior.cov.size(0) % 3 != 0 || !(factor > 0))
     throw ArgumentError("decouple_unbounded_joints: the prior must have 3 x joints coordinates and factor > 0");
   torch::NoGradGuard no_grad;
-  const int64_t J = prior.cov.size(0) / 3;
-  const Tensor spread = prior.cov.diagonal().view({J, 3}).sum(1).clamp_min(0).sqrt();
-  const double median = spread.median().item<double>();
-  std::vector<int64_t> out;
-  Tensor cov = prior.cov.clone();
-  for (int64_t j = 0; j < J; ++j) {
-    if (!(spread[j].item<double>() > factor * median)) continue;
-    const Tensor block = cov.slice(0, 3 * j, 3 * j + 3).slice(1, 3 * j, 3 * j + 3).clone();
-    cov.slice(0, 3 * j, 3 * j + 3).zero_();
-    cov.slice(1, 3 * j, 3 * j + 3).zero_();
-    cov.slice(0, 3 * j, 3 * j + 3).slice(1, 3 * j, 3 * j + 3).copy_(block);
-    out.push_back(j);
-  }
-  prior.cov = cov;
-  return out;
+  const int64_t D = prior.cov.size(0);
+  const Tensor spread = prior.cov.diagonal().view({D / 3, 3}).sum(1).clamp_min(0).sqrt();
+  const Tensor unbounded = spread.gt(factor * spread.median().item<double>());  // [J]
+  const Tensor coordinate = unbounded.repeat_interleave(3);                     // [D]
+  const Tensor cut = across_joints(D).logical_and(coordinate.view({-1, 1}).logical_or(coordinate.view({1, -1})));
+  prior.cov = prior.cov.masked_fill(cut, 0.0);
+  const Tensor joints = unbounded.nonzero().view(-1);
+  return {joints.data_ptr<int64_t>(), joints.data_ptr<int64_t>() + joints.numel()};
 }
 
 namespace {
@@ -123,9 +126,7 @@ Tensor conditional_fill(const Tensor& x, const Tensor& mask, const PosePrior& pr
 Tensor independent_coordinates(const Tensor& cov) {
   const int64_t D = cov.size(0);
   if (D % 3 != 0) throw ArgumentError("pose_prior_fill: a fallback needs 3 x joints coordinates");
-  const Tensor joint = torch::arange(D, torch::kLong).div(3, "floor");
-  const Tensor other = joint.view({-1, 1}).ne(joint.view({1, -1}));
-  const Tensor coupled = cov.ne(0).logical_and(other).any(1).view({D / 3, 3}).any(1);  // per joint
+  const Tensor coupled = cov.ne(0).logical_and(across_joints(D)).any(1).view({D / 3, 3}).any(1);  // per joint
   return coupled.logical_not().repeat_interleave(3);
 }
 

@@ -49,8 +49,9 @@ struct BAN_API InstalledModel {
 
 // The model set of one BAN model file `ban-<tag>.pt` (its members looked up beside it as above;
 // a file of another name has tag "" and no members beside it), with its card (MODEL.card.json,
-// read whatever the file's name: before session 20 a file not named ban-<tag>.pt lost its card). CheckpointError /
-// IoError naming the file when it cannot be read; ParseError from read_model_card.
+// read whatever the file's name: before session 20 a file not named ban-<tag>.pt lost its card).
+// CheckpointError / IoError naming the file when it cannot be read; ParseError from
+// read_model_card.
 BAN_API InstalledModel describe_model_file(const std::string& path);
 // The tag of a model file's name: "cmu31" for ".../ban-cmu31.pt", "" for any other name.
 BAN_API std::string model_tag(const std::string& path);
