@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The ban executable re-executes itself with glibc.malloc.hugetlb=1 where the kernel's
 # transparent huge pages are "madvise" (tools/ban/huge_pages.hpp): `ban doctor` says so, the
-# opt-outs are honoured, and nothing a command computes, prints or returns changes.
+# opt-outs are honoured, and nothing a command computes, prints or returns changes; the same for
+# the heap's 64 MiB top pad (pad_heap_top).
 set -euo pipefail
 : "${BAN_CLI:?}" "${BAN_DATA_DIR:?}"
 work=$(mktemp -d)
@@ -29,6 +30,13 @@ clip="$BAN_DATA_DIR/cmu/running/02_03.amc"
 BAN_HUGE_PAGES=0 "$BAN_CLI" recover "$work/damaged.csv" -o "$work/off.csv" >"$work/off.txt"
 cmp "$work/on.csv" "$work/off.csv"
 diff <(sed "s|$work/on.csv|OUT|" "$work/on.txt") <(sed "s|$work/off.csv|OUT|" "$work/off.txt")
+# The heap's top pad (pad_heap_top) changes no value either; the caller's tunable wins.
+status_pad() { env "$@" "$BAN_CLI" doctor | sed -n 's/^heap top pad: *//p'; }
+status_pad | grep -q "^64 MiB (mallopt M_TOP_PAD)$"
+status_pad GLIBC_TUNABLES=glibc.malloc.top_pad=131072 | grep -q "^the caller's (GLIBC_TUNABLES names glibc.malloc.top_pad)$"
+GLIBC_TUNABLES=glibc.malloc.top_pad=131072 BAN_HUGE_PAGES=0 "$BAN_CLI" recover "$work/damaged.csv" -o "$work/nopad.csv" >"$work/nopad.txt"
+cmp "$work/on.csv" "$work/nopad.csv"
+diff <(sed "s|$work/on.csv|OUT|" "$work/on.txt") <(sed "s|$work/nopad.csv|OUT|" "$work/nopad.txt")
 # Arguments, errors and exit codes pass through the re-execution unchanged.
 set +e
 "$BAN_CLI" recover "$work/missing file.csv" -o "$work/x.csv" 2>"$work/err-on.txt"

@@ -1,5 +1,6 @@
 #include "huge_pages.hpp"
 
+#include <malloc.h>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -68,6 +69,18 @@ void reexec_with_huge_pages(char** argv) {
   } else {
     unsetenv("GLIBC_TUNABLES");
   }
+}
+
+constexpr const char* kTopPad = "glibc.malloc.top_pad";
+
+void pad_heap_top() {
+  if (env("GLIBC_TUNABLES").find(kTopPad) != std::string::npos) return;
+  mallopt(M_TOP_PAD, 64 << 20);
+}
+
+std::string heap_top_pad_status() {
+  if (env("GLIBC_TUNABLES").find(kTopPad) != std::string::npos) return "the caller's (GLIBC_TUNABLES names " + std::string(kTopPad) + ")";
+  return "64 MiB (mallopt M_TOP_PAD)";
 }
 
 std::string huge_pages_status() {

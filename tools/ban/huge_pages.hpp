@@ -20,6 +20,17 @@ namespace ban::cli {
 // advice, "never" ignores it), or when the exec fails (the environment is then restored).
 void reexec_with_huge_pages(char** argv);
 
+// Keeps 64 MiB of freed memory at the top of each malloc heap mapped (mallopt M_TOP_PAD, the
+// tunable glibc.malloc.top_pad), where glibc's default of 128 KiB gives the pages of every
+// large tensor freed at the top back to the kernel, only for the next one to fault them in again
+// (cleared) a moment later. `ban recover` of a 10,000-frame clip: 1.96 -> 1.72 s, system time
+// 0.57 -> 0.34 s, peak memory +24 MiB (docs/recovery.md, "Speed"). Does nothing when
+// GLIBC_TUNABLES names glibc.malloc.top_pad (the caller's own choice). Call first in main.
+void pad_heap_top();
+
+// One line for `ban doctor`: "64 MiB (mallopt M_TOP_PAD)", or the caller's tunable.
+std::string heap_top_pad_status();
+
 // One line for `ban doctor`: whether this process's heap uses huge pages, and why, e.g.
 // "on (glibc.malloc.hugetlb=1; kernel transparent huge pages: madvise)".
 std::string huge_pages_status();

@@ -43,6 +43,7 @@ int run(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   ban::cli::reexec_with_huge_pages(argv);
+  ban::cli::pad_heap_top();
   try {
     return run(argc, argv);
   } catch (const ban::Error& e) {

@@ -83,6 +83,7 @@ void add_doctor_command(CLI::App& app) {
     fmt::print("torch threads:       {} intra-op, {} inter-op\n", info.torch_threads, info.torch_interop_threads);
     fmt::print("thread policy:       {}\n", info.policy);
     fmt::print("heap huge pages:     {}\n", huge_pages_status());
+    fmt::print("heap top pad:        {}\n", heap_top_pad_status());
     const bool reference = info.blas_library.find("/blas/") != std::string::npos;
     const bool pthread = info.blas_library.find("openblas-pthread") != std::string::npos;
     if (reference) {
