@@ -1,5 +1,6 @@
 #include "ban/eval.hpp"
 
+#include <algorithm>
 #include <ATen/ATen.h>
 
 #include <chrono>
@@ -484,6 +485,21 @@ std::string long_random_markdown(const EvalResult& r) {
          grid(r, protocols_of(r, MaskProtocol::Kind::LongRandom), false);
 }
 
+std::string tables_markdown(const EvalResult& r) {
+  using Kind = MaskProtocol::Kind;
+  const bool random40 = std::any_of(r.protocols.begin(), r.protocols.end(), [](const std::string& p) {
+    const MaskProtocol m = parse_mask_protocol(p);
+    return m.kind == Kind::RandomJoints && std::abs(m.ratio - 0.4) < 1e-9;
+  });
+  std::ostringstream md;
+  if (!protocols_of(r, Kind::LongGap).empty()) md << "## Table 1\n\n" << table1_markdown(r) << "\n";
+  if (random40) md << "## Table 2\n\n" << table2_markdown(r) << "\n";
+  if (!protocols_of(r, Kind::RandomJoints).empty()) md << "## Fig. 4\n\n" << fig4_markdown(r) << "\n";
+  if (!protocols_of(r, Kind::Extremity).empty()) md << "## Extremity gaps\n\n" << extremity_markdown(r) << "\n";
+  if (!protocols_of(r, Kind::LongRandom).empty()) md << "## Long random gaps\n\n" << long_random_markdown(r) << "\n";
+  return md.str();
+}
+
 std::string to_csv(const EvalResult& r) {
   std::ostringstream s;
   s << "method,protocol,activity,rmse_cm,mean_position_error_cm,bone_length_error_cm,bone_error_cm,entries,frames,"
@@ -521,13 +537,7 @@ void write_eval_outputs(const EvalResult& r, const std::string& dir) {
   std::ostringstream md;
   md << "# Evaluation\n\nClips per protocol: ";
   for (const auto& [p, n] : r.clips_per_protocol) md << p << " " << n << "; ";
-  md << "wall time " << fmt2(r.seconds) << " s.\n\n## Table 1\n\n"
-     << table1_markdown(r) << "\n## Table 2\n\n"
-     << table2_markdown(r) << "\n## Fig. 4\n\n"
-     << fig4_markdown(r);
-  if (!protocols_of(r, MaskProtocol::Kind::Extremity).empty()) md << "\n## Extremity gaps\n\n" << extremity_markdown(r);
-  if (!protocols_of(r, MaskProtocol::Kind::LongRandom).empty())
-    md << "\n## Long random gaps\n\n" << long_random_markdown(r);
+  md << "wall time " << fmt2(r.seconds) << " s.\n\n" << tables_markdown(r);
   write_file_atomic((fs::path(dir) / "results.md").string(), md.str());
   write_file_atomic((fs::path(dir) / "results.csv").string(), to_csv(r));
   write_file_atomic((fs::path(dir) / "results.json").string(), to_json(r));

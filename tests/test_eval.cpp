@@ -51,6 +51,8 @@ TEST_CASE("eval writes tables, CSV, JSON and plots") {
     REQUIRE(std::filesystem::exists(std::filesystem::path(dir) / f));
   }
   REQUIRE(ban::table1_markdown(r).find("| all | spline |") != std::string::npos);
+  CHECK_THAT(ban::tables_markdown(r), Catch::Contains("## Table 1") && Catch::Contains("## Table 2") &&
+                                          Catch::Contains("## Fig. 4") && !Catch::Contains("## Extremity gaps"));
   REQUIRE_THROWS_AS(ban::make_filler("magic"), ban::ArgumentError);
 }
 
@@ -65,6 +67,10 @@ TEST_CASE("eval's extremity and long-random protocols get their own tables; --tu
   REQUIRE(r.find("linear", "long-random:0.2", "all"));
   CHECK_THAT(ban::extremity_markdown(r), Catch::Contains("| 500 ms |"));
   CHECK_THAT(ban::long_random_markdown(r), Catch::Contains("| 20 % |"));
+  // Only the tables of the protocols run: no empty Table 1, Table 2 or Fig. 4.
+  const std::string md = ban::tables_markdown(r);
+  CHECK_THAT(md, Catch::Contains("## Extremity gaps") && Catch::Contains("## Long random gaps"));
+  CHECK_THAT(md, !Catch::Contains("## Table 1") && !Catch::Contains("## Table 2") && !Catch::Contains("## Fig. 4"));
   // Linear interpolation does not care how the body is turned: the same masks give the same
   // RMSE upside down (the clips really are turned: the bone errors are the same, positions not).
   o.turn_degrees = 180;

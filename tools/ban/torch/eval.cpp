@@ -47,8 +47,7 @@ void run_eval(EvalArgs a) {
   for (const auto& n : names) fillers.push_back(make_filler(n, a.sources));
   const EvalResult r =
       evaluate(a.options, fillers, [](const std::string& clip) { fmt::print(stderr, "  {}\n", clip); });
-  fmt::print("{}\n{}\n{}\n", table1_markdown(r), table2_markdown(r), fig4_markdown(r));
-  fmt::print("{}\n{}\n", extremity_markdown(r), long_random_markdown(r));
+  fmt::print("{}", tables_markdown(r));
   fmt::print("wall time {:.1f} s{}\n", r.seconds,
              a.options.out_dir.empty() ? std::string() : "; outputs in " + a.options.out_dir);
 }
