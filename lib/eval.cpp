@@ -116,6 +116,11 @@ SrL1Filler sr_l1_from_manifest(const std::string& data_dir, const SrL1Options& o
   for (const auto& e : manifest.entries) {
     if (e.split == "train" && e.format == format) training.push_back(io::read_entry(manifest, e, Unit::Centimetre));
   }
+  if (training.empty()) {
+    throw DataError("method sr-l1 builds its dictionary from the manifest's training clips, and it has no " + format +
+                        " clip with split 'train'",
+                    manifest.root);
+  }
   return SrL1Filler(training, options);  // subsampled to options.max_atoms poses
 }
 
