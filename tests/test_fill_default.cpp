@@ -209,6 +209,8 @@ TEST_CASE("the network methods and SR-L1 take the model set that fits the clip, 
     CHECK_THAT(r.model, Catch::Contains("bn22"));
     CHECK(r.used == method);
     require_contract(damaged, r.motion);
+    // A network knows every joint of its skeleton, seen in the clip or not.
+    CHECK(r.knows == std::vector<bool>(damaged.joints(), true));
   }
   spec.method = ban::FillMethod::Fcnn;  // the set has none: the file it looked for is named
   try {
@@ -219,7 +221,9 @@ TEST_CASE("the network methods and SR-L1 take the model set that fits the clip, 
   }
   // SR-L1 over the set's training poses, not the clip's own frames.
   spec.method = ban::FillMethod::SrL1;
-  const ban::Motion dict = ban::fill_with(damaged, spec).motion, own = ban::SrL1Filler().fill(damaged);
+  const ban::MethodFill dict_fill = ban::fill_with(damaged, spec);
+  CHECK(dict_fill.knows == std::vector<bool>(damaged.joints(), true));  // the dictionary's poses know every joint
+  const ban::Motion dict = dict_fill.motion, own = ban::SrL1Filler().fill(damaged);
   require_contract(damaged, dict);
   CHECK(rmse(truth, damaged, dict) != rmse(truth, damaged, own));
   ban::SrL1Options sr;
@@ -292,9 +296,11 @@ TEST_CASE("an OpenCap trial gets the shipped marker model by itself; use_models 
   CHECK(with.used == "ensemble");
   CHECK_THAT(with.model, Catch::Contains("opencap51"));
   CHECK(std::count(with.member_names.begin(), with.member_names.end(), "ban") == 1);
+  CHECK(with.knows == std::vector<bool>(damaged.joints(), true));
   ban::MethodSpec spec;
   spec.use_models = false;
   const ban::MethodFill without = ban::fill_with(damaged, spec);
+  CHECK(without.knows.empty());  // the classical members know nothing beyond the clip
   require_contract(damaged, without.motion);
   CHECK(without.used == "the classical ensemble");
   CHECK_THAT(without.model, Catch::Contains("no model"));

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "ban/error.hpp"
@@ -118,4 +119,41 @@ TEST_CASE("leave_long_gaps_open refuses clips of different shapes and bad limits
   REQUIRE_THROWS_AS(ban::leave_long_gaps_open(damaged, filled, -0.5), ban::ArgumentError);
   damaged.fps = 0.0;
   REQUIRE_THROWS_AS(ban::leave_long_gaps_open(damaged, filled, 1.0), ban::ArgumentError);
+}
+
+TEST_CASE("leave_unseen_joints_open leaves a joint the clip never observes missing unless the fill knows it") {
+  ban::Motion damaged = ramp(20, 10.0);
+  drop(damaged, 0, 2, 3);   // seen elsewhere: filled whatever `knows` says
+  drop(damaged, 1, 0, 20);  // never observed
+  const ban::Motion full = ban::LinearFiller().fill(damaged);
+  ban::Motion filled = full;
+  auto outcome = ban::leave_unseen_joints_open(damaged, filled, {});  // nothing known: a classical fill
+  REQUIRE(outcome.size() == 2);
+  CHECK(outcome[0].filled);
+  CHECK(outcome[0].reason == ban::OpenReason::Filled);
+  CHECK_FALSE(outcome[1].filled);
+  CHECK(outcome[1].reason == ban::OpenReason::NeverObserved);
+  CHECK(ban::find_gaps(filled) == std::vector<ban::Gap>{{1, 0, 20}});
+  CHECK(std::isnan(filled.at(7, 1, 2)));
+  CHECK(filled.at(3, 0, 0) == full.at(3, 0, 0));
+  CHECK(std::string(ban::to_string(outcome[1].reason)) ==
+        "never observed in the clip, and no model that knows it filled it");
+  // A fill that knows joint 1 (a network) keeps its estimate, bit for bit.
+  ban::Motion known = full;
+  outcome = ban::leave_unseen_joints_open(damaged, known, {false, true, false});
+  CHECK(outcome[1].filled);
+  CHECK(known.positions == full.positions);
+  CHECK(known.observed == full.observed);
+  // A flag per joint, or none at all.
+  CHECK_THROWS_AS(ban::leave_unseen_joints_open(damaged, known, {true, true}), ban::DataError);
+  // Joined with the maximum gap (1 s): the first policy's reason is kept, the other's fills the rest.
+  ban::Motion both = full;
+  drop(damaged, 2, 5, 15);  // 1.5 s
+  both = ban::LinearFiller().fill(damaged);
+  const auto joined = ban::both_filled(ban::leave_unseen_joints_open(damaged, both, {}),
+                                       ban::leave_long_gaps_open(damaged, both, 1.0));
+  REQUIRE(joined.size() == 3);
+  CHECK(joined[0].filled);
+  CHECK(joined[1].reason == ban::OpenReason::NeverObserved);  // also longer than 1 s: the first reason
+  CHECK(joined[2].reason == ban::OpenReason::TooLong);
 }

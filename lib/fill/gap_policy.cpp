@@ -81,12 +81,12 @@ void check_same_shape(const Motion& damaged, const Motion& filled, const char* w
 
 // Clears the gaps `open` says to and reports every gap.
 template <typename Open>
-std::vector<GapOutcome> leave_open(const Motion& damaged, Motion& filled, Open open) {
+std::vector<GapOutcome> leave_open(const Motion& damaged, Motion& filled, Open open, OpenReason reason) {
   std::vector<GapOutcome> out;
   for (const Gap& gap : find_gaps(damaged)) {
     const bool left = open(gap);
     if (left) clear_gap(filled, gap);
-    out.push_back({gap, !left});
+    out.push_back({gap, !left, left ? reason : OpenReason::Filled});
   }
   return out;
 }
@@ -95,7 +95,9 @@ std::vector<GapOutcome> leave_open(const Motion& damaged, Motion& filled, Open o
 
 std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Motion& filled, double max_gap_seconds) {
   check_same_shape(damaged, filled, "leave_long_gaps_open");
-  return leave_open(damaged, filled, [&](const Gap& gap) { return is_long_gap(gap, damaged.fps, max_gap_seconds); });
+  return leave_open(
+      damaged, filled, [&](const Gap& gap) { return is_long_gap(gap, damaged.fps, max_gap_seconds); },
+      OpenReason::TooLong);
 }
 
 std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion& filled,
@@ -103,7 +105,33 @@ std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion& filled,
   check_same_shape(damaged, filled, "leave_joints_open");
   std::vector<bool> open(damaged.joints(), false);
   for (const std::string& name : joints) open[damaged.skeleton.index(name)] = true;  // SkeletonError naming it
-  return leave_open(damaged, filled, [&](const Gap& gap) { return open[gap.joint]; });
+  return leave_open(damaged, filled, [&](const Gap& gap) { return open[gap.joint]; }, OpenReason::NotToFill);
+}
+
+std::vector<GapOutcome> leave_unseen_joints_open(const Motion& damaged, Motion& filled, const std::vector<bool>& knows) {
+  check_same_shape(damaged, filled, "leave_unseen_joints_open");
+  if (!knows.empty() && knows.size() != damaged.joints()) {
+    throw DataError("leave_unseen_joints_open: " + std::to_string(knows.size()) + " flags for " +
+                        std::to_string(damaged.joints()) + " joints",
+                    damaged.source);
+  }
+  return leave_open(
+      damaged, filled,
+      [&](const Gap& gap) { return gap.length == damaged.frames() && (knows.empty() || !knows[gap.joint]); },
+      OpenReason::NeverObserved);
+}
+
+const char* to_string(OpenReason reason) noexcept {
+  switch (reason) {
+    case OpenReason::TooLong:
+      return "longer than the maximum gap";
+    case OpenReason::NotToFill:
+      return "a joint not to fill";
+    case OpenReason::NeverObserved:
+      return "never observed in the clip, and no model that knows it filled it";
+    default:
+      return "";
+  }
 }
 
 std::vector<GapOutcome> both_filled(const std::vector<GapOutcome>& a, const std::vector<GapOutcome>& b) {
@@ -111,7 +139,10 @@ std::vector<GapOutcome> both_filled(const std::vector<GapOutcome>& a, const std:
   if (b.empty()) return a;
   if (a.size() != b.size()) throw ArgumentError("gap outcomes of different clips");
   std::vector<GapOutcome> out = a;
-  for (std::size_t i = 0; i < out.size(); ++i) out[i].filled = a[i].filled && b[i].filled;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i].filled = a[i].filled && b[i].filled;
+    if (a[i].filled) out[i].reason = b[i].reason;
+  }
   return out;
 }
 

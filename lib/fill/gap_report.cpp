@@ -65,6 +65,7 @@ std::vector<GapReportRow> gap_report(const Motion& damaged, const MethodFill& fi
     row.length = g.length;
     row.seconds = damaged.fps > 0.0 ? static_cast<double>(g.length) / damaged.fps : std::nan("");
     row.filled = outcomes.empty() || outcomes[i].filled;
+    if (!row.filled) row.reason = outcomes[i].reason;
     const bool rest = std::find(fill.rest_joints.begin(), fill.rest_joints.end(), g.joint) != fill.rest_joints.end();
     if (row.filled && rest) {
       row.method = fill.rest_method;  // a joint at no model point of a mapped clip
@@ -102,6 +103,7 @@ void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damag
                        {"seconds", r.seconds}, {"filled", r.filled},     {"method", r.method}};
       j["expected_rmse"] = std::isfinite(r.expected_rmse) ? nlohmann::json(r.expected_rmse) : nlohmann::json();
       if (!r.weights.empty()) j["weights"] = weights_text(r);
+      if (!r.filled) j["why_open"] = to_string(r.reason);
       gaps.push_back(std::move(j));
     }
     const nlohmann::json doc{{"clip", damaged.source},
@@ -111,12 +113,12 @@ void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damag
                              {"gaps", gaps}};
     text = doc.dump(2) + "\n";
   } else {
-    text = "joint,first_frame,frames,seconds,filled,method,expected_rmse,weights\n";
+    text = "joint,first_frame,frames,seconds,filled,method,expected_rmse,weights,why_open\n";
     for (const GapReportRow& r : rows) {
-      text +=
-          fmt::format("{},{},{},{},{},{},{},{}\n", csv_cell(r.joint), r.first, r.length, r.seconds, r.filled ? 1 : 0,
-                      csv_cell(r.method), std::isfinite(r.expected_rmse) ? fmt::format("{}", r.expected_rmse) : "",
-                      csv_cell(weights_text(r)));
+      text += fmt::format("{},{},{},{},{},{},{},{},{}\n", csv_cell(r.joint), r.first, r.length, r.seconds,
+                          r.filled ? 1 : 0, csv_cell(r.method),
+                          std::isfinite(r.expected_rmse) ? fmt::format("{}", r.expected_rmse) : "",
+                          csv_cell(weights_text(r)), csv_cell(to_string(r.reason)));
     }
   }
   write_file_atomic(path, text);

@@ -93,6 +93,16 @@ std::string mapped_note(const ModelMap& map, const std::string& rest) {
 
 // The network file of `method` in model set `m`: its BAN model, its LSTM, or
 // baselines/fcnn-<tag>.pt beside its BAN model. IoError naming the file the set lacks.
+// Every joint of `clip` known to the fill but those of `rest` (clip indices) and of `names`.
+std::vector<bool> known_but(const Motion& clip, const std::vector<std::size_t>& rest,
+                            const std::vector<std::string>& names = {}) {
+  std::vector<bool> knows(clip.joints(), true);
+  for (std::size_t j : rest) knows[j] = false;
+  for (const std::string& n : names)
+    if (auto j = clip.skeleton.find(n)) knows[*j] = false;
+  return knows;
+}
+
 std::string network_file(const InstalledModel& m, FillMethod method) {
   if (method == FillMethod::Ban) return m.ban;
   if (method == FillMethod::Lstm && !m.lstm.empty()) return m.lstm;
@@ -123,11 +133,13 @@ MethodFill fill_network(const Motion& damaged, const MethodSpec& spec) {
     out.network = std::move(r.stats);
     out.mapping += mapped_note(*map, "the spline");
     note_rest(damaged, *map, "spline", out);
+    out.knows = known_but(damaged, out.rest_joints);
     return out;
   }
   Recovery r = recoverer.recover(damaged);
   out.motion = std::move(r.motion);
   out.network = std::move(r.stats);
+  out.knows = known_but(damaged, {}, out.network->interpolated_joints);
   return out;
 }
 
@@ -189,11 +201,13 @@ MethodFill fill_ensemble(const Motion& damaged, const MethodSpec& spec) {
     out.picked = o.ensemble.pick_best;
     out.mapping += mapped_note(*map, "the classical ensemble");
     note_rest(damaged, *map, ensemble_name(false, o.ensemble), out);
+    out.knows = known_but(damaged, out.rest_joints);
     return out;
   }
   out.motion = filler.fill(named, &out.gaps);
   out.motion.skeleton = damaged.skeleton;
   const bool fits = filler.fits_model(named);
+  if (fits) out.knows = known_but(damaged, {});
   out.used = ensemble_name(fits, o.ensemble);
   out.member_names = member_names(fits ? filler.ensemble() : filler.classical_for(named));
   out.picked = o.ensemble.pick_best;
@@ -211,9 +225,11 @@ std::optional<InstalledModel> dictionary_set(const Motion& clip) {
 // SR-L1 over the pose dictionary of the installed set with the clip's joints (a clip without
 // bones takes the set's, so the scale can be matched); any other clip (a marker set, another
 // skeleton) gets its own complete frames as the dictionary.
-Motion fill_sr_l1(const Motion& damaged, const MethodSpec& spec) {
+// `from_set` tells which.
+Motion fill_sr_l1(const Motion& damaged, const MethodSpec& spec, bool& from_set) {
   Motion named = rename_joints(damaged, spec.recover.joint_map);
   const std::optional<InstalledModel> set = spec.use_models ? dictionary_set(named) : std::nullopt;
+  from_set = set.has_value();
   if (!set) return SrL1Filler().fill(damaged);
   if (named.skeleton.bones().empty()) named.skeleton = set->skeleton;
   SrL1Options sr;
@@ -225,8 +241,6 @@ Motion fill_sr_l1(const Motion& damaged, const MethodSpec& spec) {
 
 Motion fill_classical(const Motion& damaged, const MethodSpec& spec) {
   switch (spec.method) {
-    case FillMethod::SrL1:
-      return fill_sr_l1(damaged, spec);
     case FillMethod::Lrmc:
       return LrmcFiller().fill(damaged);
     case FillMethod::Pca:
@@ -289,7 +303,9 @@ MethodFill fill_as_is(const Motion& damaged, const MethodSpec& spec) {
   if (is_network(spec.method)) return fill_network(damaged, spec);
   if (spec.method == FillMethod::Ensemble || spec.method == FillMethod::Auto) return fill_ensemble(damaged, spec);
   MethodFill out;
-  out.motion = fill_classical(damaged, spec);
+  bool from_set = false;
+  out.motion = spec.method == FillMethod::SrL1 ? fill_sr_l1(damaged, spec, from_set) : fill_classical(damaged, spec);
+  if (from_set) out.knows = known_but(damaged, {});
   out.used = to_string(spec.method);
   return out;
 }

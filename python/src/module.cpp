@@ -87,6 +87,7 @@ py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcom
     d["seconds"] = row.seconds;
     d["filled"] = row.filled;
     d["method"] = row.filled ? py::object(py::str(row.method)) : py::none();
+    d["why_open"] = row.filled ? py::object(py::none()) : py::object(py::str(ban::to_string(row.reason)));
     d["expected_rmse"] = std::isfinite(row.expected_rmse) ? py::object(py::float_(row.expected_rmse)) : py::none();
     if (!row.weights.empty()) {
       py::dict w;
@@ -101,7 +102,7 @@ py::list gap_report(const ban::Motion& damaged, const std::vector<ban::GapOutcom
 Recovery recover(const ban::Motion& damaged, const std::string& method, const std::optional<std::string>& model,
                  const py::object& max_gap, const std::map<std::string, std::string>& joint_map,
                  bool allow_unmatched_joints, const std::optional<double>& blend_seconds,
-                 const std::optional<std::string>& up, bool use_models) {
+                 const std::optional<std::string>& up, bool use_models, bool fill_unseen) {
   MethodOptions options;
   options.use_models = use_models;
   if (up) options.up = *up;
@@ -126,6 +127,7 @@ Recovery recover(const ban::Motion& damaged, const std::string& method, const st
     fill = fill_with(damaged, options);
     fill.motion.source = damaged.source;
     outcome = ban::leave_long_gaps_open(damaged, fill.motion, limit);
+    if (!fill_unseen) outcome = ban::both_filled(ban::leave_unseen_joints_open(damaged, fill.motion, fill.knows), outcome);
   }
   std::vector<std::uint8_t> filled(damaged.observed.size());
   for (std::size_t i = 0; i < filled.size(); ++i) filled[i] = !damaged.observed[i] && fill.motion.observed[i];
@@ -208,11 +210,12 @@ PYBIND11_MODULE(_core, m) {
   m.def("recover", &banpy::recover, py::arg("motion"), py::arg("method") = "ensemble", py::arg("model") = py::none(),
         py::arg("max_gap") = py::none(), py::kw_only(), py::arg("joint_map") = std::map<std::string, std::string>{},
         py::arg("allow_unmatched_joints") = false, py::arg("blend_seconds") = py::none(), py::arg("up") = py::none(),
-        py::arg("use_models") = true,
+        py::arg("use_models") = true, py::arg("fill_unseen") = false,
         "Fills the gaps of `motion` with `method` (one of ban.methods; the default is the ensemble, as "
         "`ban recover`). max_gap: seconds; longer gaps stay missing and are reported as left open. up: the clip's "
         "up axis ('+z', 'y', ...; default: as the file states it, else +y for a known skeleton, else detected). "
         "use_models=False: no installed model (`ban recover --no-model`): ensemble and auto use their classical "
-        "members only. "
+        "members only. fill_unseen=True (`--fill-unseen`) also fills joints the clip never observes where no "
+        "model knows them (left missing by default, with why_open in their gap). "
         "The GIL is released while filling.");
 }

@@ -151,6 +151,23 @@ def test_max_gap_leaves_long_gaps_open(clip):
     assert ban.recover(both, method="spline", max_gap=10.0).motion.missing == 0
 
 
+def test_recover_leaves_a_never_observed_joint_open_unless_a_model_knows_it(clip):
+    positions = np.array(clip.positions)
+    j = list(clip.joints).index("lfoot")
+    positions[:, j] = np.nan
+    unseen = ban.Motion(positions, clip.joints, clip.fps, clip.units, parents=clip.parents,
+                        file_unit_metres=clip.file_unit_metres)
+    r = ban.recover(unseen, method="spline")
+    (g,) = r.gaps
+    assert not g["filled"] and g["method"] is None
+    assert g["why_open"] == "never observed in the clip, and no model that knows it filled it"
+    assert np.isnan(r.motion.positions[:, j]).all() and not r.filled[:, j].any()
+    assert ban.recover(unseen, method="spline", fill_unseen=True).motion.missing == 0
+    e = ban.recover(unseen)  # the ensemble's network knows the joint
+    (g,) = e.gaps
+    assert g["filled"] and g["why_open"] is None and e.motion.missing == 0
+
+
 def test_recover_bad_input(clip, damaged):
     with pytest.raises(ban.ArgumentError, match="unknown method"):
         ban.recover(damaged, method="magic")

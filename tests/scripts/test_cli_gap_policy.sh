@@ -56,6 +56,45 @@ python3 -c "import json,sys; g={x['joint']:x['filled'] for x in json.load(open(s
 "$ban" recover "$work/damaged.csv" --method linear --exclude rtibia --report "$work/x.json" -o "$work/x.csv" >/dev/null
 python3 -c "import json,sys; g={x['joint']:x['filled'] for x in json.load(open(sys.argv[1]))['gaps']}; assert g=={'lwrist':True,'rtibia':False}, g" "$work/x.json"
 
+# A joint the clip never observes: a classical fill leaves it missing and says why; --fill-unseen
+# fills it anyway; the ensemble's network knows the joint and fills it (the CMU-31 model, within
+# a few cm of the truth).
+python3 - "$work" <<'PY'
+import sys
+w = sys.argv[1]
+lines = open(f"{w}/truth.csv").read().splitlines()
+out, idx = [], None
+for l in lines:
+    if l.startswith("#"): out.append(l); continue
+    c = l.split(",")
+    if idx is None:
+        idx = {i for i, x in enumerate(c) if x.startswith("lfoot_")}; out.append(l); continue
+    out.append(",".join("" if i in idx else v for i, v in enumerate(c)))
+open(f"{w}/unseen.csv", "w").write("\n".join(out) + "\n")
+PY
+out=$("$ban" recover "$work/unseen.csv" --method spline --report "$work/u.json" -o "$work/u.csv")
+grep -q "left open: 1 gap" <<<"$out"
+grep -q "lfoot frames 0-.*: never observed in the clip, and no model that knows it filled it" <<<"$out"
+python3 - "$work" <<'PY'
+import json, sys
+w = sys.argv[1]
+g = json.load(open(f"{w}/u.json"))["gaps"]
+assert len(g) == 1 and g[0]["joint"] == "lfoot" and g[0]["filled"] is False, g
+assert g[0]["why_open"] == "never observed in the clip, and no model that knows it filled it", g
+rows = [l.split(",") for l in open(f"{w}/u.csv") if not l.startswith("#")]
+c = rows[0].index("lfoot_x")
+assert all(r[c] == "" for r in rows[1:]), "the unseen joint was written"
+PY
+"$ban" recover "$work/unseen.csv" --method spline --fill-unseen -o "$work/uf.csv" | grep -q "filled 173 of"
+"$ban" recover "$work/unseen.csv" --report "$work/ue.json" -o "$work/ue.csv" >/dev/null
+python3 -c "import json,sys; g=json.load(open(sys.argv[1]))['gaps']; assert g[0]['filled'] and 'why_open' not in g[0], g" "$work/ue.json"
+"$ban" score "$work/truth.csv" "$work/ue.csv" --mask "$work/unseen.csv" --json | python3 -c "
+import json, sys
+s = json.load(sys.stdin)
+print('never-observed lfoot by the ensemble:', s)
+assert s['rmse'] < 1.0, s   # ASF units (5.6 cm): the network's estimate, not the hip-level mean (~8 units)
+"
+
 # Refused before anything is written.
 if "$ban" recover "$work/damaged.csv" --method linear --report "$work/r.txt" -o "$work/bad.csv" 2>"$work/err"; then exit 1; fi
 grep -q "a gap report is .json or .csv" "$work/err"

@@ -94,11 +94,11 @@ void print_open(const Motion& damaged, const std::vector<GapOutcome>& outcomes) 
   std::size_t open = 0, shown = 0;
   for (const auto& o : outcomes) open += o.filled ? 0 : 1;
   if (open == 0) return;
-  fmt::print("left open: {} gap{} (longer than --max-gap, or of joints not to fill)\n", open, open == 1 ? "" : "s");
+  fmt::print("left open: {} gap{}\n", open, open == 1 ? "" : "s");
   for (const auto& o : outcomes) {
     if (o.filled || ++shown > 10) continue;
-    fmt::print("  {} frames {}-{} ({:.2f} s)\n", damaged.skeleton.name(o.gap.joint), o.gap.first,
-               o.gap.first + o.gap.length - 1, static_cast<double>(o.gap.length) / damaged.fps);
+    fmt::print("  {} frames {}-{} ({:.2f} s): {}\n", damaged.skeleton.name(o.gap.joint), o.gap.first,
+               o.gap.first + o.gap.length - 1, static_cast<double>(o.gap.length) / damaged.fps, to_string(o.reason));
   }
   if (open > 10) fmt::print("  ... and {} more (see --report)\n", open - 10);
 }
@@ -111,6 +111,7 @@ struct RecoverArgs {
   std::string in, out, method = to_string(MethodSpec{}.method), joint_map, asf, report, mask_out, up;
   double fps = 0.0, max_gap = 0.0;
   std::vector<std::string> only, exclude;
+  bool fill_unseen = false;
   MethodSpec spec;
 };
 
@@ -148,7 +149,9 @@ void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI:
   if (!a.report.empty()) check_gap_report_path(a.report);
   MethodFill r = fill_with(damaged, spec);
   std::vector<GapOutcome> outcomes;
-  if (max_gap_option->count() > 0) outcomes = leave_long_gaps_open(damaged, r.motion, a.max_gap);
+  if (!a.fill_unseen) outcomes = leave_unseen_joints_open(damaged, r.motion, r.knows);
+  if (max_gap_option->count() > 0)
+    outcomes = both_filled(outcomes, leave_long_gaps_open(damaged, r.motion, a.max_gap));
   if (!a.only.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, all_but(damaged, a.only)));
   if (!a.exclude.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, a.exclude));
   r.motion.source = damaged.source;   // a C3D source is rewritten (header, analog data, observed samples kept)
@@ -209,6 +212,9 @@ void add_recover_command(CLI::App& app) {
   auto* only_option =
       cmd->add_option("--only", a->only, "fill only the gaps of these joints or markers (the others stay missing)");
   cmd->add_option("--exclude", a->exclude, "leave the gaps of these joints or markers missing")->excludes(only_option);
+  cmd->add_flag("--fill-unseen", a->fill_unseen,
+                "also fill joints or markers the clip never observes where no model knows them (left missing by "
+                "default: a classical fill can only put them at an observed neighbour or the joints' mean)");
   cmd->add_option("--report", a->report,
                   "write one row per gap (joint, first frame, length, method, expected error) as .json or .csv");
   cmd->add_option("--mask-out", a->mask_out, "write a CSV of frame x joint flags: 1 where a sample was filled");

@@ -39,9 +39,22 @@ BAN_API double gap_seconds(const Gap& gap, double fps);
 // not positive and finite.
 BAN_API bool is_long_gap(const Gap& gap, double fps, double max_gap_seconds);
 
+// Why a gap was left missing (GapOutcome::reason).
+enum class OpenReason {
+  Filled,         // not left open
+  TooLong,        // longer than the maximum gap (leave_long_gaps_open)
+  NotToFill,      // of a joint not to fill (leave_joints_open: --only / --exclude)
+  NeverObserved,  // the joint is never observed in the clip and no model that knows it filled it
+};
+
+// "", "longer than the maximum gap", "a joint not to fill", "never observed in the clip, and no
+// model that knows it filled it".
+BAN_API const char* to_string(OpenReason reason) noexcept;
+
 struct BAN_API GapOutcome {
   Gap gap;
-  bool filled = false;  // false: longer than the limit, left missing
+  bool filled = false;  // false: left missing, for `reason`
+  OpenReason reason = OpenReason::Filled;
 };
 
 // The policy applied after a fill: `filled` is `damaged` after some GapFiller (same skeleton
@@ -56,8 +69,18 @@ BAN_API std::vector<GapOutcome> leave_long_gaps_open(const Motion& damaged, Moti
 // clip lacks) is left missing in `filled`, the rest bit for bit (`ban recover --only/--exclude`).
 BAN_API std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion& filled,
                                                   const std::vector<std::string>& joints);
+
+// The same for joints never observed in `damaged` (one gap covering every frame) unless
+// `knows[j]` (MethodFill::knows: the fill drew on data beyond the clip for that joint, a network
+// or a trained pose dictionary). Without such data no fill can know where a joint the clip never
+// shows is: the classical fills put it at its nearest observed ancestor or the observed joints'
+// mean (tens of centimetres off), and a marker file's never-used points (a C3D's unused labels,
+// a modelled output such as a joint power) would be written as measured trajectories. An empty
+// `knows` counts as all false; DataError when it has another size than the clip's joints.
+BAN_API std::vector<GapOutcome> leave_unseen_joints_open(const Motion& damaged, Motion& filled,
+                                                         const std::vector<bool>& knows);
 // Two policies' outcomes of one clip together: a gap stays filled when both left it filled
-// (an empty list counts as "every gap filled").
+// (an empty list counts as "every gap filled"); an open gap keeps the first policy's reason.
 BAN_API std::vector<GapOutcome> both_filled(const std::vector<GapOutcome>& a, const std::vector<GapOutcome>& b);
 
 }  // namespace ban

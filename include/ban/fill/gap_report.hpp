@@ -20,7 +20,8 @@ struct BAN_API GapReportRow {
   std::size_t first = 0;        // first missing frame (0-based)
   std::size_t length = 0;       // frames
   double seconds = 0.0;         // length / fps
-  bool filled = true;           // false: longer than the maximum gap, left missing
+  bool filled = true;           // false: left missing, for `reason`
+  OpenReason reason = OpenReason::Filled;
   std::string method;  // what filled it ("ensemble", "ban", "spline", "auto: rigid-body", ...; empty when open)
   // The ensemble's expected RMSE of this gap (the members' expected errors at this gap length,
   // from their probes and priors, weighted by their weights), in the clip's units; NaN for other

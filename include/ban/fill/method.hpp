@@ -85,6 +85,11 @@ struct BAN_API MethodFill {
   // Methods that need Y-up (networks, ensemble, auto, sr-l1): the up axis used and where it came
   // from ("+z (stated by the file)"); empty for the others.
   std::string up;
+  // Per clip joint: whether the fill drew on data beyond the clip for it (a network; SR-L1's
+  // pose dictionary of an installed set): only then is a joint the clip never observes estimated
+  // rather than invented. Front ends leave the others' never-observed joints missing
+  // (leave_unseen_joints_open, ban/fill/gap_policy.hpp). Empty (all false) for the classical fills.
+  std::vector<bool> knows;
 };
 
 // Fills every gap of `damaged` with spec.method. A clip whose joints are not the model's (and no
