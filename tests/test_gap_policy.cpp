@@ -150,8 +150,8 @@ TEST_CASE("leave_unseen_joints_open leaves a joint the clip never observes missi
   ban::Motion both = full;
   drop(damaged, 2, 5, 15);  // 1.5 s
   both = ban::LinearFiller().fill(damaged);
-  const auto joined = ban::both_filled(ban::leave_unseen_joints_open(damaged, both, {}),
-                                       ban::leave_long_gaps_open(damaged, both, 1.0));
+  const auto joined =
+      ban::both_filled(ban::leave_unseen_joints_open(damaged, both, {}), ban::leave_long_gaps_open(damaged, both, 1.0));
   REQUIRE(joined.size() == 3);
   CHECK(joined[0].filled);
   CHECK(joined[1].reason == ban::OpenReason::NeverObserved);  // also longer than 1 s: the first reason

@@ -105,10 +105,12 @@ std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion& filled,
   check_same_shape(damaged, filled, "leave_joints_open");
   std::vector<bool> open(damaged.joints(), false);
   for (const std::string& name : joints) open[damaged.skeleton.index(name)] = true;  // SkeletonError naming it
-  return leave_open(damaged, filled, [&](const Gap& gap) { return open[gap.joint]; }, OpenReason::NotToFill);
+  return leave_open(
+      damaged, filled, [&](const Gap& gap) { return open[gap.joint]; }, OpenReason::NotToFill);
 }
 
-std::vector<GapOutcome> leave_unseen_joints_open(const Motion& damaged, Motion& filled, const std::vector<bool>& knows) {
+std::vector<GapOutcome> leave_unseen_joints_open(const Motion& damaged, Motion& filled,
+                                                 const std::vector<bool>& knows) {
   check_same_shape(damaged, filled, "leave_unseen_joints_open");
   if (!knows.empty() && knows.size() != damaged.joints()) {
     throw DataError("leave_unseen_joints_open: " + std::to_string(knows.size()) + " flags for " +

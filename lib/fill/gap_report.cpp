@@ -115,10 +115,10 @@ void write_gap_report(const std::vector<GapReportRow>& rows, const Motion& damag
   } else {
     text = "joint,first_frame,frames,seconds,filled,method,expected_rmse,weights,why_open\n";
     for (const GapReportRow& r : rows) {
-      text += fmt::format("{},{},{},{},{},{},{},{},{}\n", csv_cell(r.joint), r.first, r.length, r.seconds,
-                          r.filled ? 1 : 0, csv_cell(r.method),
-                          std::isfinite(r.expected_rmse) ? fmt::format("{}", r.expected_rmse) : "",
-                          csv_cell(weights_text(r)), csv_cell(to_string(r.reason)));
+      text +=
+          fmt::format("{},{},{},{},{},{},{},{},{}\n", csv_cell(r.joint), r.first, r.length, r.seconds, r.filled ? 1 : 0,
+                      csv_cell(r.method), std::isfinite(r.expected_rmse) ? fmt::format("{}", r.expected_rmse) : "",
+                      csv_cell(weights_text(r)), csv_cell(to_string(r.reason)));
     }
   }
   write_file_atomic(path, text);

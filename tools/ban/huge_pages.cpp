@@ -79,7 +79,8 @@ void pad_heap_top() {
 }
 
 std::string heap_top_pad_status() {
-  if (env("GLIBC_TUNABLES").find(kTopPad) != std::string::npos) return "the caller's (GLIBC_TUNABLES names " + std::string(kTopPad) + ")";
+  if (env("GLIBC_TUNABLES").find(kTopPad) != std::string::npos)
+    return "the caller's (GLIBC_TUNABLES names " + std::string(kTopPad) + ")";
   return "64 MiB (mallopt M_TOP_PAD)";
 }
 

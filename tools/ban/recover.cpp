@@ -150,8 +150,7 @@ void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI:
   MethodFill r = fill_with(damaged, spec);
   std::vector<GapOutcome> outcomes;
   if (!a.fill_unseen) outcomes = leave_unseen_joints_open(damaged, r.motion, r.knows);
-  if (max_gap_option->count() > 0)
-    outcomes = both_filled(outcomes, leave_long_gaps_open(damaged, r.motion, a.max_gap));
+  if (max_gap_option->count() > 0) outcomes = both_filled(outcomes, leave_long_gaps_open(damaged, r.motion, a.max_gap));
   if (!a.only.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, all_but(damaged, a.only)));
   if (!a.exclude.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, a.exclude));
   r.motion.source = damaged.source;   // a C3D source is rewritten (header, analog data, observed samples kept)
