@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "ban/error.hpp"
+#include "ban/nn/network.hpp"
 #include "ban/train/checkpoint.hpp"
 #include "ban/train/distributed.hpp"
 #include "support/process.hpp"
@@ -243,6 +244,32 @@ TEST_CASE("2 ranks with batch B end with the weights of 1 rank with batch 2B aft
   REQUIRE((*step)["rank_samples_per_second"].size() == 2);
   REQUIRE((*step)["allreduce_bytes"].get<int64_t>() > 0);
   REQUIRE(json::parse(ban::load_checkpoint(dir + "/two.pt.train").info.training_json)["config"]["batch_size"] == 8);
+}
+
+TEST_CASE("--pose-prior on 2 ranks fits the prior over both ranks' clips: the prior and weights of 1 rank") {
+  const std::string dir = ban::test::scratch_dir("distributed-pose-prior");
+  ban::test::write_small_manifest(dir);
+  const int port = free_port();
+  const pid_t single = spawn(with(tiny_run(dir, "one", 8), {"--max-steps", "5", "--data-shards", "2", "--pose-prior"}),
+                             dir + "/one.txt");
+  INFO("one rank: " << slurp(dir + "/one.txt"));
+  REQUIRE(succeeded(wait_for(single)));
+  const auto two = with(tiny_run(dir, "two", 4), {"--max-steps", "5", "--pose-prior"});
+  const std::vector<int> st = run_two(dir, "two", with(two, rank_flags(0, port)), with(two, rank_flags(1, port)));
+  INFO("rank 0: " << slurp(dir + "/two-rank0.txt") << "\nrank 1: " << slurp(dir + "/two-rank1.txt"));
+  REQUIRE((succeeded(st[0]) && succeeded(st[1])));
+  // Each rank holds half of the clips: a prior fitted on its own half would differ.
+  const ban::LoadedModel a = ban::load_checkpoint(dir + "/one.pt.train"),
+                         b = ban::load_checkpoint(dir + "/two.pt.train");
+  const ban::nn::PosePrior pa = a.network.ban()->pose_prior(), pb = b.network.ban()->pose_prior();
+  REQUIRE(pa.mean.defined());
+  REQUIRE(pa.cov.abs().max().item<double>() > 0);
+  const double mean_d = (pa.mean - pb.mean).abs().max().item<double>(),
+               cov_d = (pa.cov - pb.cov).abs().max().item<double>();
+  INFO("prior differences: mean " << mean_d << ", cov " << cov_d);
+  REQUIRE(mean_d < 1e-9);
+  REQUIRE(cov_d < 1e-9);
+  REQUIRE(max_difference(weights(dir + "/one.pt.train"), weights(dir + "/two.pt.train")) < 1e-5);
 }
 
 TEST_CASE("a killed or frozen rank stops the other within the timeout, naming it; --resume on 1 rank continues") {

@@ -367,6 +367,27 @@ Normaliser DataParallel::fit_normaliser(const std::vector<Clip>& clips) {
   return Normaliser(mean, peak.item<double>());
 }
 
+nn::PosePrior DataParallel::fit_pose_prior(const Tensor& frames) {
+  if (world_size() == 1) return nn::fit_pose_prior(frames);
+  if (!frames.defined() || frames.dim() != 2 || frames.size(1) < 1)
+    throw ArgumentError("fit_pose_prior: frames must be [N, D >= 1]");
+  torch::NoGradGuard no_grad;
+  const Tensor x = frames.to(torch::kFloat64);
+  if (!torch::isfinite(x).all().item<bool>()) throw ArgumentError("fit_pose_prior: frames must be finite");
+  const int64_t D = x.size(1);
+  Tensor first = torch::cat({x.sum(0), torch::full({1}, static_cast<double>(x.size(0)), torch::kFloat64)});
+  sum(first, "the pose prior's mean");
+  const double n = first[D].item<double>();
+  if (n < 2) throw ArgumentError("fit_pose_prior: fewer than 2 complete training frames on all ranks together");
+  nn::PosePrior p;
+  p.mean = first.slice(0, 0, D) / n;
+  const Tensor c = x - p.mean;
+  Tensor scatter = c.t().mm(c);
+  sum(scatter, "the pose prior's covariance");
+  p.cov = scatter / (n - 1.0);
+  return p;
+}
+
 void DataParallel::broadcast_and_check(const std::vector<Tensor>& tensors, const std::string& what) {
   if (world_size() == 1) return;
   torch::NoGradGuard no_grad;

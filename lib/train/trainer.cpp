@@ -324,16 +324,15 @@ void restore_optimizer(torch::optim::Adam& optimizer, const TrainingState& state
 
 // The pose prior fitted on the complete frames of the training windows that start at a multiple
 // of T (each frame counts about once, every clip is in), joints that do not move with the body
-// decoupled. One process only: each rank holds other clips.
-void set_pose_prior(Start& start, const MotionWindows& windows, const DataParallel& dp) {
-  if (dp.world_size() != 1) throw ArgumentError("--pose-prior is not supported with data-parallel training yet");
+// decoupled. Data-parallel: over every rank's windows (each rank holds other clips).
+void set_pose_prior(Start& start, const MotionWindows& windows, DataParallel& dp) {
   std::vector<int64_t> starts_at_multiples;  // non-overlapping windows: each frame about once, every clip
   for (std::size_t i = 0; i < windows.windows().size(); ++i)
     if (windows.windows()[i].start % windows.window() == 0) starts_at_multiples.push_back(static_cast<int64_t>(i));
   const Tensor idx = torch::tensor(starts_at_multiples, torch::kLong);
   const Tensor x = windows.data().index_select(0, idx).reshape({-1, windows.data().size(2)});
-  const Tensor full = windows.observed().index_select(0, idx).reshape({x.size(0), -1}).all(1);
-  nn::PosePrior prior = nn::fit_pose_prior(x.index({full}));
+  const Tensor full = windows.observed().index_select(0, idx).reshape({-1, windows.observed().size(2)}).all(1);
+  nn::PosePrior prior = dp.fit_pose_prior(x.index({full}));
   nn::decouple_unbounded_joints(prior);
   start.model.ban()->set_pose_prior(prior);
 }

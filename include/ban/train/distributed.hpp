@@ -25,6 +25,8 @@
 
 #include <ATen/core/Tensor.h>
 
+#include "ban/nn/pose_prior.hpp"
+
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -117,6 +119,11 @@ class BAN_API DataParallel {
   std::vector<int64_t> held_shards(int64_t shards) const;
   // Normaliser::fit over the union of every rank's train-split clips.
   Normaliser fit_normaliser(const std::vector<Clip>& clips);
+  // nn::fit_pose_prior over the union of every rank's `frames` ([N, D] complete training frames,
+  // N may be 0 on a rank): the mean from the ranks' sums, then the covariance from their sums of
+  // centred outer products (two passes, as the one-process fit). ArgumentError as fit_pose_prior
+  // (fewer than 2 frames on all ranks together, a non-finite frame on this rank).
+  nn::PosePrior fit_pose_prior(const at::Tensor& frames);
   // Overwrites `tensors` with rank 0's; CheckpointError naming this rank when they differed.
   void broadcast_and_check(const std::vector<at::Tensor>& tensors, const std::string& what);
   // Sums a small float64 tensor over the ranks (in place); `what` names it in errors.
