@@ -72,6 +72,7 @@ for l in lines:
     out.append(",".join("" if i in idx else v for i, v in enumerate(c)))
 open(f"{w}/unseen.csv", "w").write("\n".join(out) + "\n")
 PY
+"$ban" info "$work/unseen.csv" | grep -q "^unseen:    1 never observed (lfoot); "
 out=$("$ban" recover "$work/unseen.csv" --method spline --report "$work/u.json" -o "$work/u.csv")
 grep -q "left open: 1 gap" <<<"$out"
 grep -q "lfoot frames 0-.*: never observed in the clip, and no model that knows it filled it" <<<"$out"

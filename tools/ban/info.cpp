@@ -63,6 +63,17 @@ void print_gap_lengths(const Motion& m) {
   }
   fmt::print("gaps:      {} (lengths: {}; longest {} frames, {:.2f} s)\n", gaps.size(), bins, longest,
              static_cast<double>(longest) / m.fps);
+  std::vector<std::string> unseen;
+  for (const Gap& g : gaps)
+    if (g.length == m.frames()) unseen.push_back(m.skeleton.name(g.joint));
+  if (unseen.empty()) return;
+  std::string names;
+  for (std::size_t i = 0; i < unseen.size() && i < 8; ++i) names += (i ? ", " : "") + unseen[i];
+  if (unseen.size() > 8) names += fmt::format(", ... ({} more)", unseen.size() - 8);
+  fmt::print(
+      "unseen:    {} never observed ({}); `ban recover` leaves them missing unless a model that knows them "
+      "fills them\n",
+      unseen.size(), names);
 }
 
 void print_markers(const Motion& m) {
