@@ -4,6 +4,7 @@
 // they read, the six encodings of c3d.org sample 01 agree, an unmodified rewrite is byte
 // identical and a read -> write -> read round trip is lossless.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -278,6 +279,32 @@ TEST_CASE("C3D: every real file in markers/ reads, rewrites byte for byte and ro
     CHECK(back.fps == m.fps);
     CHECK(back.first_frame == m.first_frame);
     CHECK(back.unit == m.unit);
+  }
+}
+
+TEST_CASE("C3D: POINT:ANGLES, FORCES, MOMENTS and POWERS name the points that are not positions") {
+  const std::string vicon = ban::test::data_dir() + "/markers/samples/c3d/vicon_nexus29__pyCGM2_CGM24_Walking01.c3d";
+  const ban::Motion m = ban::io::read_c3d(vicon);
+  REQUIRE(m.joints() == 171);
+  CHECK(m.quantities.size() == 63);  // Nexus' model outputs: 171 points, 108 of them positions
+  auto has = [&](const char* name) {
+    return std::find(m.quantities.begin(), m.quantities.end(), name) != m.quantities.end();
+  };
+  for (const char* q : {"LHipAngles", "LKneePower", "LGroundReactionForce", "LAnkleMoment", "RHipMoment_CGM_2.4"})
+    CHECK(has(q));
+  for (const char* p : {"LASI", "RKNE", "PELO", "LHJC_CGM_2.4"}) CHECK_FALSE(has(p));  // markers and virtual points
+  // In the clip's joint order, every one a joint of the clip.
+  std::size_t last = 0;
+  for (const std::string& q : m.quantities) {
+    const auto j = m.skeleton.find(q);
+    REQUIRE(j);
+    CHECK(*j >= last);
+    last = *j;
+  }
+  // Files without those parameters have none.
+  for (const std::string& path : real_c3d_files()) {
+    INFO(path);
+    if (path != vicon) CHECK(ban::io::read_c3d(path).quantities.empty());
   }
 }
 

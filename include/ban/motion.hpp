@@ -56,6 +56,11 @@ struct BAN_API Motion {
   // its rows first_frame, first_frame + 1, ... Copies (convert_units, resample, fillers) keep it;
   // after resampling it numbers frames at the new rate.
   int64_t first_frame = 0;
+  // Joints (points) that hold other quantities than positions: a C3D's angles, forces, moments
+  // and powers (POINT:ANGLES, ...; Vicon Nexus writes its model outputs as points). They are kept
+  // as read, never filled and never used to fill another point (fill_with). Empty for other
+  // files; names of this clip's joints.
+  std::vector<std::string> quantities;
 
   std::size_t joints() const noexcept { return skeleton.size(); }
   std::size_t frames() const noexcept { return skeleton.empty() ? 0 : observed.size() / skeleton.size(); }

@@ -123,6 +123,15 @@ std::vector<GapOutcome> leave_unseen_joints_open(const Motion& damaged, Motion& 
       OpenReason::NeverObserved);
 }
 
+std::vector<GapOutcome> leave_quantities_open(const Motion& damaged, Motion& filled) {
+  check_same_shape(damaged, filled, "leave_quantities_open");
+  std::vector<bool> open(damaged.joints(), false);
+  for (const std::string& name : damaged.quantities)
+    if (auto j = damaged.skeleton.find(name)) open[*j] = true;
+  return leave_open(
+      damaged, filled, [&](const Gap& gap) { return open[gap.joint]; }, OpenReason::NotPosition);
+}
+
 const char* to_string(OpenReason reason) noexcept {
   switch (reason) {
     case OpenReason::TooLong:
@@ -131,6 +140,8 @@ const char* to_string(OpenReason reason) noexcept {
       return "a joint not to fill";
     case OpenReason::NeverObserved:
       return "never observed in the clip, and no model that knows it filled it";
+    case OpenReason::NotPosition:
+      return "not a position (an angle, force, moment or power point)";
     default:
       return "";
   }

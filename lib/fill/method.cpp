@@ -1,5 +1,6 @@
 #include "ban/fill/method.hpp"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "ban/recover/model_pick.hpp"
@@ -312,8 +313,10 @@ MethodFill fill_as_is(const Motion& damaged, const MethodSpec& spec) {
 
 }  // namespace
 
-MethodFill fill_with(const Motion& damaged, const MethodSpec& spec) {
-  check_spec(spec);
+namespace {
+
+// Every point of the clip is a position (no Motion::quantities left).
+MethodFill fill_positions(const Motion& damaged, const MethodSpec& spec) {
   if (!needs_y_up(spec.method)) return fill_as_is(damaged, spec);
   std::string why;
   const UpAxis up = resolve_up_axis(damaged, spec.up, &why);
@@ -327,6 +330,64 @@ MethodFill fill_with(const Motion& damaged, const MethodSpec& spec) {
   out.motion.up = damaged.up;
   out.up = why;
   return out;
+}
+
+// The joints of `m` at `keep` (in that order), every other field as m's, no quantities.
+Motion select_joints(const Motion& m, const std::vector<std::size_t>& keep) {
+  std::vector<std::string> names;
+  for (std::size_t j : keep) names.push_back(m.skeleton.name(j));
+  Motion out = m;
+  out.skeleton = Skeleton(names, std::vector<int>(keep.size(), -1));
+  out.quantities.clear();
+  const std::size_t F = m.frames(), J = m.joints(), K = keep.size();
+  out.positions.assign(F * K * 3, 0.0);
+  out.observed.assign(F * K, 0);
+  for (std::size_t f = 0; f < F; ++f)
+    for (std::size_t k = 0; k < K; ++k) {
+      out.observed[f * K + k] = m.observed[f * J + keep[k]];
+      for (int a = 0; a < 3; ++a) out.at(f, k, a) = m.at(f, keep[k], a);
+    }
+  return out;
+}
+
+// A fill of select_joints(damaged, keep) in damaged's terms: the kept joints as filled, the others
+// (quantities) as damaged has them, gaps and joint lists renumbered.
+MethodFill with_quantities(const Motion& damaged, const std::vector<std::size_t>& keep, MethodFill r) {
+  Motion full = damaged;
+  const std::size_t F = damaged.frames(), J = damaged.joints(), K = keep.size();
+  for (std::size_t f = 0; f < F; ++f)
+    for (std::size_t k = 0; k < K; ++k) {
+      full.observed[f * J + keep[k]] = r.motion.observed[f * K + k];
+      for (int a = 0; a < 3; ++a) full.at(f, keep[k], a) = r.motion.at(f, k, a);
+    }
+  r.motion = std::move(full);
+  for (EnsembleGap& g : r.gaps) g.joint = keep[g.joint];
+  for (std::size_t& j : r.rest_joints) j = keep[j];
+  if (!r.knows.empty()) {
+    std::vector<bool> knows(J, false);
+    for (std::size_t k = 0; k < K; ++k) knows[keep[k]] = r.knows[k];
+    r.knows = std::move(knows);
+  }
+  return r;
+}
+
+}  // namespace
+
+MethodFill fill_with(const Motion& damaged, const MethodSpec& spec) {
+  check_spec(spec);
+  std::vector<std::size_t> keep;
+  for (std::size_t j = 0; j < damaged.joints(); ++j)
+    if (std::find(damaged.quantities.begin(), damaged.quantities.end(), damaged.skeleton.name(j)) ==
+        damaged.quantities.end())
+      keep.push_back(j);
+  if (keep.size() == damaged.joints()) return fill_positions(damaged, spec);
+  if (keep.empty()) {
+    throw DataError(
+        "every point of the clip holds another quantity than a position (POINT:ANGLES, FORCES, ...): "
+        "nothing to fill",
+        damaged.source);
+  }
+  return with_quantities(damaged, keep, fill_positions(select_joints(damaged, keep), spec));
 }
 
 Motion rename_joints(const Motion& motion, const std::map<std::string, std::string>& map) {

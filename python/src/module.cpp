@@ -126,9 +126,10 @@ Recovery recover(const ban::Motion& damaged, const std::string& method, const st
     py::gil_scoped_release release;
     fill = fill_with(damaged, options);
     fill.motion.source = damaged.source;
-    outcome = ban::leave_long_gaps_open(damaged, fill.motion, limit);
+    outcome = ban::both_filled(ban::leave_quantities_open(damaged, fill.motion),
+                               ban::leave_long_gaps_open(damaged, fill.motion, limit));
     if (!fill_unseen)
-      outcome = ban::both_filled(ban::leave_unseen_joints_open(damaged, fill.motion, fill.knows), outcome);
+      outcome = ban::both_filled(outcome, ban::leave_unseen_joints_open(damaged, fill.motion, fill.knows));
   }
   std::vector<std::uint8_t> filled(damaged.observed.size());
   for (std::size_t i = 0; i < filled.size(); ++i) filled[i] = !damaged.observed[i] && fill.motion.observed[i];

@@ -71,7 +71,7 @@ double fps_of(const py::object& fps) {
 
 ban::Motion make_motion(const py::object& positions, const py::object& joints, const py::object& fps,
                         const std::string& units, const py::object& parents, long long first_frame,
-                        double file_unit_metres) {
+                        double file_unit_metres, const std::vector<std::string>& quantities) {
   const py::array raw = as_float64(positions);
   const std::vector<std::string> names = names_of(joints);
   const auto frames = static_cast<std::size_t>(raw.shape(0));
@@ -89,6 +89,9 @@ ban::Motion make_motion(const py::object& positions, const py::object& joints, c
   m.file_unit_metres = m.unit == ban::Unit::File ? file_unit_metres : 0.0;
   m.first_frame = first_frame;
   m.source = "<array>";
+  for (const std::string& q : quantities)
+    if (!m.skeleton.find(q)) throw ban::ArgumentError("quantities: '" + q + "' is not one of the joints");
+  m.quantities = quantities;
   const auto c = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
   const double* data = c.data();
   m.positions.assign(data, data + frames * names.size() * 3);
@@ -142,15 +145,17 @@ void define_motion(py::module_& module) {
                           "names, frame rate and units. Immutable: positions and observed are read-only views.")
       .def(py::init([](const py::object& positions, const py::object& joints, const py::object& fps,
                        const std::string& units, const py::object& parents, long long first_frame,
-                       double file_unit_metres) {
-             return make_motion(positions, joints, fps, units, parents, first_frame, file_unit_metres);
+                       double file_unit_metres, const std::vector<std::string>& quantities) {
+             return make_motion(positions, joints, fps, units, parents, first_frame, file_unit_metres, quantities);
            }),
            py::arg("positions"), py::arg("joints"), py::arg("fps"), py::arg("units") = "cm",
            py::arg("parents") = py::none(), py::arg("first_frame") = 0, py::arg("file_unit_metres") = 0.0,
+           py::arg("quantities") = std::vector<std::string>{},
            "positions: float64 [frames, joints, 3], NaN (all three coordinates) where a sample is missing; "
            "joints: names; fps > 0; units: mm, cm, m, in or file; parents: None or one index per joint "
            "(-1 = root, parents first), giving the bones; first_frame: the number of frame 0 in files "
-           "written from it.")
+           "written from it; quantities: names of joints that hold other quantities than positions (a C3D's "
+           "angles, forces, moments, powers): never filled and never used to fill.")
       .def_property_readonly(
           "positions", [](const py::object& self) { return positions_view(self.cast<const ban::Motion&>(), self); },
           "float64 [frames, joints, 3], NaN where missing (a read-only view: no copy)")
@@ -170,6 +175,10 @@ void define_motion(py::module_& module) {
       .def_property_readonly("frames", &ban::Motion::frames)
       .def_property_readonly("first_frame", [](const ban::Motion& m) { return m.first_frame; })
       .def_property_readonly("source", [](const ban::Motion& m) { return m.source; })
+      .def_property_readonly(
+          "quantities", [](const ban::Motion& m) { return m.quantities; },
+          "joints that hold other quantities than positions (a C3D's POINT:ANGLES, FORCES, MOMENTS, POWERS): "
+          "ban.recover leaves them as they are")
       .def_property_readonly(
           "missing", [](const ban::Motion& m) { return m.observed.size() - m.observed_count(); },
           "the number of missing (frame, joint) samples")

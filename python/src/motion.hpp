@@ -21,10 +21,11 @@ namespace banpy {
 // sequence of unique non-empty names, one per positions[:, j]; fps: a positive finite number;
 // units: "mm", "cm", "m", "in" or "file"; parents: None (no bones) or one index per joint (-1 for a
 // root, parents first). A sample with some but not all coordinates NaN, or an infinite
-// coordinate, is a DataError naming the frame and joint.
+// coordinate, is a DataError naming the frame and joint. quantities: joint names (Motion::quantities;
+// ArgumentError for a name that is not a joint).
 ban::Motion make_motion(const pybind11::object& positions, const pybind11::object& joints, const pybind11::object& fps,
                         const std::string& units, const pybind11::object& parents, long long first_frame,
-                        double file_unit_metres);
+                        double file_unit_metres, const std::vector<std::string>& quantities = {});
 
 // Read-only NumPy views of `motion`'s arrays, kept alive by `owner` (the Python object holding
 // the Motion): positions float64 [frames, joints, 3], observed bool [frames, joints].

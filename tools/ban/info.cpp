@@ -117,6 +117,15 @@ void run_info(const InfoArgs& a) {
                io::c3d::to_string(c.parameters.processor), c.data.layout.is_float ? "float" : "integer", c.first_frame,
                c.data.layout.analog, c.manufacturer);
   }
+  if (!m.quantities.empty()) {
+    std::string names;
+    for (std::size_t i = 0; i < m.quantities.size() && i < 6; ++i) names += (i ? ", " : "") + m.quantities[i];
+    if (m.quantities.size() > 6) names += fmt::format(", ... ({} more)", m.quantities.size() - 6);
+    fmt::print(
+        "not positions: {} points hold angles, forces, moments or powers (POINT:ANGLES, ...: {}); `ban "
+        "recover` leaves them as they are\n",
+        m.quantities.size(), names);
+  }
   print_model_pick(m);
   if (ext == ".c3d" || ext == ".trc")
     print_markers(m);

@@ -45,10 +45,11 @@ enum class OpenReason {
   TooLong,        // longer than the maximum gap (leave_long_gaps_open)
   NotToFill,      // of a joint not to fill (leave_joints_open: --only / --exclude)
   NeverObserved,  // the joint is never observed in the clip and no model that knows it filled it
+  NotPosition,    // a point holding another quantity (Motion::quantities: an angle, a force, ...)
 };
 
 // "", "longer than the maximum gap", "a joint not to fill", "never observed in the clip, and no
-// model that knows it filled it".
+// model that knows it filled it", "not a position (an angle, force, moment or power point)".
 BAN_API const char* to_string(OpenReason reason) noexcept;
 
 struct BAN_API GapOutcome {
@@ -79,6 +80,9 @@ BAN_API std::vector<GapOutcome> leave_joints_open(const Motion& damaged, Motion&
 // `knows` counts as all false; DataError when it has another size than the clip's joints.
 BAN_API std::vector<GapOutcome> leave_unseen_joints_open(const Motion& damaged, Motion& filled,
                                                          const std::vector<bool>& knows);
+// The gaps of damaged.quantities' points (which fill_with leaves as they are), reported as open
+// (OpenReason::NotPosition) and made missing in `filled` should anything have filled them.
+BAN_API std::vector<GapOutcome> leave_quantities_open(const Motion& damaged, Motion& filled);
 // Two policies' outcomes of one clip together: a gap stays filled when both left it filled
 // (an empty list counts as "every gap filled"); an open gap keeps the first policy's reason.
 BAN_API std::vector<GapOutcome> both_filled(const std::vector<GapOutcome>& a, const std::vector<GapOutcome>& b);

@@ -36,6 +36,10 @@ struct BAN_API File {
   // Points at exactly (0, 0, 0) with a valid residual are missing (the manufacturer's
   // convention: see docs/formats.md).
   bool zero_is_missing = false;
+  // The labels POINT:ANGLES, FORCES, MOMENTS, POWERS, SCALARS and REACTIONS list (a biomechanical
+  // model's outputs that Vicon Nexus and others store as points): not positions, so they are
+  // neither filled nor used to fill (Motion::quantities). In the order of `labels`.
+  std::vector<std::string> quantity_labels;
 
   // ParseError / LimitError naming `source` and the byte offset on malformed input.
   static File parse(std::string_view bytes, const std::string& source);
@@ -45,7 +49,8 @@ struct BAN_API File {
 // The points as a Motion: one joint per point (no bones), positions in the file's units
 // (Unit::File with file_unit_metres when POINT:UNITS is not mm/cm/m), fps = rate,
 // first_frame kept. A sample is observed when its residual word is not negative, its
-// coordinates are finite, and (zero_is_missing) not all zero.
+// coordinates are finite, and (zero_is_missing) not all zero. Motion::quantities =
+// quantity_labels.
 BAN_API Motion to_motion(const File& file);
 
 // A new C3D file (Intel, float storage, no analog data) holding `motion`'s joints as points:

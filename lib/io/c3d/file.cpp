@@ -177,6 +177,21 @@ std::vector<std::string> point_labels(const Parameters& ps, std::size_t points) 
   return labels;
 }
 
+// The labels that POINT:ANGLES, FORCES, MOMENTS, POWERS, SCALARS and REACTIONS name (string
+// parameters; any other type is ignored), in the order of `labels`.
+std::vector<std::string> labels_of_quantities(const Parameters& ps, const std::vector<std::string>& labels) {
+  std::unordered_set<std::string> named;
+  for (const char* group : {"ANGLES", "FORCES", "MOMENTS", "POWERS", "SCALARS", "REACTIONS"}) {
+    const Parameter* p = ps.find("POINT", group);
+    if (!p || p->type != DataType::Char) continue;
+    for (std::string& s : p->strings()) named.insert(detail::utf8_name(detail::trim(s)));
+  }
+  std::vector<std::string> out;
+  for (const std::string& l : labels)
+    if (named.count(l)) out.push_back(l);
+  return out;
+}
+
 // Units, rate and manufacturer, from the POINT and MANUFACTURER groups (the header's rate as
 // fallback).
 void read_point_info(File& file) {
@@ -226,6 +241,7 @@ File File::parse(std::string_view bytes, const std::string& source) {
   layout.analog_unsigned = detail::iequals(first_string(ps, "ANALOG", "FORMAT"), "UNSIGNED");
   file.data = Data::parse(bytes, layout, source);
   file.labels = point_labels(ps, points);
+  file.quantity_labels = labels_of_quantities(ps, file.labels);
   read_point_info(file);
   file.bytes.assign(bytes.data(), bytes.size());
   return file;
@@ -253,6 +269,7 @@ Motion to_motion(const File& file) {
   m.source = file.source;
   m.first_frame = file.first_frame;
   m.up = stated_up(file.parameters);
+  m.quantities = file.quantity_labels;
   m.positions.assign(nf * np * 3, std::numeric_limits<double>::quiet_NaN());
   m.observed.assign(nf * np, 0);
   for (std::size_t f = 0; f < nf; ++f) {
