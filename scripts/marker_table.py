@@ -62,8 +62,10 @@ def files(data, which):
     for subject in sorted((m / "opencap51").iterdir()):
         if subject.is_dir():  # the first dynamic trial of each person
             out += [("all", t) for t in sorted(subject.glob("*.trc")) if "static" not in t.name.lower()][:1]
-    # Vendor samples; not the Vicon Nexus file (171 points, most of them pyCGM2 model outputs such
-    # as angles and forces, not markers) nor the 4,007-frame ART file (its run time).
+    # Vendor samples; not the Vicon Nexus file (171 points: 63 pyCGM2 model outputs such as angles
+    # and forces, which recovery keeps out of every fill since session 21, and 80 virtual points
+    # computed from its 28 markers: a table of it would mostly measure those) nor the 4,007-frame
+    # ART file (its run time).
     out += [("all", m / "samples/c3d" / n) for n in ("motionanalysis_eva5__Gait.c3d",
                                                     "codamotion_mdf__ADemo1_pc_float.c3d",
                                                     "c3dorg_sample01__Eb015pr.c3d")]
