@@ -175,4 +175,28 @@ Motion resample(const Motion& motion, double fps) {
   return out;
 }
 
+Motion without_quantities(const Motion& motion, std::vector<std::size_t>* kept) {
+  std::vector<std::size_t> keep;
+  for (std::size_t j = 0; j < motion.joints(); ++j)
+    if (std::find(motion.quantities.begin(), motion.quantities.end(), motion.skeleton.name(j)) ==
+        motion.quantities.end())
+      keep.push_back(j);
+  if (kept) *kept = keep;
+  if (keep.size() == motion.joints()) return motion;
+  std::vector<std::string> names;
+  for (std::size_t j : keep) names.push_back(motion.skeleton.name(j));
+  Motion out = motion;
+  out.skeleton = Skeleton(names, std::vector<int>(keep.size(), -1));
+  out.quantities.clear();
+  const std::size_t F = motion.frames(), J = motion.joints(), K = keep.size();
+  out.positions.assign(F * K * 3, 0.0);
+  out.observed.assign(F * K, 0);
+  for (std::size_t f = 0; f < F; ++f)
+    for (std::size_t k = 0; k < K; ++k) {
+      out.observed[f * K + k] = motion.observed[f * J + keep[k]];
+      for (int a = 0; a < 3; ++a) out.at(f, k, a) = motion.at(f, keep[k], a);
+    }
+  return out;
+}
+
 }  // namespace ban

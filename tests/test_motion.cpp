@@ -61,3 +61,20 @@ TEST_CASE("validate refuses non-finite observed values and bad sizes") {
   m.positions.pop_back();
   REQUIRE_THROWS_AS(m.validate(), ban::DataError);
 }
+
+TEST_CASE("without_quantities drops the points that hold no positions and says which it kept") {
+  ban::Motion m = ban::Motion::make(ban::Skeleton({"a", "angle", "b"}, {-1, -1, -1}), 2, 100.0);
+  for (std::size_t i = 0; i < m.positions.size(); ++i) m.positions[i] = static_cast<double>(i);
+  m.observed[1 * 3 + 2] = 0;  // frame 1, joint b
+  std::vector<std::size_t> kept;
+  CHECK(ban::without_quantities(m, &kept).positions == m.positions);  // no quantities: the clip itself
+  CHECK(kept == std::vector<std::size_t>{0, 1, 2});
+  m.quantities = {"angle"};
+  const ban::Motion p = ban::without_quantities(m, &kept);
+  CHECK(kept == std::vector<std::size_t>{0, 2});
+  CHECK(p.skeleton.names() == std::vector<std::string>{"a", "b"});
+  CHECK(p.quantities.empty());
+  CHECK(p.fps == m.fps);
+  CHECK(p.at(1, 1, 2) == m.at(1, 2, 2));
+  CHECK(p.observed == std::vector<std::uint8_t>{1, 1, 1, 0});
+}

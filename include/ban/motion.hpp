@@ -91,4 +91,9 @@ BAN_API Motion convert_units(const Motion& motion, Unit unit);
 // takes that frame). Duration is kept: frame k is at time k / fps.
 BAN_API Motion resample(const Motion& motion, double fps);
 
+// The clip without its quantities' points (Motion::quantities: angles, forces, ... of a C3D),
+// every other field as motion's, bones dropped (a C3D's points have none); `kept`, when given,
+// gets the kept joints' indices in `motion`. The clip itself when it has no quantities.
+BAN_API Motion without_quantities(const Motion& motion, std::vector<std::size_t>* kept = nullptr);
+
 }  // namespace ban

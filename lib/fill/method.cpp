@@ -332,25 +332,7 @@ MethodFill fill_positions(const Motion& damaged, const MethodSpec& spec) {
   return out;
 }
 
-// The joints of `m` at `keep` (in that order), every other field as m's, no quantities.
-Motion select_joints(const Motion& m, const std::vector<std::size_t>& keep) {
-  std::vector<std::string> names;
-  for (std::size_t j : keep) names.push_back(m.skeleton.name(j));
-  Motion out = m;
-  out.skeleton = Skeleton(names, std::vector<int>(keep.size(), -1));
-  out.quantities.clear();
-  const std::size_t F = m.frames(), J = m.joints(), K = keep.size();
-  out.positions.assign(F * K * 3, 0.0);
-  out.observed.assign(F * K, 0);
-  for (std::size_t f = 0; f < F; ++f)
-    for (std::size_t k = 0; k < K; ++k) {
-      out.observed[f * K + k] = m.observed[f * J + keep[k]];
-      for (int a = 0; a < 3; ++a) out.at(f, k, a) = m.at(f, keep[k], a);
-    }
-  return out;
-}
-
-// A fill of select_joints(damaged, keep) in damaged's terms: the kept joints as filled, the others
+// A fill of without_quantities(damaged) in damaged's terms: the kept joints as filled, the others
 // (quantities) as damaged has them, gaps and joint lists renumbered.
 MethodFill with_quantities(const Motion& damaged, const std::vector<std::size_t>& keep, MethodFill r) {
   Motion full = damaged;
@@ -376,10 +358,7 @@ MethodFill with_quantities(const Motion& damaged, const std::vector<std::size_t>
 MethodFill fill_with(const Motion& damaged, const MethodSpec& spec) {
   check_spec(spec);
   std::vector<std::size_t> keep;
-  for (std::size_t j = 0; j < damaged.joints(); ++j)
-    if (std::find(damaged.quantities.begin(), damaged.quantities.end(), damaged.skeleton.name(j)) ==
-        damaged.quantities.end())
-      keep.push_back(j);
+  Motion positions = without_quantities(damaged, &keep);
   if (keep.size() == damaged.joints()) return fill_positions(damaged, spec);
   if (keep.empty()) {
     throw DataError(
@@ -387,7 +366,7 @@ MethodFill fill_with(const Motion& damaged, const MethodSpec& spec) {
         "nothing to fill",
         damaged.source);
   }
-  return with_quantities(damaged, keep, fill_positions(select_joints(damaged, keep), spec));
+  return with_quantities(damaged, keep, fill_positions(positions, spec));
 }
 
 Motion rename_joints(const Motion& motion, const std::map<std::string, std::string>& map) {

@@ -99,7 +99,7 @@ void print_joints(const Motion& m) {
 // The installed model set `ban recover` would pick for the clip, and why (or why none fits).
 void print_model_pick(const Motion& m) {
   try {
-    fmt::print("model:     {}\n", pick_model(m, installed_models()).message);
+    fmt::print("model:     {}\n", pick_model(without_quantities(m), installed_models()).message);
   } catch (const Error& e) {
     fmt::print("model:     the installed models cannot be listed: {}\n", e.what());
   }
