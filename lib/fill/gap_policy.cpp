@@ -132,6 +132,13 @@ std::vector<GapOutcome> leave_quantities_open(const Motion& damaged, Motion& fil
       damaged, filled, [&](const Gap& gap) { return open[gap.joint]; }, OpenReason::NotPosition);
 }
 
+std::vector<GapOutcome> leave_unfillable_open(const Motion& damaged, Motion& filled, const std::vector<bool>& knows,
+                                              bool fill_unseen) {
+  std::vector<GapOutcome> out = leave_quantities_open(damaged, filled);
+  if (!fill_unseen) out = both_filled(out, leave_unseen_joints_open(damaged, filled, knows));
+  return out;
+}
+
 const char* to_string(OpenReason reason) noexcept {
   switch (reason) {
     case OpenReason::TooLong:

@@ -92,8 +92,6 @@ std::string mapped_note(const ModelMap& map, const std::string& rest) {
   return s;
 }
 
-// The network file of `method` in model set `m`: its BAN model, its LSTM, or
-// baselines/fcnn-<tag>.pt beside its BAN model. IoError naming the file the set lacks.
 // Every joint of `clip` known to the fill but those of `rest` (clip indices) and of `names`.
 std::vector<bool> known_but(const Motion& clip, const std::vector<std::size_t>& rest,
                             const std::vector<std::string>& names = {}) {
@@ -104,6 +102,8 @@ std::vector<bool> known_but(const Motion& clip, const std::vector<std::size_t>& 
   return knows;
 }
 
+// The network file of `method` in model set `m`: its BAN model, its LSTM, or
+// baselines/fcnn-<tag>.pt beside its BAN model. IoError naming the file the set lacks.
 std::string network_file(const InstalledModel& m, FillMethod method) {
   if (method == FillMethod::Ban) return m.ban;
   if (method == FillMethod::Lstm && !m.lstm.empty()) return m.lstm;
@@ -357,8 +357,9 @@ MethodFill with_quantities(const Motion& damaged, const std::vector<std::size_t>
 
 MethodFill fill_with(const Motion& damaged, const MethodSpec& spec) {
   check_spec(spec);
+  if (damaged.quantities.empty()) return fill_positions(damaged, spec);
   std::vector<std::size_t> keep;
-  Motion positions = without_quantities(damaged, &keep);
+  const Motion positions = without_quantities(damaged, &keep);
   if (keep.size() == damaged.joints()) return fill_positions(damaged, spec);
   if (keep.empty()) {
     throw DataError(

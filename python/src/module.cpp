@@ -126,10 +126,8 @@ Recovery recover(const ban::Motion& damaged, const std::string& method, const st
     py::gil_scoped_release release;
     fill = fill_with(damaged, options);
     fill.motion.source = damaged.source;
-    outcome = ban::both_filled(ban::leave_quantities_open(damaged, fill.motion),
+    outcome = ban::both_filled(ban::leave_unfillable_open(damaged, fill.motion, fill.knows, fill_unseen),
                                ban::leave_long_gaps_open(damaged, fill.motion, limit));
-    if (!fill_unseen)
-      outcome = ban::both_filled(outcome, ban::leave_unseen_joints_open(damaged, fill.motion, fill.knows));
   }
   std::vector<std::uint8_t> filled(damaged.observed.size());
   for (std::size_t i = 0; i < filled.size(); ++i) filled[i] = !damaged.observed[i] && fill.motion.observed[i];

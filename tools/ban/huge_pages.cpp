@@ -71,16 +71,20 @@ void reexec_with_huge_pages(char** argv) {
   }
 }
 
+namespace {
+
 constexpr const char* kTopPad = "glibc.malloc.top_pad";
 
+bool caller_sets_top_pad() { return env("GLIBC_TUNABLES").find(kTopPad) != std::string::npos; }
+
+}  // namespace
+
 void pad_heap_top() {
-  if (env("GLIBC_TUNABLES").find(kTopPad) != std::string::npos) return;
-  mallopt(M_TOP_PAD, 64 << 20);
+  if (!caller_sets_top_pad()) mallopt(M_TOP_PAD, 64 << 20);
 }
 
 std::string heap_top_pad_status() {
-  if (env("GLIBC_TUNABLES").find(kTopPad) != std::string::npos)
-    return "the caller's (GLIBC_TUNABLES names " + std::string(kTopPad) + ")";
+  if (caller_sets_top_pad()) return "the caller's (GLIBC_TUNABLES names " + std::string(kTopPad) + ")";
   return "64 MiB (mallopt M_TOP_PAD)";
 }
 

@@ -41,6 +41,14 @@ void print_summary(const std::string& file, const Motion& m) {
   fmt::print("missing:   {} joint samples ({:.2f} %)\n", total - seen, percent(total - seen, total));
 }
 
+// "a, b, c, ... (4 more)": the first `n` of `names`.
+std::string first_names(const std::vector<std::string>& names, std::size_t n) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < n; ++i) out += (i ? ", " : "") + names[i];
+  if (names.size() > n) out += fmt::format(", ... ({} more)", names.size() - n);
+  return out;
+}
+
 // "gaps:      12 (lengths: up to 0.1 s 3, 0.1-0.5 s 6, ...)": every gap of every joint by length.
 void print_gap_lengths(const Motion& m) {
   const std::vector<Gap> gaps = find_gaps(m);
@@ -67,13 +75,10 @@ void print_gap_lengths(const Motion& m) {
   for (const Gap& g : gaps)
     if (g.length == m.frames()) unseen.push_back(m.skeleton.name(g.joint));
   if (unseen.empty()) return;
-  std::string names;
-  for (std::size_t i = 0; i < unseen.size() && i < 8; ++i) names += (i ? ", " : "") + unseen[i];
-  if (unseen.size() > 8) names += fmt::format(", ... ({} more)", unseen.size() - 8);
   fmt::print(
       "unseen:    {} never observed ({}); `ban recover` leaves them missing unless a model that knows them "
       "fills them\n",
-      unseen.size(), names);
+      unseen.size(), first_names(unseen, 8));
 }
 
 void print_markers(const Motion& m) {
@@ -118,13 +123,10 @@ void run_info(const InfoArgs& a) {
                c.data.layout.analog, c.manufacturer);
   }
   if (!m.quantities.empty()) {
-    std::string names;
-    for (std::size_t i = 0; i < m.quantities.size() && i < 6; ++i) names += (i ? ", " : "") + m.quantities[i];
-    if (m.quantities.size() > 6) names += fmt::format(", ... ({} more)", m.quantities.size() - 6);
     fmt::print(
         "not positions: {} points hold angles, forces, moments or powers (POINT:ANGLES, ...: {}); `ban "
         "recover` leaves them as they are\n",
-        m.quantities.size(), names);
+        m.quantities.size(), first_names(m.quantities, 6));
   }
   print_model_pick(m);
   if (ext == ".c3d" || ext == ".trc")

@@ -148,8 +148,7 @@ void run_recover(const RecoverArgs& a, const CLI::Option* fps_option, const CLI:
   if (!a.joint_map.empty()) spec.recover.joint_map = read_joint_map(a.joint_map);
   if (!a.report.empty()) check_gap_report_path(a.report);
   MethodFill r = fill_with(damaged, spec);
-  std::vector<GapOutcome> outcomes = leave_quantities_open(damaged, r.motion);
-  if (!a.fill_unseen) outcomes = both_filled(outcomes, leave_unseen_joints_open(damaged, r.motion, r.knows));
+  std::vector<GapOutcome> outcomes = leave_unfillable_open(damaged, r.motion, r.knows, a.fill_unseen);
   if (max_gap_option->count() > 0) outcomes = both_filled(outcomes, leave_long_gaps_open(damaged, r.motion, a.max_gap));
   if (!a.only.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, all_but(damaged, a.only)));
   if (!a.exclude.empty()) outcomes = both_filled(outcomes, leave_joints_open(damaged, r.motion, a.exclude));

@@ -83,6 +83,10 @@ BAN_API std::vector<GapOutcome> leave_unseen_joints_open(const Motion& damaged, 
 // The gaps of damaged.quantities' points (which fill_with leaves as they are), reported as open
 // (OpenReason::NotPosition) and made missing in `filled` should anything have filled them.
 BAN_API std::vector<GapOutcome> leave_quantities_open(const Motion& damaged, Motion& filled);
+// What every front end applies after fill_with: leave_quantities_open, then (unless
+// fill_unseen) leave_unseen_joints_open with `knows` (MethodFill::knows), joined by both_filled.
+BAN_API std::vector<GapOutcome> leave_unfillable_open(const Motion& damaged, Motion& filled,
+                                                      const std::vector<bool>& knows, bool fill_unseen);
 // Two policies' outcomes of one clip together: a gap stays filled when both left it filled
 // (an empty list counts as "every gap filled"); an open gap keeps the first policy's reason.
 BAN_API std::vector<GapOutcome> both_filled(const std::vector<GapOutcome>& a, const std::vector<GapOutcome>& b);
