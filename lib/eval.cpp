@@ -271,11 +271,12 @@ std::vector<std::string> expand_protocol_groups(const std::vector<std::string>& 
       {"long-gap", {"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2"}},
       {"random", {"random:0.1", "random:0.2", "random:0.3", "random:0.4"}},
       {"extremity", {"extremity:0.5", "extremity:1", "extremity:1.5", "extremity:2"}},
-      {"long-random", {"long-random:0.1", "long-random:0.2", "long-random:0.3", "long-random:0.4"}}};
+      {"long-random", {"long-random:0.1", "long-random:0.2", "long-random:0.3", "long-random:0.4"}},
+      {"limb", {"limb:0.5", "limb:1", "limb:2"}}};
   std::vector<std::string> out;
   for (const std::string& p : list) {
     if (p == "hard") {
-      for (const char* g : {"extremity", "long-random"})
+      for (const char* g : {"extremity", "long-random", "limb"})
         out.insert(out.end(), groups.at(g).begin(), groups.at(g).end());
     } else if (auto it = groups.find(p); it != groups.end()) {
       out.insert(out.end(), it->second.begin(), it->second.end());
@@ -351,7 +352,8 @@ EvalResult evaluate(const EvalOptions& options, const std::vector<std::shared_pt
     activities.insert(e.activity);
     for (std::size_t p = 0; p < protocols.size(); ++p) {
       const MaskProtocol& protocol = protocols[p];
-      if ((protocol.kind == MaskProtocol::Kind::LongGap || protocol.kind == MaskProtocol::Kind::Extremity) &&
+      if ((protocol.kind == MaskProtocol::Kind::LongGap || protocol.kind == MaskProtocol::Kind::Extremity ||
+           protocol.kind == MaskProtocol::Kind::Limb) &&
           std::lround(protocol.seconds * truth.fps) >= static_cast<long>(truth.frames())) {
         continue;  // the clip is not longer than the gap
       }
@@ -432,7 +434,8 @@ std::vector<std::string> protocols_of(const EvalResult& r, MaskProtocol::Kind ki
 std::string header_value(const std::string& protocol) {
   const MaskProtocol p = parse_mask_protocol(protocol);
   char b[32];
-  if (p.kind == MaskProtocol::Kind::LongGap || p.kind == MaskProtocol::Kind::Extremity)
+  if (p.kind == MaskProtocol::Kind::LongGap || p.kind == MaskProtocol::Kind::Extremity ||
+      p.kind == MaskProtocol::Kind::Limb)
     std::snprintf(b, sizeof b, "%g ms", p.seconds * 1000);
   else
     std::snprintf(b, sizeof b, "%g %%", p.ratio * 100);
@@ -490,6 +493,12 @@ std::string long_random_markdown(const EvalResult& r) {
          grid(r, protocols_of(r, MaskProtocol::Kind::LongRandom), false);
 }
 
+std::string limb_markdown(const EvalResult& r) {
+  return "RMSE (cm) over the missing entries, one limb segment (a forearm and hand, a shin and foot, the neck and "
+         "head: every joint of it) missing for the given time.\n\n" +
+         grid(r, protocols_of(r, MaskProtocol::Kind::Limb), false);
+}
+
 std::string tables_markdown(const EvalResult& r) {
   using Kind = MaskProtocol::Kind;
   const bool random40 = std::any_of(r.protocols.begin(), r.protocols.end(), [](const std::string& p) {
@@ -502,6 +511,7 @@ std::string tables_markdown(const EvalResult& r) {
   if (!protocols_of(r, Kind::RandomJoints).empty()) md << "## Fig. 4\n\n" << fig4_markdown(r) << "\n";
   if (!protocols_of(r, Kind::Extremity).empty()) md << "## Extremity gaps\n\n" << extremity_markdown(r) << "\n";
   if (!protocols_of(r, Kind::LongRandom).empty()) md << "## Long random gaps\n\n" << long_random_markdown(r) << "\n";
+  if (!protocols_of(r, Kind::Limb).empty()) md << "## Limb segments\n\n" << limb_markdown(r) << "\n";
   return md.str();
 }
 

@@ -203,13 +203,18 @@ MaskProtocol parse_mask_protocol(std::string_view text) {
     if (parts.size() == 2) p.ratio = parse_number(parts[1], whole);
     if (!(p.ratio > 0.0 && p.ratio <= 1.0))
       throw ArgumentError("mask protocol '" + whole + "': ratio must be in (0, 1]");
+  } else if (kind == "limb") {
+    p.kind = MaskProtocol::Kind::Limb;
+    if (parts.size() > 2) throw ArgumentError("mask protocol '" + whole + "': use limb[:SECONDS]");
+    if (parts.size() == 2) p.seconds = parse_number(parts[1], whole);
+    if (!(p.seconds > 0.0)) throw ArgumentError("mask protocol '" + whole + "': seconds must be positive");
   } else if (kind == "observed") {
     p.kind = MaskProtocol::Kind::Observed;
     if (parts.size() > 1) throw ArgumentError("mask protocol '" + whole + "': 'observed' takes no parameters");
   } else {
     throw ArgumentError(
         "unknown mask protocol '" + whole +
-        "' (use random[:RATIO], long-gap[:SECONDS[:JOINT]], extremity[:SECONDS], long-random[:RATIO] or observed)");
+        "' (use random[:RATIO], long-gap[:SECONDS[:JOINT]], extremity[:SECONDS], long-random[:RATIO], limb[:SECONDS] or observed)");
   }
   return p;
 }
@@ -227,6 +232,8 @@ std::string to_string(const MaskProtocol& protocol) {
       return fmt::format("extremity:{}", protocol.seconds);
     case MaskProtocol::Kind::LongRandom:
       return fmt::format("long-random:{}", protocol.ratio);
+    case MaskProtocol::Kind::Limb:
+      return fmt::format("limb:{}", protocol.seconds);
   }
   return "observed";
 }
@@ -264,10 +271,49 @@ Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed
                                                         .mode_fraction(0.7)
                                                         .max_fraction(0.95),
                                                     seed));
+    case MaskProtocol::Kind::Limb: {
+      const auto chains = limb_chains(motion.skeleton);
+      if (chains.empty())
+        throw SkeletonError("the limb protocol needs a skeleton with limbs (joints with children)", motion.source);
+      const std::size_t pick = std::mt19937_64(seed ^ 0x11AB11ABULL)() % chains.size();
+      return both(std::move(own), limb_gap_mask(frames, joints, chains[pick], protocol.seconds, motion.fps, seed));
+    }
     case MaskProtocol::Kind::Observed:
       return own;
   }
   return own;
+}
+
+std::vector<std::vector<std::size_t>> limb_chains(const Skeleton& skeleton, std::size_t max_joints) {
+  const std::size_t J = skeleton.size();
+  // Topological order: a joint's descendants come after it, so one backward pass counts them.
+  std::vector<std::size_t> below(J, 1);
+  for (std::size_t j = J; j-- > 0;)
+    if (skeleton.parent(j) >= 0) below[static_cast<std::size_t>(skeleton.parent(j))] += below[j];
+  std::vector<std::vector<std::size_t>> chains;
+  for (std::size_t j = 0; j < J; ++j) {
+    if (skeleton.parent(j) < 0 || below[j] < 2 || below[j] > max_joints) continue;
+    std::vector<std::size_t> chain{j};
+    std::vector<bool> in(J, false);
+    in[j] = true;
+    for (std::size_t k = j + 1; k < J; ++k)
+      if (skeleton.parent(k) >= 0 && in[static_cast<std::size_t>(skeleton.parent(k))]) in[k] = true, chain.push_back(k);
+    chains.push_back(std::move(chain));
+  }
+  return chains;
+}
+
+Mask limb_gap_mask(int64_t frames, int64_t joints, const std::vector<std::size_t>& chain, double seconds, double fps,
+                   uint64_t seed) {
+  if (chain.empty()) throw ArgumentError("limb gap: empty chain");
+  for (std::size_t j : chain)
+    if (static_cast<int64_t>(j) >= joints)
+      throw ArgumentError("limb gap: joint " + std::to_string(j) + " outside [0, " + std::to_string(joints) + ")");
+  Mask m = long_gap_mask(frames, joints,
+                         LongGapMaskOptions().seconds(seconds).fps(fps).joint(static_cast<int64_t>(chain[0])), seed);
+  for (std::size_t f = 0; f < m.frames; ++f)
+    for (std::size_t j : chain) m.keep[f * m.joints + j] = m.keep[f * m.joints + chain[0]];
+  return m;
 }
 
 std::vector<std::size_t> extremity_joints(const Skeleton& skeleton) {

@@ -59,23 +59,28 @@ TEST_CASE("eval writes tables, CSV, JSON and plots") {
 TEST_CASE("eval's extremity and long-random protocols get their own tables; --turn turns the clips") {
   const std::string dir = ban::test::scratch_dir("eval_hard");
   ban::EvalOptions o = quick(dir);
-  o.protocols = {"extremity:0.5", "long-random:0.2"};
+  o.protocols = {"extremity:0.5", "long-random:0.2", "limb:0.5"};
   o.strips = false;
   const auto linear = ban::make_filler("linear");
   const ban::EvalResult r = ban::evaluate(o, {linear});
   REQUIRE(r.find("linear", "extremity:0.5", "all"));
   REQUIRE(r.find("linear", "long-random:0.2", "all"));
+  REQUIRE(r.find("linear", "limb:0.5", "all"));
+  // A whole limb missing has more entries than one joint over the same time.
+  CHECK(r.find("linear", "limb:0.5", "all")->scores.entries > r.find("linear", "extremity:0.5", "all")->scores.entries);
   CHECK_THAT(ban::extremity_markdown(r), Catch::Contains("| 500 ms |"));
   CHECK_THAT(ban::long_random_markdown(r), Catch::Contains("| 20 % |"));
+  CHECK_THAT(ban::limb_markdown(r), Catch::Contains("| 500 ms |"));
   // Only the tables of the protocols run: no empty Table 1, Table 2 or Fig. 4.
   const std::string md = ban::tables_markdown(r);
-  CHECK_THAT(md, Catch::Contains("## Extremity gaps") && Catch::Contains("## Long random gaps"));
+  CHECK_THAT(md, Catch::Contains("## Extremity gaps") && Catch::Contains("## Long random gaps") &&
+                     Catch::Contains("## Limb segments"));
   CHECK_THAT(md, !Catch::Contains("## Table 1") && !Catch::Contains("## Table 2") && !Catch::Contains("## Fig. 4"));
   // Linear interpolation does not care how the body is turned: the same masks give the same
   // RMSE upside down (the clips really are turned: the bone errors are the same, positions not).
   o.turn_degrees = 180;
   const ban::EvalResult t = ban::evaluate(o, {linear});
-  for (const char* p : {"extremity:0.5", "long-random:0.2"}) {
+  for (const char* p : {"extremity:0.5", "long-random:0.2", "limb:0.5"}) {
     CHECK(t.find("linear", p, "all")->scores.rmse == Approx(r.find("linear", p, "all")->scores.rmse).epsilon(1e-9));
   }
   // What --turn does to a clip: 180 degrees about x sends (x, y, z) to (x, -y, -z); NaN stays NaN.
@@ -94,9 +99,11 @@ TEST_CASE("ban eval's protocol groups expand in order; other entries are kept as
   CHECK(ban::expand_protocol_groups({"long-gap"}) == V{"long-gap:0.5", "long-gap:1", "long-gap:1.5", "long-gap:2"});
   CHECK(ban::expand_protocol_groups({"random:0.2", "extremity:1"}) == V{"random:0.2", "extremity:1"});
   const V hard = ban::expand_protocol_groups({"hard"});
-  REQUIRE(hard.size() == 8);
+  REQUIRE(hard.size() == 11);
   CHECK(hard.front() == "extremity:0.5");
-  CHECK(hard.back() == "long-random:0.4");
+  CHECK(hard[7] == "long-random:0.4");
+  CHECK(hard.back() == "limb:2");
+  CHECK(ban::expand_protocol_groups({"limb"}) == V{"limb:0.5", "limb:1", "limb:2"});
   CHECK(ban::expand_protocol_groups({"random", "long-gap:3"}).size() == 5);
   CHECK(ban::expand_protocol_groups({}).empty());
 }

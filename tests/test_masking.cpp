@@ -244,6 +244,61 @@ TEST_CASE("extremity and long-random protocols: the damage real occlusion looks 
   CHECK_THROWS_AS(ban::parse_mask_protocol("extremity:1:lfemur"), ban::ArgumentError);
 }
 
+TEST_CASE("limb protocol: a whole limb segment over the same frames") {
+  const ban::Skeleton s = ban::cmu_skeleton();
+  const auto chains = ban::limb_chains(s);
+  REQUIRE(chains.size() == 18);
+  auto names = [&](const std::vector<std::size_t>& c) {
+    std::vector<std::string> n;
+    for (std::size_t j : c) n.push_back(s.name(j));
+    return n;
+  };
+  // Known answers: a leg from the knee down, a forearm and hand, the neck and head.
+  CHECK(std::find_if(chains.begin(), chains.end(), [&](const auto& c) {
+          return names(c) == std::vector<std::string>{"lfemur", "ltibia", "lfoot", "ltoes"};
+        }) != chains.end());
+  CHECK(std::find_if(chains.begin(), chains.end(), [&](const auto& c) {
+          return names(c) == std::vector<std::string>{"rradius", "rwrist", "rhand", "rfingers", "rthumb"};
+        }) != chains.end());
+  CHECK(std::find_if(chains.begin(), chains.end(), [&](const auto& c) {
+          return names(c) == std::vector<std::string>{"lowerneck", "upperneck", "head"};
+        }) != chains.end());
+  for (const auto& c : chains) {
+    CHECK(c.size() >= 2);
+    CHECK(c.size() <= 6);
+    CHECK(s.parent(c.front()) >= 0);
+  }
+  CHECK(ban::limb_chains(ban::Skeleton({"a", "b"}, {-1, -1})).empty());  // no bones: no limbs
+
+  ban::Motion m = ban::Motion::make(s, 600, 120.0);
+  for (double& v : m.positions) v = 1.0;
+  std::set<std::size_t> firsts;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    const at::Tensor mask = tensor::make_mask(ban::parse_mask_protocol("limb:0.5"), m, seed);
+    const at::Tensor lost = mask.logical_not();
+    const at::Tensor hit = lost.any(0);
+    std::vector<std::size_t> joints;
+    for (std::size_t j = 0; j < s.size(); ++j)
+      if (hit[static_cast<int64_t>(j)].item<bool>()) joints.push_back(j);
+    REQUIRE(std::find(chains.begin(), chains.end(), joints) != chains.end());
+    for (std::size_t j : joints) {
+      CHECK(runs(mask, static_cast<int64_t>(j)) == std::vector<int64_t>{60});
+      CHECK(lost.select(1, static_cast<int64_t>(j)).equal(lost.select(1, static_cast<int64_t>(joints[0]))));
+    }
+    firsts.insert(joints[0]);
+  }
+  CHECK(firsts.size() == chains.size());  // every limb gets picked by some seed
+  CHECK(ban::to_string(ban::parse_mask_protocol("limb:1.5")) == "limb:1.5");
+  CHECK(ban::parse_mask_protocol("limb").seconds == 1.0);
+  CHECK_THROWS_AS(ban::parse_mask_protocol("limb:0"), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::parse_mask_protocol("limb:1:lfemur"), ban::ArgumentError);
+  CHECK_THROWS_AS(tensor::make_mask(ban::parse_mask_protocol("limb:1"),
+                                    ban::Motion::make(ban::Skeleton({"a", "b"}, {-1, -1}), 600, 120.0), 1),
+                  ban::SkeletonError);
+  CHECK_THROWS_AS(ban::limb_gap_mask(600, 31, {}, 1.0, 120.0, 1), ban::ArgumentError);
+  CHECK_THROWS_AS(ban::limb_gap_mask(600, 31, {3, 40}, 1.0, 120.0, 1), ban::ArgumentError);
+}
+
 TEST_CASE("Mask and its tensor view agree both ways", "[masking]") {
   const ban::Mask m = ban::random_joint_mask(90, 7, ban::RandomJointMaskOptions().ratio(0.5).fps(30), 11);
   REQUIRE(m.frames == 90);

@@ -196,6 +196,26 @@ TEST_CASE("window masks hide what the protocol says") {
     }
     REQUIRE(long_gaps > 0);
   }
+  SECTION("a limb share of 1 puts every long gap on a whole limb, 0 on one joint") {
+    const auto limbs = ban::limb_chains(skeleton());
+    REQUIRE(!limbs.empty());
+    int long_gaps = 0;
+    for (std::uint64_t s = 0; s < 100; ++s) {
+      if (td::training_protocol(s, kT, 30.0).kind != ban::MaskProtocol::Kind::LongGap) continue;
+      ++long_gaps;
+      const Tensor lost = ~td::draw_window(td::BatchOptions().limb_share(1.0), s, kT, kT, joints(), {}, limbs).mask;
+      const Tensor j = torch::nonzero(lost.any(0)).view({-1});
+      std::vector<std::size_t> hit;
+      for (int64_t i = 0; i < j.size(0); ++i) hit.push_back(static_cast<std::size_t>(j[i].item<int64_t>()));
+      REQUIRE(std::find(limbs.begin(), limbs.end(), hit) != limbs.end());
+      for (std::size_t k : hit)
+        REQUIRE(lost.select(1, static_cast<int64_t>(k)).equal(lost.select(1, j[0].item<int64_t>())));
+      // Without a limb share the same seed's draw is one joint (the draws of older runs unchanged).
+      const Tensor one = ~td::draw_window(td::BatchOptions(), s, kT, kT, joints(), {}, limbs).mask;
+      REQUIRE(one.any(0).sum().item<int64_t>() == 1);
+    }
+    REQUIRE(long_gaps > 0);
+  }
 }
 
 TEST_CASE("a batch's masks: keep = the draws' masks and observed; the loss scores only what is hidden") {

@@ -67,12 +67,15 @@ BAN_API Mask mask_from_motion(const Motion& motion);
 //                       chosen by the seed among extremity_joints()), where errors are largest
 //   "long-random:0.4"   random joints as above, but each chosen joint loses 1 s stretches adding
 //                       up to a large share of the clip (mode 70 %, at most 95 %)
+//   "limb:1"            a limb segment (one of limb_chains(), chosen by the seed: a forearm and
+//                       hand, a shin and foot, the neck and head) missing for 1 s, every joint of
+//                       it over the same frames, as one occluded body part looks
 // Gap lengths follow the clip's fps.
 struct BAN_API MaskProtocol {
-  enum class Kind { RandomJoints, LongGap, Observed, Extremity, LongRandom };
+  enum class Kind { RandomJoints, LongGap, Observed, Extremity, LongRandom, Limb };
   Kind kind = Kind::RandomJoints;
   double ratio = 0.4;    // RandomJoints, LongRandom
-  double seconds = 1.0;  // LongGap, Extremity
+  double seconds = 1.0;  // LongGap, Extremity, Limb
   std::string joint;     // LongGap: empty = random joint
 };
 
@@ -88,6 +91,18 @@ BAN_API std::string to_string(const MaskProtocol& protocol);
 // ankle, LeftForeArm = elbow, LeftHand = wrist; any "prefix:" such as mixamorig: ignored), the
 // Bandai Namco names (LowerLeg_L, Foot_L, LowerArm_L, Hand_L, ...) or SMPL's (left_knee, ...).
 BAN_API std::vector<std::size_t> extremity_joints(const Skeleton& skeleton);
+
+// The limb segments of a skeleton: every non-root joint taken with all the joints below it, where
+// that makes 2 to max_joints joints (CMU's 31: each leg from the hip, knee, ankle or foot down, each
+// arm from the elbow, wrist or hand down, the neck and head; 18 in all), ordered by their first
+// joint, each listed from it down in skeleton order. Empty for a skeleton without bones.
+BAN_API std::vector<std::vector<std::size_t>> limb_chains(const Skeleton& skeleton, std::size_t max_joints = 6);
+
+// One limb chain missing for round(seconds x fps) contiguous frames from a uniformly random frame
+// (the long_gap_mask of its first joint, copied to the others). DataError when the clip is not
+// longer than the gap; ArgumentError for an empty chain or a joint outside [0, joints).
+BAN_API Mask limb_gap_mask(int64_t frames, int64_t joints, const std::vector<std::size_t>& chain, double seconds,
+                           double fps, uint64_t seed);
 
 // The protocol's mask for `motion` (its skeleton, frame count and fps) AND the motion's own
 // observed mask, so already-missing cells stay missing. SkeletonError for an unknown joint name.

@@ -75,13 +75,23 @@ std::uint64_t window_seed(std::uint64_t seed, int64_t step, int64_t slot) {
 }
 
 WindowDraw draw_window(const BatchOptions& o, std::uint64_t s, int64_t frames, int64_t T, int64_t J,
-                       const std::vector<std::size_t>& extremities) {
+                       const std::vector<std::size_t>& extremities, const std::vector<std::vector<std::size_t>>& limbs) {
   int64_t joint = -1;
   if (!extremities.empty() && unit(mix(s, 0xE7)) < o.extremity_share()) {
     joint = static_cast<int64_t>(extremities[static_cast<std::size_t>(mix(s, 0xE8) % extremities.size())]);
   }
+  const MaskProtocol protocol = training_protocol(s, frames, o.fps());
+  const std::vector<std::size_t>* limb = nullptr;
+  if (protocol.kind == MaskProtocol::Kind::LongGap && !limbs.empty() && unit(mix(s, 0x11B)) < o.limb_share()) {
+    limb = &limbs[static_cast<std::size_t>(mix(s, 0x11C) % limbs.size())];
+    joint = static_cast<int64_t>(limb->front());
+  }
   WindowDraw d;
-  d.mask = window_mask(training_protocol(s, frames, o.fps()), frames, T, J, o.fps(), s + 1, joint);
+  d.mask = window_mask(protocol, frames, T, J, o.fps(), s + 1, joint);
+  if (limb) {  // the whole limb over the first joint's frames
+    for (std::size_t k = 1; k < limb->size(); ++k)
+      d.mask.select(1, static_cast<int64_t>((*limb)[k])).copy_(d.mask.select(1, joint));
+  }
   d.mirrored = o.mirror() && (s >> 7) % 2 == 1;
   if (unit(mix(s, 0x207)) < o.rotate_probability()) d.rotation = random_rotation(mix(s, 0x208));
   return d;
@@ -95,6 +105,7 @@ BatchSampler::BatchSampler(const MotionWindows& windows, const Skeleton& skeleto
       T_(windows.window()),
       J_(static_cast<int64_t>(skeleton.size())),
       extremities_(extremity_joints(skeleton)),  // ban/masking.hpp
+      limbs_(limb_chains(skeleton)),
       mirror_index_(torch::tensor(mirror_permutation(skeleton), torch::kLong)),
       mean_(normaliser.mean().to(torch::kFloat32).reshape({1, 1, 3 * J_})),
       scale_(static_cast<float>(normaliser.scale())) {}
@@ -132,7 +143,7 @@ TrainBatch BatchSampler::batch(int64_t step) const {
   for (std::size_t b = 0; b < plan.windows.size(); ++b) {
     const auto& w = windows_.windows()[static_cast<std::size_t>(plan.windows[b])];
     const WindowDraw d =
-        draw_window(options_, window_seed(options_.seed(), step, plan.slots[b]), w.frames, T_, J_, extremities_);
+        draw_window(options_, window_seed(options_.seed(), step, plan.slots[b]), w.frames, T_, J_, extremities_, limbs_);
     masks.push_back(d.mask);
     if (d.mirrored) flip.push_back(static_cast<int64_t>(b));
     if (d.rotation) {

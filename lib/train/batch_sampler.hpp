@@ -55,6 +55,7 @@ struct BAN_API BatchOptions {
   TORCH_ARG(bool, mirror) = true;               // TrainerOptions::mirror
   TORCH_ARG(double, rotate_probability) = 0.0;  // TrainerOptions::rotate_probability
   TORCH_ARG(double, extremity_share) = -1.0;    // TrainerOptions::extremity_share
+  TORCH_ARG(double, limb_share) = 0.0;          // TrainerOptions::limb_share
 };
 
 // The seed of the window in global-batch slot `slot` at `step`.
@@ -66,8 +67,10 @@ struct BAN_API WindowDraw {
   bool mirrored = false;
   std::optional<std::array<float, 9>> rotation;  // applied before the mirroring
 };
+// A long gap hits one of `limbs` (ban::limb_chains) whole with probability options.limb_share.
 BAN_API WindowDraw draw_window(const BatchOptions& options, std::uint64_t seed, int64_t frames, int64_t T, int64_t J,
-                               const std::vector<std::size_t>& extremities);
+                               const std::vector<std::size_t>& extremities,
+                               const std::vector<std::vector<std::size_t>>& limbs = {});
 
 struct BAN_API TrainBatch {
   at::Tensor x;           // [B, T, 3 J] kFloat32 normalised positions, augmented
@@ -98,6 +101,7 @@ class BAN_API BatchSampler {
   BatchOptions options_;
   int64_t T_, J_;
   std::vector<std::size_t> extremities_;
+  std::vector<std::vector<std::size_t>> limbs_;
   at::Tensor mirror_index_, mean_;
   float scale_;
 };

@@ -102,6 +102,7 @@ json options_to_json(const TrainerOptions& o) {
               {"rotate_probability", o.rotate_probability()},
               {"init", o.init()},
               {"extremity_share", o.extremity_share()},
+              {"limb_share", o.limb_share()},
               {"val_every", o.val_every()},
               {"val_protocols", o.val_protocols()},
               {"val_seed", o.val_seed()},
@@ -118,7 +119,7 @@ void check_resume_compatible(const json& stored, const json& now, const std::str
                           "input_fill",     "residual",      "mirror",
                           "pose_prior",     "bone_weight",   "val_protocols",
                           "val_seed",       "max_clips",     "rotate_probability",
-                          "extremity_share"}) {
+                          "extremity_share", "limb_share"}) {
     if (stored.contains(key) && stored[key] != now[key]) {
       throw ArgumentError(std::string("--resume with a different '") + key + "' (checkpoint: " + stored[key].dump() +
                               ", now: " + now[key].dump() + ")",
@@ -624,7 +625,8 @@ train_detail::BatchOptions batch_options(const TrainerOptions& o) {
       .fps(o.fps())
       .mirror(o.mirror())
       .rotate_probability(o.rotate_probability())
-      .extremity_share(o.extremity_share());
+      .extremity_share(o.extremity_share())
+      .limb_share(o.limb_share());
 }
 
 // Steps until a limit or a signal, with the log records, validations (best model kept) and

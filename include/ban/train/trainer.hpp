@@ -80,6 +80,10 @@ struct BAN_API TrainerOptions {
   // Share of the one-joint long gaps that hit an extremity joint (knee, ankle, elbow, wrist:
   // the ends of femur, tibia, humerus, radius); the rest pick any joint. < 0 = uniform (as before).
   TORCH_ARG(double, extremity_share) = -1.0;
+  // Share of the one-joint long gaps that take a whole limb segment instead (ban::limb_chains: the
+  // joint and every joint below it, over the same frames: an occluded forearm and hand, shin and
+  // foot). 0 = one joint (as before).
+  TORCH_ARG(double, limb_share) = 0.0;
   TORCH_ARG(double, bone_weight) = 0.05;  // eq. 9; reconstruction weight is 1 - bone_weight
   TORCH_ARG(int64_t, val_every) = 250;    // steps between validations
   TORCH_ARG(int64_t, log_every) = 10;

@@ -83,6 +83,11 @@ void add_train_command(CLI::App& app) {
                   "share of one-joint training gaps on knees, ankles, elbows and wrists (negative = any joint alike)")
       ->check(CLI::Range(-1.0, 1.0))
       ->capture_default_str();
+  cmd->add_option("--limb-share", o->limb_share(),
+                  "share of one-joint training gaps that take a whole limb segment (the joint and every joint below "
+                  "it, e.g. forearm and hand) instead")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_flag_callback(
       "--pose-prior", [o] { o->pose_prior(true); },
       "BAN: also feed the per-frame Gaussian pose prior's estimate of the missing joints (fitted on the training "
