@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "ban/cmu_skeleton.hpp"
 #include "ban/error.hpp"
 
 namespace ban {
@@ -238,6 +239,21 @@ std::string to_string(const MaskProtocol& protocol) {
   return "observed";
 }
 
+namespace {
+
+// The clip's limbs: from its hierarchy, or for a clip without one (CSV) under the CMU joint names,
+// from the CMU hierarchy.
+std::vector<std::vector<std::size_t>> limbs_of(const Motion& motion) {
+  if (!motion.skeleton.bones().empty()) return limb_chains(motion.skeleton);
+  try {
+    return limb_chains(cmu_skeleton_for(motion.skeleton.names()));
+  } catch (const SkeletonError&) {
+    return {};
+  }
+}
+
+}  // namespace
+
 Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed) {
   const auto frames = static_cast<int64_t>(motion.frames());
   const auto joints = static_cast<int64_t>(motion.joints());
@@ -272,9 +288,11 @@ Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed
                                                         .max_fraction(0.95),
                                                     seed));
     case MaskProtocol::Kind::Limb: {
-      const auto chains = limb_chains(motion.skeleton);
+      const auto chains = limbs_of(motion);
       if (chains.empty())
-        throw SkeletonError("the limb protocol needs a skeleton with limbs (joints with children)", motion.source);
+        throw SkeletonError("the limb protocol needs a skeleton with limbs (joints with children; a file without a "
+                            "hierarchy, such as CSV, gets one only under the CMU joint names)",
+                            motion.source);
       const std::size_t pick = std::mt19937_64(seed ^ 0x11AB11ABULL)() % chains.size();
       return both(std::move(own), limb_gap_mask(frames, joints, chains[pick], protocol.seconds, motion.fps, seed));
     }

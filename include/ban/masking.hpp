@@ -69,7 +69,8 @@ BAN_API Mask mask_from_motion(const Motion& motion);
 //                       up to a large share of the clip (mode 70 %, at most 95 %)
 //   "limb:1"            a limb segment (one of limb_chains(), chosen by the seed: a forearm and
 //                       hand, a shin and foot, the neck and head) missing for 1 s, every joint of
-//                       it over the same frames, as one occluded body part looks
+//                       it over the same frames, as one occluded body part looks (a clip without a
+//                       hierarchy, such as CSV, gets the CMU one under the CMU joint names)
 // Gap lengths follow the clip's fps.
 struct BAN_API MaskProtocol {
   enum class Kind { RandomJoints, LongGap, Observed, Extremity, LongRandom, Limb };
