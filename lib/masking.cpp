@@ -213,9 +213,9 @@ MaskProtocol parse_mask_protocol(std::string_view text) {
     p.kind = MaskProtocol::Kind::Observed;
     if (parts.size() > 1) throw ArgumentError("mask protocol '" + whole + "': 'observed' takes no parameters");
   } else {
-    throw ArgumentError(
-        "unknown mask protocol '" + whole +
-        "' (use random[:RATIO], long-gap[:SECONDS[:JOINT]], extremity[:SECONDS], long-random[:RATIO], limb[:SECONDS] or observed)");
+    throw ArgumentError("unknown mask protocol '" + whole +
+                        "' (use random[:RATIO], long-gap[:SECONDS[:JOINT]], extremity[:SECONDS], long-random[:RATIO], "
+                        "limb[:SECONDS] or observed)");
   }
   return p;
 }
@@ -290,9 +290,10 @@ Mask make_mask(const MaskProtocol& protocol, const Motion& motion, uint64_t seed
     case MaskProtocol::Kind::Limb: {
       const auto chains = limbs_of(motion);
       if (chains.empty())
-        throw SkeletonError("the limb protocol needs a skeleton with limbs (joints with children; a file without a "
-                            "hierarchy, such as CSV, gets one only under the CMU joint names)",
-                            motion.source);
+        throw SkeletonError(
+            "the limb protocol needs a skeleton with limbs (joints with children; a file without a "
+            "hierarchy, such as CSV, gets one only under the CMU joint names)",
+            motion.source);
       const std::size_t pick = std::mt19937_64(seed ^ 0x11AB11ABULL)() % chains.size();
       return both(std::move(own), limb_gap_mask(frames, joints, chains[pick], protocol.seconds, motion.fps, seed));
     }

@@ -296,8 +296,7 @@ TEST_CASE("limb protocol: a whole limb segment over the same frames") {
                                     ban::Motion::make(ban::Skeleton({"a", "b"}, {-1, -1}), 600, 120.0), 1),
                   ban::SkeletonError);
   // A clip without a hierarchy (CSV) under the CMU names gets the CMU limbs.
-  const ban::Motion flat =
-      ban::Motion::make(ban::Skeleton(s.names(), std::vector<int>(s.size(), -1)), 600, 120.0);
+  const ban::Motion flat = ban::Motion::make(ban::Skeleton(s.names(), std::vector<int>(s.size(), -1)), 600, 120.0);
   CHECK(tensor::make_mask(ban::parse_mask_protocol("limb:0.5"), flat, 7)
             .equal(tensor::make_mask(ban::parse_mask_protocol("limb:0.5"), m, 7)));
   CHECK_THROWS_AS(ban::limb_gap_mask(600, 31, {}, 1.0, 120.0, 1), ban::ArgumentError);

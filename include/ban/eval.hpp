@@ -114,7 +114,7 @@ BAN_API std::string table2_markdown(const EvalResult& result);     // bone-lengt
 BAN_API std::string fig4_markdown(const EvalResult& result);       // RMSE against missing ratio
 BAN_API std::string extremity_markdown(const EvalResult& result);  // RMSE per activity x missing time, extremity joint
 BAN_API std::string long_random_markdown(const EvalResult& result);  // RMSE against ratio, long random gaps
-BAN_API std::string limb_markdown(const EvalResult& result);  // RMSE per activity x missing time, a limb segment
+BAN_API std::string limb_markdown(const EvalResult& result);         // RMSE per activity x missing time, a limb segment
 // The tables above under "## " headings, each only where the result has its protocols (a run of
 // `--protocols extremity` prints no empty Table 1); what results.md and `ban eval` print.
 BAN_API std::string tables_markdown(const EvalResult& result);

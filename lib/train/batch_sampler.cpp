@@ -75,7 +75,8 @@ std::uint64_t window_seed(std::uint64_t seed, int64_t step, int64_t slot) {
 }
 
 WindowDraw draw_window(const BatchOptions& o, std::uint64_t s, int64_t frames, int64_t T, int64_t J,
-                       const std::vector<std::size_t>& extremities, const std::vector<std::vector<std::size_t>>& limbs) {
+                       const std::vector<std::size_t>& extremities,
+                       const std::vector<std::vector<std::size_t>>& limbs) {
   int64_t joint = -1;
   if (!extremities.empty() && unit(mix(s, 0xE7)) < o.extremity_share()) {
     joint = static_cast<int64_t>(extremities[static_cast<std::size_t>(mix(s, 0xE8) % extremities.size())]);
@@ -142,8 +143,8 @@ TrainBatch BatchSampler::batch(int64_t step) const {
   std::vector<int64_t> flip, turned;
   for (std::size_t b = 0; b < plan.windows.size(); ++b) {
     const auto& w = windows_.windows()[static_cast<std::size_t>(plan.windows[b])];
-    const WindowDraw d =
-        draw_window(options_, window_seed(options_.seed(), step, plan.slots[b]), w.frames, T_, J_, extremities_, limbs_);
+    const WindowDraw d = draw_window(options_, window_seed(options_.seed(), step, plan.slots[b]), w.frames, T_, J_,
+                                     extremities_, limbs_);
     masks.push_back(d.mask);
     if (d.mirrored) flip.push_back(static_cast<int64_t>(b));
     if (d.rotation) {

@@ -112,13 +112,13 @@ json options_to_json(const TrainerOptions& o) {
 // The options that must not change when a run is resumed.
 void check_resume_compatible(const json& stored, const json& now, const std::string& source) {
   // Keys absent from an older checkpoint's config (architecture, frames, dropout) are not compared.
-  for (const char* key : {"architecture",   "preset",        "seed",
-                          "batch_size",     "fps",           "window",
-                          "stride",         "hidden_size",   "frames",
-                          "dropout",        "input_feeding", "mask_as_input",
-                          "input_fill",     "residual",      "mirror",
-                          "pose_prior",     "bone_weight",   "val_protocols",
-                          "val_seed",       "max_clips",     "rotate_probability",
+  for (const char* key : {"architecture",    "preset",        "seed",
+                          "batch_size",      "fps",           "window",
+                          "stride",          "hidden_size",   "frames",
+                          "dropout",         "input_feeding", "mask_as_input",
+                          "input_fill",      "residual",      "mirror",
+                          "pose_prior",      "bone_weight",   "val_protocols",
+                          "val_seed",        "max_clips",     "rotate_probability",
                           "extremity_share", "limb_share"}) {
     if (stored.contains(key) && stored[key] != now[key]) {
       throw ArgumentError(std::string("--resume with a different '") + key + "' (checkpoint: " + stored[key].dump() +

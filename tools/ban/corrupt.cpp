@@ -71,8 +71,10 @@ void add_corrupt_command(CLI::App& app) {
                          "CSV cells, missing TRC cells or C3D residuals of -1");
   auto a = std::make_shared<CorruptArgs>();
   cmd->add_option("FILE", a->file, "clip to damage (CSV, AMC, BVH, C3D or TRC)")->required();
-  cmd->add_option("--protocol", a->protocol,
-                  "random | long-gap | observed, or a full spec such as random:0.2, long-gap:1.5:lhumerus, extremity:1, long-random:0.4 or limb:1 (a limb segment: every joint of a forearm and hand, a shin and foot, ...)")
+  cmd->add_option(
+         "--protocol", a->protocol,
+         "random | long-gap | observed, or a full spec such as random:0.2, long-gap:1.5:lhumerus, extremity:1, "
+         "long-random:0.4 or limb:1 (a limb segment: every joint of a forearm and hand, a shin and foot, ...)")
       ->capture_default_str();
   auto* ratio = cmd->add_option("--ratio", a->ratio, "random: fraction of joints that lose gaps (default 0.4)");
   auto* seconds = cmd->add_option("--seconds", a->seconds, "long-gap: gap length in seconds (default 1.0)");

@@ -71,7 +71,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option(
          "--protocols", a->protocols,
          "comma list: long-gap (0.5, 1, 1.5, 2 s), random (10-40 %), extremity (knee/ankle/elbow/wrist, 0.5-2 s), "
-         "long-random (10-40 %, long stretches), limb (a limb segment, every joint of it, 0.5-2 s), hard (extremity + long-random + limb), or explicit forms like long-gap:1.5")
+         "long-random (10-40 %, long stretches), limb (a limb segment, every joint of it, 0.5-2 s), hard (extremity + "
+         "long-random + limb), or explicit forms like long-gap:1.5")
       ->capture_default_str();
   cmd->add_option("--seed", o.seed, "seed of the damage masks")->capture_default_str();
   cmd->add_option("--repeats", o.repeats, "masks per clip and protocol")->capture_default_str();
