@@ -182,6 +182,8 @@ const Case kCases[] = {
   {"trc_no_rate.trc",              ErrorKind::Parse, 2,  "no DataRate or CameraRate"},
   {"trc_bad_units.trc",            ErrorKind::Parse, 3,  "unknown Units 'furlong'"},
   {"trc_nummarkers.trc",           ErrorKind::Parse, 4,  "NumMarkers says 2, the name line has 3 markers"},
+  {"trc_no_markers.trc",           ErrorKind::Parse, 3,  "NumMarkers must be a whole number from 1"},
+  {"trc_duplicate_key.trc",        ErrorKind::Parse, 2,  "header key 'nummarkers' appears twice"},
   {"trc_name_line.trc",            ErrorKind::Parse, 4,  "must start with 'Frame#' and 'Time', got 'Frame'"},
   {"trc_numframes_more.trc",       ErrorKind::Parse, 10, "NumFrames says 3 but the file has more rows"},
   {"trc_numframes_fewer.trc",      ErrorKind::Parse, 10, "NumFrames says 6 but the file has 4 rows"},

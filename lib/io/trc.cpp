@@ -122,6 +122,8 @@ TrcHeader TrcReader::read_header_lines() {
   split_cells(line_, cells_);
   for (std::size_t i = 0; i < keys.size(); ++i) {
     if (keys[i].empty()) continue;
+    if (header.values.count(keys[i]))
+      fail("header key " + quote(std::string(keys[i])) + " appears twice", header.keys_line);
     header.values[keys[i]] = i < cells_.size() ? std::string(cells_[i]) : std::string();
   }
   return header;
@@ -158,8 +160,8 @@ TrcCounts TrcReader::read_counts(const TrcHeader& header) const {
              quote(header.value("numframes")),
          header.values_line);
   }
-  if (n.markers < 0 || n.markers != std::floor(n.markers) || n.markers > static_cast<double>(detail::kMaxJoints)) {
-    fail("NumMarkers must be a whole number up to " + std::to_string(detail::kMaxJoints) + ", got " +
+  if (n.markers < 1 || n.markers != std::floor(n.markers) || n.markers > static_cast<double>(detail::kMaxJoints)) {
+    fail("NumMarkers must be a whole number from 1 to " + std::to_string(detail::kMaxJoints) + ", got " +
              quote(header.value("nummarkers")),
          header.values_line);
   }

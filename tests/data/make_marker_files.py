@@ -245,6 +245,10 @@ def main():
     write(BAD, "trc_no_rate.trc", trc(rows, keys=["Rate", "X", "NumFrames", "NumMarkers", "Units"]))
     write(BAD, "trc_bad_units.trc", trc(rows, values=["100", "100", "4", "3", "furlong", "100", "1", "4"]))
     write(BAD, "trc_nummarkers.trc", trc(rows, values=["100", "100", "4", "2", "mm", "100", "1", "4"]))
+    write(BAD, "trc_no_markers.trc", trc(rows, values=["100", "100", "4", "0", "mm", "100", "1", "4"]))
+    write(BAD, "trc_duplicate_key.trc",
+          trc(rows, keys=["DataRate", "CameraRate", "NumFrames", "NumMarkers", "Units", "OrigDataRate", "NumMarkers",
+                          "OrigNumFrames"]))
     write(BAD, "trc_numframes_more.trc", trc(rows, values=["100", "100", "3", "3", "mm", "100", "1", "3"]))
     write(BAD, "trc_numframes_fewer.trc", trc(rows, values=["100", "100", "6", "3", "mm", "100", "1", "6"]))
     write(BAD, "trc_ragged.trc", trc([row(1), row(2), row(3)[:-1], row(4)]))
